@@ -1,0 +1,10 @@
+# Benchmarks: speed and quality measured and printed (numbers go into the README), never asserted.
+file(GLOB COME_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(src IN LISTS COME_BENCH_SOURCES)
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(bench_${name} ${src})
+    set_target_properties(bench_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+    target_link_libraries(bench_${name} PRIVATE come_runtime come_train come_skeleton)
+    come_target_warnings(bench_${name})
+    come_use_torch_pch(bench_${name})
+endforeach()

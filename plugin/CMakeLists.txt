@@ -1,0 +1,50 @@
+# The model core (LibTorch) in one static library per area, and libcome.so with the C ABI on top.
+include(ComeSources)
+
+# LibTorch with its headers as SYSTEM (their warnings are not ours) and one precompiled header
+# reused by every LibTorch target: torch/torch.h alone costs ~20 s per translation unit.
+add_library(come_torch INTERFACE)
+target_link_libraries(come_torch INTERFACE ${TORCH_LIBRARIES})
+target_include_directories(come_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
+target_compile_options(come_torch INTERFACE ${TORCH_CXX_FLAGS})
+add_library(come_torch_pch STATIC "${CMAKE_CURRENT_SOURCE_DIR}/src/torch_pch.cpp")
+target_link_libraries(come_torch_pch PUBLIC come_torch)
+target_precompile_headers(come_torch_pch PRIVATE <torch/torch.h>)
+function(come_use_torch_pch target)
+    get_target_property(type ${target} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+        target_precompile_headers(${target} REUSE_FROM come_torch_pch)
+    endif()
+endfunction()
+
+set(COME_PLUGIN_SRC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+# safetensors and other file formats: no LibTorch in the parser itself (fuzzable, fast to build).
+come_area_library(come_io DIRS "${COME_PLUGIN_SRC}/io" DEPS come_skeleton nlohmann_json::nlohmann_json
+    INCLUDES ${COME_PLUGIN_SRC})
+
+foreach(area diffusion text model runtime)
+    set(deps come_torch come_io come_skeleton)
+    if(area STREQUAL "model")
+        list(APPEND deps come_diffusion come_text)
+    elseif(area STREQUAL "runtime")
+        list(APPEND deps come_model come_diffusion come_text)
+    endif()
+    come_area_library(come_${area} DIRS "${COME_PLUGIN_SRC}/${area}" DEPS ${deps}
+        INCLUDES ${COME_PLUGIN_SRC})
+    come_use_torch_pch(come_${area})
+endforeach()
+
+# The plugin an engine loads: the C ABI only.
+file(GLOB COME_ABI_SOURCES CONFIGURE_DEPENDS "${COME_PLUGIN_SRC}/abi/*.cpp")
+if(COME_ABI_SOURCES)
+    add_library(come_plugin SHARED ${COME_ABI_SOURCES})
+    set_target_properties(come_plugin PROPERTIES OUTPUT_NAME come VERSION ${PROJECT_VERSION}
+        SOVERSION ${PROJECT_VERSION_MAJOR} CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden)
+    target_include_directories(come_plugin PUBLIC
+        $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+        PRIVATE ${COME_PLUGIN_SRC})
+    target_compile_definitions(come_plugin PRIVATE COME_BUILDING_LIBRARY)
+    target_link_libraries(come_plugin PRIVATE come_runtime)
+    come_target_warnings(come_plugin)
+    come_use_torch_pch(come_plugin)
+endif()

@@ -1,0 +1,41 @@
+# GoogleTest suite. Labels: unit (fast, no data), data (needs ../shared), model (shipped weights),
+# gl (Xvfb). Each area's tests live in tests/<area>/ with their own CMakeLists.txt.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(come_test_support STATIC support/shared_dir.cpp)
+target_include_directories(come_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(come_test_support PUBLIC GTest::gtest)
+target_compile_definitions(come_test_support PRIVATE
+    COME_DEFAULT_SHARED_DIR="${COME_SHARED_DIR}"
+    COME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    COME_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# come_add_test(NAME name LABEL label SOURCES ... LIBS ... [TIMEOUT s])
+function(come_add_test)
+    cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+    if(NOT ARG_TIMEOUT)
+        set(ARG_TIMEOUT 600)
+    endif()
+    add_executable(${ARG_NAME} ${ARG_SOURCES})
+    target_link_libraries(${ARG_NAME} PRIVATE come_test_support GTest::gtest_main ${ARG_LIBS})
+    come_target_warnings(${ARG_NAME})
+    foreach(lib IN LISTS ARG_LIBS)
+        if(lib MATCHES "^come_(diffusion|text|model|runtime|train|eval)$")
+            come_use_torch_pch(${ARG_NAME})
+            break()
+        endif()
+    endforeach()
+    gtest_discover_tests(${ARG_NAME}
+        WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+        PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+        ENVIRONMENT "COME_SHARED_DIR=${COME_SHARED_DIR};COME_BIN_DIR=${PROJECT_BINARY_DIR}/bin"
+        DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB COME_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(area IN LISTS COME_TEST_AREAS)
+    if(IS_DIRECTORY ${area} AND EXISTS ${area}/CMakeLists.txt)
+        add_subdirectory(${area})
+    endif()
+endforeach()
