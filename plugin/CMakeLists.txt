@@ -22,8 +22,12 @@ set(COME_PLUGIN_SRC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 come_area_library(come_io DIRS "${COME_PLUGIN_SRC}/io" DEPS come_skeleton nlohmann_json::nlohmann_json
     INCLUDES ${COME_PLUGIN_SRC})
 
-foreach(area diffusion text model runtime)
+# tensor: LibTorch helpers every other area shares (safetensors <-> tensors, batched rotations).
+foreach(area tensor diffusion text model runtime)
     set(deps come_torch come_io come_skeleton)
+    if(NOT area STREQUAL "tensor")
+        list(APPEND deps come_tensor)
+    endif()
     if(area STREQUAL "model")
         list(APPEND deps come_diffusion come_text)
     elseif(area STREQUAL "runtime")
