@@ -37,7 +37,7 @@ void writeFileAtomically(const std::filesystem::path& path,
     const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    const auto tmp = temporaryNameFor(path.parent_path().empty() ? "./" + path.string() : path);
+    const auto tmp = temporaryNameFor(dir / path.filename());
     try {
         {
             std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
