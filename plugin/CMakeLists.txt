@@ -52,3 +52,12 @@ if(COME_ABI_SOURCES)
     come_target_warnings(come_plugin)
     come_use_torch_pch(come_plugin)
 endif()
+
+# CI step: the public headers compile cleanly (-Wall -Wextra -Werror), come.h as strict C99 too.
+add_library(come_header_check OBJECT
+    "${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_c.c"
+    "${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_cpp.cpp")
+target_include_directories(come_header_check PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/include")
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_c.c" PROPERTIES
+    COMPILE_OPTIONS "-std=c99;-pedantic")
+target_compile_options(come_header_check PRIVATE -Wall -Wextra -Werror)
