@@ -60,4 +60,4 @@ add_library(come_header_check OBJECT
 target_include_directories(come_header_check PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/include")
 set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_c.c" PROPERTIES
     COMPILE_OPTIONS "-std=c99;-pedantic")
-target_compile_options(come_header_check PRIVATE -Wall -Wextra -Werror)
+target_compile_options(come_header_check PRIVATE -Wall -Wextra -Werror -Wpedantic)
