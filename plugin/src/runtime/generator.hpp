@@ -1,0 +1,73 @@
+#pragma once
+// come::Generator: the C++ API of generation. Loads a model directory once (configuration,
+// weights, text encoder, Mean/Std, optional ControlNet) and generates clips from prompts. A loaded
+// Generator is immutable and safe to share between threads; every call owns its own state
+// (random generator, buffers), so the same request and seed always give the same clip.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "come/skeleton/humanml3d.hpp"
+
+namespace come {
+
+enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm };
+SamplerChoice parseSamplerChoice(const std::string& name);  // "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"
+std::string samplerChoiceName(SamplerChoice choice);
+
+// A pelvis trajectory at 20 fps in the clip's global frame (metres). `mask[i] != 0` marks frame i
+// as constrained; the values of unconstrained frames are ignored (zero is a valid position).
+struct PelvisTrajectory {
+    std::vector<glm::vec3> positions;
+    std::vector<uint8_t> mask;
+};
+
+struct GenerationRequest {
+    std::vector<std::string> prompts;  // one clip per prompt and sample
+    float seconds = 6.0f;              // clip length, kMinFrames..kMaxFrames at 20 fps
+    float cfgScale = 2.5f;
+    int steps = 10;
+    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    uint64_t seed = 0;
+    int samplesPerPrompt = 1;
+    std::optional<PelvisTrajectory> trajectory;  // needs a model with a ControlNet
+    float controlScale = 1.0f;
+};
+
+struct GeneratedClip {
+    std::string prompt;
+    int sample = 0;             // index among the prompt's samples
+    FeatureClip features;       // real (denormalised) 263-dim features, 20 fps
+    JointClip joints;           // recovered joint positions, metres
+    std::vector<std::string> unknownWords;
+};
+
+// Called after each diffusion step; return false to cancel (generate then throws come::Cancelled).
+using StepCallback = std::function<bool(int step, int steps)>;
+
+struct GeneratorLimits {
+    size_t maxPromptBytes = 64 * 1024;  // longer prompts are refused (not truncated silently)
+    int maxBatch = 64;                  // prompts x samples per call
+};
+
+class Generator {
+public:
+    virtual ~Generator() = default;
+    // Loads `modelDir`; throws std::runtime_error naming the file and the first mismatch.
+    static std::shared_ptr<const Generator> load(const std::filesystem::path& modelDir);
+
+    // Validates the request (lengths, finite numbers, ranges) before any work, then generates.
+    virtual std::vector<GeneratedClip> generate(const GenerationRequest& request,
+                                                const StepCallback& onStep = {}) const = 0;
+    virtual std::vector<std::string> unknownWords(const std::string& prompt) const = 0;
+    virtual bool hasControlNet() const = 0;
+    // A few prompts the model knows well (for UIs), from its model card.
+    virtual std::vector<std::string> examplePrompts() const = 0;
+    virtual const GeneratorLimits& limits() const = 0;
+};
+
+}  // namespace come
