@@ -1,0 +1,85 @@
+// Clips: 263-dim features and their joint positions.
+#include <algorithm>
+#include <cstring>
+
+#include "abi/abi_guard.hpp"
+#include "abi/abi_handles.hpp"
+#include "abi/abi_strings.hpp"
+#include "come/skeleton/features.hpp"
+#include "come/skeleton/npy.hpp"
+
+using namespace come::abi;
+
+namespace {
+
+int64_t copyFloats(const float* src, size_t count, float* dst, int64_t capacity) {
+    const int64_t needed = static_cast<int64_t>(count);
+    if (dst) {
+        if (capacity < needed)
+            throw AbiError(COME_ERR_ARG, "capacity " + std::to_string(capacity) + " is below the " +
+                                             std::to_string(needed) + " floats needed");
+        std::memcpy(dst, src, count * sizeof(float));
+    }
+    return needed;
+}
+
+}  // namespace
+
+extern "C" {
+
+COME_API come_status come_clip_load_features(const char* npy_path, come_clip** out) {
+    return abiCall([&]() -> come_status {
+        require(out != nullptr, "come_clip_load_features: out is NULL");
+        *out = nullptr;
+        const std::string path = checkedString(npy_path, 4096, "npy_path");
+        auto clip = std::make_unique<come_clip>();
+        try {
+            clip->features = come::readFeatureClip(path);
+        } catch (const std::exception& e) {
+            throw AbiError(COME_ERR_IO, e.what());
+        }
+        if (clip->features.frames < 1 || clip->features.frames > 100000)
+            throw AbiError(COME_ERR_ARG, path + ": frame count out of range");
+        clip->joints = come::jointsFromFeatures(clip->features);
+        *out = HandleRegistry<come_clip>::instance().add(std::move(clip));
+        return COME_OK;
+    });
+}
+
+COME_API int32_t come_clip_frames(const come_clip* clip) {
+    return abiCall([&]() -> come_status { return live(clip, "clip").features.frames; });
+}
+
+COME_API float come_clip_fps(const come_clip* clip) {
+    try {
+        return live(clip, "clip").fps;
+    } catch (...) {
+        statusForCurrentException();
+        return -1.0f;
+    }
+}
+
+COME_API int64_t come_clip_copy_joints(const come_clip* clip, float* dst, int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto& c = live(clip, "clip");
+        static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "packed vec3");
+        return copyFloats(&c.joints.positions.data()->x, c.joints.positions.size() * 3, dst,
+                          capacity);
+    });
+}
+
+COME_API int64_t come_clip_copy_features(const come_clip* clip, float* dst, int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto& c = live(clip, "clip");
+        return copyFloats(c.features.values.data(), c.features.values.size(), dst, capacity);
+    });
+}
+
+COME_API void come_clip_free(come_clip* clip) {
+    abiCall([&]() -> come_status {
+        HandleRegistry<come_clip>::instance().remove(clip);
+        return COME_OK;
+    });
+}
+
+}  // extern "C"
