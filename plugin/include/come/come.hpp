@@ -15,12 +15,12 @@ namespace come::api {
 
 // A failed call: the status and the library's message.
 class Error : public std::runtime_error {
-public:
+  public:
     Error(come_status status, const std::string& message)
         : std::runtime_error(message), status_(status) {}
     come_status status() const { return status_; }
 
-private:
+  private:
     come_status status_;
 };
 
@@ -46,7 +46,7 @@ std::vector<float> copyFloats(const Handle* handle, Copy copy) {
 }  // namespace detail
 
 class Clip {
-public:
+  public:
     explicit Clip(come_clip* clip) : clip_(clip) {}
     static Clip loadFeatures(const std::string& npyPath) {
         come_clip* c = nullptr;
@@ -55,7 +55,9 @@ public:
     }
     int frames() const { return come_clip_frames(clip_.get()); }
     float fps() const { return come_clip_fps(clip_.get()); }
-    std::vector<float> joints() const { return detail::copyFloats(clip_.get(), come_clip_copy_joints); }
+    std::vector<float> joints() const {
+        return detail::copyFloats(clip_.get(), come_clip_copy_joints);
+    }
     std::vector<float> features() const {
         return detail::copyFloats(clip_.get(), come_clip_copy_features);
     }
@@ -66,12 +68,12 @@ public:
     }
     const come_clip* get() const { return clip_.get(); }
 
-private:
+  private:
     std::unique_ptr<come_clip, detail::Deleter<come_clip, come_clip_free>> clip_;
 };
 
 class Job {
-public:
+  public:
     explicit Job(come_job* job) : job_(job) {}
     float progress() const { return come_job_progress(job_.get()); }
     void cancel() { come_job_cancel(job_.get()); }
@@ -88,12 +90,12 @@ public:
         return Clip(c);
     }
 
-private:
+  private:
     std::unique_ptr<come_job, detail::Deleter<come_job, come_job_free>> job_;
 };
 
 class Model {
-public:
+  public:
     explicit Model(const std::string& dir) {
         come_model* m = nullptr;
         check(come_model_load(dir.c_str(), &m));
@@ -111,7 +113,7 @@ public:
         return job.takeClip();
     }
 
-private:
+  private:
     std::unique_ptr<come_model, detail::Deleter<come_model, come_model_free>> model_;
 };
 

@@ -16,7 +16,8 @@
 namespace come {
 
 enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm };
-SamplerChoice parseSamplerChoice(const std::string& name);  // "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"
+SamplerChoice parseSamplerChoice(
+    const std::string& name);  // "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"
 std::string samplerChoiceName(SamplerChoice choice);
 
 // A pelvis trajectory at 20 fps in the clip's global frame (metres). `mask[i] != 0` marks frame i
@@ -40,9 +41,9 @@ struct GenerationRequest {
 
 struct GeneratedClip {
     std::string prompt;
-    int sample = 0;             // index among the prompt's samples
-    FeatureClip features;       // real (denormalised) 263-dim features, 20 fps
-    JointClip joints;           // recovered joint positions, metres
+    int sample = 0;        // index among the prompt's samples
+    FeatureClip features;  // real (denormalised) 263-dim features, 20 fps
+    JointClip joints;      // recovered joint positions, metres
     std::vector<std::string> unknownWords;
 };
 
@@ -55,7 +56,7 @@ struct GeneratorLimits {
 };
 
 class Generator {
-public:
+  public:
     virtual ~Generator() = default;
     // Loads `modelDir`; throws std::runtime_error naming the file and the first mismatch.
     static std::shared_ptr<const Generator> load(const std::filesystem::path& modelDir);

@@ -2,7 +2,9 @@
 
 namespace come {
 
-Job::Job(Work work) { thread_ = std::thread([this, w = std::move(work)]() mutable { run(std::move(w)); }); }
+Job::Job(Work work) {
+    thread_ = std::thread([this, w = std::move(work)]() mutable { run(std::move(w)); });
+}
 
 Job::~Job() {
     cancel();

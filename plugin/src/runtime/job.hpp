@@ -19,14 +19,14 @@ struct Cancelled : std::exception {
 };
 
 class Job {
-public:
+  public:
     class Context {
-    public:
+      public:
         explicit Context(Job& job) : job_(job) {}
         bool cancelled() const { return job_.cancel_.load(std::memory_order_relaxed); }
         void setProgress(float fraction) { job_.progress_.store(fraction); }
 
-    private:
+      private:
         Job& job_;
     };
     using Work = std::function<void(Context&)>;
@@ -45,7 +45,7 @@ public:
     // The failure's exception (kFailed only).
     std::exception_ptr error() const;
 
-private:
+  private:
     void run(Work work);
 
     std::atomic<bool> cancel_{false};
