@@ -20,11 +20,19 @@ constexpr int kLowerLegA = 5, kLowerLegB = 8;  // HumanML3D's l_idx1, l_idx2 (le
 constexpr int kFeetLeft[2] = {kLeftAnkle, kLeftFoot};
 constexpr int kFeetRight[2] = {kRightAnkle, kRightFoot};
 
-float legLength(const SkeletonOffsets& o) {
+double legLength(const SkeletonOffsets& o) {
     auto maxAbs = [](const glm::vec3& v) {
-        return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+        return double(std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}));
     };
     return maxAbs(o[kLowerLegA]) + maxAbs(o[kLowerLegB]);
+}
+
+// The reference divides float64 leg lengths (its target offsets are float64 at that point) and
+// NumPy then multiplies the float32 positions by the ratio rounded to float32; a ratio within
+// half an ulp of 1 therefore leaves the positions untouched, which the published root heights
+// show bit for bit.
+float legScale(const JointClip& joints, const SkeletonOffsets& target) {
+    return static_cast<float>(legLength(target) / legLength(offsetsFromJoints(joints, 0)));
 }
 
 std::vector<Vec3f> flatten(const JointClip& clip) {
@@ -51,7 +59,7 @@ void validate(const JointClip& joints, int minFrames) {
 std::vector<Vec3d> uniformSkeletonD(const JointClip& joints, const SkeletonOffsets& target) {
     const int frames = joints.frames;
     const std::vector<Vec3f> src = flatten(joints);
-    const float scale = legLength(target) / legLength(offsetsFromJoints(joints, 0));
+    const float scale = legScale(joints, target);
     if (!std::isfinite(scale) || scale <= 0)
         throw std::runtime_error("uniformSkeleton: the first frame has zero-length legs");
     std::vector<Vec3f> root(frames);

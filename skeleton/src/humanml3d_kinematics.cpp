@@ -64,7 +64,9 @@ std::vector<Quatf> inverseKinematics(const std::vector<Vec3f>& positions, int fr
         Quatf* q = quats.data() + static_cast<size_t>(t) * kNumJoints;
         const Vec3f f(static_cast<float>(forward[t].x), static_cast<float>(forward[t].y),
                       static_cast<float>(forward[t].z));
-        const Quatf root = qbetween(f, plusZ);
+        // The reference pins frame 0's root rotation to the identity (its facing direction
+        // is used only for the other frames).
+        const Quatf root = t == 0 ? qIdentity<float>() : qbetween(f, plusZ);
         q[0] = root;
         for (const auto& chain : kKinematicChains) {
             Quatf r = root;

@@ -19,8 +19,9 @@ using Quatf = Quat<float>;
 std::vector<Vec3d> facingDirections(const std::vector<Vec3f>& positions, int frames, bool smooth);
 
 // inverse_kinematics_np: per frame 22 quaternions; [0] the root rotation taking the facing
-// direction to +Z, [j] joint j's rotation relative to the accumulated rotation of its chain,
-// taking the raw offset direction to the bone direction. `positions` is frames x 22.
+// direction to +Z (the identity on frame 0, as in the reference), [j] joint j's rotation relative
+// to the accumulated rotation of its chain, taking the raw offset direction to the bone direction.
+// `positions` is frames x 22.
 std::vector<Quatf> inverseKinematics(const std::vector<Vec3f>& positions, int frames,
                                      bool smoothForward);
 

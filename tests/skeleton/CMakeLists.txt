@@ -1,0 +1,6 @@
+# HumanML3D representation: .npy, quaternions/6D, features <-> joints, normalization, mirror.
+come_add_test(NAME test_npy LABEL unit SOURCES npy_test.cpp LIBS come_skeleton)
+come_add_test(NAME test_hml_math LABEL unit SOURCES hml_math_test.cpp LIBS come_skeleton)
+come_add_test(NAME test_hml_reference LABEL data
+    SOURCES hml_reference_test.cpp hml_reference_npy_test.cpp LIBS come_skeleton)
+come_add_test(NAME test_hml_cli LABEL data SOURCES hml_cli_test.cpp LIBS come_skeleton)
