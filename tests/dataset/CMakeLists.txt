@@ -3,3 +3,4 @@ come_add_test(NAME test_contact_sheet LABEL unit SOURCES contact_sheet_test.cpp 
 come_add_test(NAME test_rig_map LABEL unit SOURCES rig_map_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_captions LABEL unit SOURCES captions_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_bandai_import LABEL data SOURCES bandai_import_test.cpp LIBS come_skeleton)
+come_add_test(NAME test_dataset LABEL unit SOURCES dataset_test.cpp LIBS come_skeleton)
