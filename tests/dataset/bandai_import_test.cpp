@@ -9,6 +9,8 @@
 #include <fstream>
 #include <set>
 
+#include <unistd.h>
+
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/contact_sheet.hpp"
 #include "come/skeleton/dataset.hpp"
@@ -38,22 +40,28 @@ fs::path extractedSubset() {
     const auto shared = come::test::sharedDir();
     if (!shared) return {};
     const fs::path archives = *shared / "data/bandai-namco";
-    const fs::path dir = come::test::binaryDir() / "test-data/bandai-subset";
-    const fs::path stamp = dir / ".extracted-v1";
-    if (!fs::exists(stamp)) {
-        fs::remove_all(dir);
-        fs::create_directories(dir);
+    // Extracted into a private folder and renamed into place, so that test processes run in
+    // parallel by ctest -j never see a half-extracted subset.
+    const fs::path dir = come::test::binaryDir() / "test-data/bandai-subset-v1";
+    if (!fs::exists(dir / "dataset")) {
+        const fs::path tmp =
+            come::test::binaryDir() / ("test-data/.bandai-subset-" + std::to_string(::getpid()));
+        fs::remove_all(tmp);
+        fs::create_directories(tmp);
         std::string patterns2 = "'*/cfg/*'";
         for (const char* f : kDataset2Files) patterns2 += std::string(" '*/data/") + f + ".*'";
         const std::string cmd2 = "tar -xJf '" +
                                  (archives / "bandai-namco-motion-dataset-2.tar.xz").string() +
-                                 "' -C '" + dir.string() + "' --wildcards " + patterns2;
+                                 "' -C '" + tmp.string() + "' --wildcards " + patterns2;
         const std::string cmd1 =
             "tar -xJf '" + (archives / "bandai-namco-motion-dataset-1.tar.xz").string() + "' -C '" +
-            dir.string() + "' --wildcards '*/cfg/*' '*/data/dataset-1_bye_old_001.*'";
+            tmp.string() + "' --wildcards '*/cfg/*' '*/data/dataset-1_bye_old_001.*'";
         if (std::system(cmd2.c_str()) != 0 || std::system(cmd1.c_str()) != 0)
             throw std::runtime_error("extracting the Bandai Namco subset failed: " + cmd2);
-        std::ofstream(stamp) << "ok\n";
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        fs::rename(tmp / "dataset", dir / "dataset", ec);  // fails harmlessly if another won
+        fs::remove_all(tmp, ec);
     }
     cached = dir / "dataset";
     return cached;
@@ -70,8 +78,7 @@ const Imported& imported() {
     if (result) return *result;
     const fs::path subset = extractedSubset();
     auto r = std::make_unique<Imported>();
-    const fs::path root = come::test::binaryDir() / "test-scratch/bandai-import";
-    fs::remove_all(root);
+    const fs::path root = come::test::scratchDir("import");
     r->input = root / "input";
     fs::create_directories(r->input);
     fs::copy(subset, r->input, fs::copy_options::recursive);
