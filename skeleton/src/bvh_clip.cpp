@@ -120,4 +120,20 @@ void validateBvh(const BvhClip& clip, const std::string& what) {
                  std::to_string(i / perFrame) + " is not finite");
 }
 
+std::vector<std::string> bvhPortabilityIssues(const BvhClip& clip) {
+    std::vector<std::string> issues;
+    int roots = 0;
+    for (const auto& joint : clip.joints) roots += joint.parent < 0;
+    if (roots > 1)
+        issues.push_back(std::to_string(roots) + " roots: Assimp reads only files with one ROOT");
+    for (const auto& joint : clip.joints) {
+        int rotations = 0;
+        for (BvhChannel c : joint.channels) rotations += isBvhRotation(c);
+        if (rotations == 1 || rotations == 2)
+            issues.push_back("joint '" + joint.name + "' has " + std::to_string(rotations) +
+                             " rotation channels: Blender needs 0 or 3");
+    }
+    return issues;
+}
+
 }  // namespace come

@@ -159,4 +159,28 @@ TEST(BvhAssimp, ImportsHandWrittenMixedChannelClip) {
     }
 }
 
+TEST(BvhAssimp, PortabilityIssuesPredictRefusals) {
+    // Assimp 5.2 refuses a second ROOT, exactly what bvhPortabilityIssues reports.
+    const auto clip = come::parseBvh(
+        "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\n"
+        "ROOT b\n{\n OFFSET 1 0 0\n CHANNELS 1 Yrotation\n}\nMOTION\nFrames: 1\n"
+        "Frame Time: 0.1\n1 2 3 4\n",
+        "two-roots");
+    const auto issues = come::bvhPortabilityIssues(clip);
+    ASSERT_EQ(issues.size(), 2u);
+    EXPECT_NE(issues[0].find("2 roots"), std::string::npos);
+    EXPECT_NE(issues[1].find("joint 'b' has 1 rotation"), std::string::npos);
+    const auto path = come::test::scratchDir("bvh_assimp_roots") / "roots.bvh";
+    come::writeBvh(path, clip);
+    Assimp::Importer importer;
+    EXPECT_EQ(importer.ReadFile(path.string(), 0), nullptr);
+    // One root: Assimp reads it.
+    auto single = clip;
+    single.joints[1].parent = 0;
+    EXPECT_EQ(come::bvhPortabilityIssues(single).size(), 1u);
+    come::writeBvh(path, single);
+    Assimp::Importer fresh;  // Assimp's BVH loader keeps state from a failed read
+    EXPECT_NE(fresh.ReadFile(path.string(), 0), nullptr) << fresh.GetErrorString();
+}
+
 }  // namespace

@@ -2,7 +2,9 @@
 // plausible pose, exact read-write-read round trips and a byte-mutation loop that never crashes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <string>
 
@@ -41,6 +43,7 @@ TEST(BvhBandai, ParsesTheDocumentedRig) {
             EXPECT_EQ(joint.channels[4], come::BvhChannel::Xrotation);
             EXPECT_EQ(joint.channels[5], come::BvhChannel::Yrotation);
         }
+        EXPECT_TRUE(come::bvhPortabilityIssues(clip).empty());
         EXPECT_GT(clip.frames, 30);
         EXPECT_NEAR(clip.frameTime, 1.0 / 30.0, 1e-6);
         EXPECT_EQ(clip.motion.size(), static_cast<std::size_t>(clip.frames) * clip.channelCount());
@@ -172,11 +175,17 @@ TEST(BvhBandai, ByteMutationsNeverCrash) {
     int parsed = 0, refused = 0;
     const char interesting[] = {'{', '}', '\n', '\r', ' ',  '\t', '-',
                                 '.', 'e', '0',  '9',  '\0', 'N',  char(0xff)};
-    for (int trial = 0; trial < 400; ++trial) {
+    // COME_BVH_FUZZ_ITERATIONS runs a longer loop by hand (e.g. under COME_SANITIZE).
+    const char* env = std::getenv("COME_BVH_FUZZ_ITERATIONS");
+    const int trials = env ? std::max(1, std::atoi(env)) : 400;
+    const std::size_t hierarchyEnd = text.find("Frame Time") + 40;
+    for (int trial = 0; trial < trials; ++trial) {
         std::string m = text;
         const int edits = 1 + static_cast<int>(rng() % 4);
+        // Half the trials edit the hierarchy and motion header, where most of the grammar is.
+        const bool header = trial % 2 == 0;
         for (int e = 0; e < edits; ++e) {
-            const std::size_t at = rng() % m.size();
+            const std::size_t at = rng() % (header ? std::min(hierarchyEnd, m.size()) : m.size());
             switch (rng() % 6) {
                 case 0:
                     m[at] = static_cast<char>(rng());
@@ -217,8 +226,8 @@ TEST(BvhBandai, ByteMutationsNeverCrash) {
             ASSERT_EQ(what.rfind("mutant:", 0), 0u) << what;
         }
     }
-    EXPECT_EQ(parsed + refused, 400);
-    EXPECT_GT(refused, 200);  // most mutations of a strict format are errors
+    EXPECT_EQ(parsed + refused, trials);
+    EXPECT_GT(refused, trials / 2);  // most mutations of a strict format are errors
     std::printf("byte mutations: %d parsed, %d refused with an error\n", parsed, refused);
 }
 

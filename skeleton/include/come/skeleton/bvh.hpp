@@ -99,9 +99,14 @@ BvhClip readBvh(const std::filesystem::path& path, const BvhLimits& limits = {})
 // naming `what` and the offending joint or frame.
 void validateBvh(const BvhClip& clip, const std::string& what = "BVH clip");
 
+// Why other tools may refuse or misread a valid clip, one line per issue (empty when portable):
+// several roots (Assimp 5.2 stops at the second ROOT) and joints with 1 or 2 rotation channels
+// (Blender 3.4's importer fails on them). Writers that target other tools should check this.
+std::vector<std::string> bvhPortabilityIssues(const BvhClip& clip);
+
 // Standard layout (two-space indent, "CHANNELS n ...", "End Site", "Frames:", "Frame Time:"),
-// LF line endings, numbers with 9 significant digits so that a write-read round trip is exact to
-// float precision. Validates first (validateBvh).
+// LF line endings, each number in the shortest form that reads back to the same float (the
+// write-read round trip is bit-exact). Validates first (validateBvh).
 std::string formatBvh(const BvhClip& clip);
 // formatBvh written through writeFileAtomically: no partial file on failure.
 void writeBvh(const std::filesystem::path& path, const BvhClip& clip);
