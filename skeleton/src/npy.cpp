@@ -210,7 +210,9 @@ NpyArray parseNpy(std::string_view bytes, const std::string& nameForErrors) {
     out.shape = h.shape;
     out.data.resize(count);
     const char* src = bytes.data() + dataStart;
-    if (itemSize == 4) {
+    if (count == 0) {
+        // nothing to copy (and data() may be null)
+    } else if (itemSize == 4) {
         std::memcpy(out.data.data(), src, count * 4);
     } else {
         for (size_t i = 0; i < count; ++i) {
@@ -259,7 +261,7 @@ void writeNpy(const std::filesystem::path& path, const std::vector<int64_t>& sha
     bytes += static_cast<char>(header.size() & 0xff);
     bytes += static_cast<char>((header.size() >> 8) & 0xff);
     bytes += header;
-    bytes.append(reinterpret_cast<const char*>(data), count * 4);
+    if (count > 0) bytes.append(reinterpret_cast<const char*>(data), count * 4);
     writeFileAtomically(path, bytes);
 }
 
