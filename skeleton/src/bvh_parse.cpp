@@ -350,6 +350,9 @@ class BvhParser {
             fail(lineNumber_, "expected 'Frames: N', found " + quoteToken(trim(line)));
         const auto frames = parseInteger(value, lineNumber_, "Frames");
         if (frames < 0) fail(lineNumber_, "negative frame count " + std::to_string(frames));
+        if (frames > limits_.maxFrames)
+            fail(lineNumber_, "Frames: " + std::to_string(frames) + " exceeds the limit of " +
+                                  std::to_string(limits_.maxFrames) + " frames");
         const std::int64_t channels = clip.channelCount();
         if (frames > std::numeric_limits<int>::max() ||
             (channels > 0 && frames > limits_.maxValues / channels))

@@ -163,7 +163,8 @@ TEST(BvhParse, ErrorsNameFileAndLine) {
     expectError(replaced(kSmall, "Frames: 2", "Frames: two"), 17, "malformed integer 'two'");
     expectError(replaced(kSmall, "Frames: 2", "Frames: -2"), 17, "negative frame count");
     expectError(replaced(kSmall, "Frames: 2", "Frames: 99999999999999999999"), 17, "out of range");
-    expectError(replaced(kSmall, "Frames: 2", "Frames: 999999999"), 17, "exceeds the limit");
+    expectError(replaced(kSmall, "Frames: 2", "Frames: 99999999"), 17,
+                "exceeds the limit of 16777216");
     expectError(replaced(kSmall, "Frames: 2", "Frames: 1000000"), 17, "follow (truncated file?)");
     expectError(replaced(kSmall, "Frames: 2", "Frame: 2"), 17, "expected 'Frames: N'");
     expectError(replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: 0"), 18, "must be positive");
@@ -228,6 +229,13 @@ TEST(BvhParse, SizeLimits) {
     expectError(kSmall, 17, "exceeds the limit of 17 values", limits);
     limits.maxValues = 18;
     EXPECT_EQ(errorOf(kSmall, limits), "");
+    limits = {};
+    limits.maxFrames = 1;
+    expectError(kSmall, 17, "exceeds the limit of 1 frames", limits);
+    // Without channels no byte count bounds the frames; the frame limit still does.
+    expectError(
+        "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\n}\nMOTION\nFrames: 2000000000\nFrame Time: 1\n", 7,
+        "exceeds the limit of 16777216 frames");
 }
 
 TEST(BvhParse, ReadFileNamesPathAndBoundsSize) {

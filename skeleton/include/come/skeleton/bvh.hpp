@@ -78,6 +78,7 @@ struct BvhLimits {
     int maxJoints = 4096;
     int maxDepth = 256;
     int maxChannelsPerJoint = 6;
+    int maxFrames = 1 << 24;                          // 155 hours at 30 fps
     std::int64_t maxValues = std::int64_t{1} << 31;   // frames x channelCount
     std::size_t maxFileBytes = std::size_t{1} << 30;  // readBvh only (1 GiB)
 };
