@@ -21,6 +21,9 @@ set(COME_PLUGIN_SRC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # safetensors and other file formats: no LibTorch in the parser itself (fuzzable, fast to build).
 come_area_library(come_io DIRS "${COME_PLUGIN_SRC}/io" DEPS come_skeleton nlohmann_json::nlohmann_json
     INCLUDES ${COME_PLUGIN_SRC})
+# zlib: gzip-compressed vocabulary files (CLIP's BPE merges).
+find_package(ZLIB REQUIRED)
+target_link_libraries(come_io PRIVATE ZLIB::ZLIB)
 
 # tensor: LibTorch helpers every other area shares (safetensors <-> tensors, batched rotations).
 foreach(area tensor diffusion text model runtime)
