@@ -4,3 +4,6 @@ come_add_test(NAME test_hml_math LABEL unit SOURCES hml_math_test.cpp LIBS come_
 come_add_test(NAME test_hml_reference LABEL data
     SOURCES hml_reference_test.cpp hml_reference_npy_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_hml_cli LABEL data SOURCES hml_cli_test.cpp LIBS come_skeleton)
+if(TARGET come_cli)
+    add_dependencies(test_hml_cli come_cli)
+endif()

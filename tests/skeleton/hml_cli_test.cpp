@@ -32,8 +32,11 @@ double maxDiff(const std::vector<float>& a, const std::vector<float>& b) {
 class HumanML3DCli : public ::testing::Test {
   protected:
     void SetUp() override {
-        if (!std::filesystem::exists(comeBinary()))
-            GTEST_SKIP() << comeBinary() << " not built; skipping";
+        // Under ctest COME_BIN_DIR is set and the tool is a build dependency: missing is a failure.
+        if (!std::filesystem::exists(comeBinary())) {
+            if (std::getenv("COME_BIN_DIR")) FAIL() << comeBinary() << " not found";
+            GTEST_SKIP() << comeBinary() << " not found (set COME_BIN_DIR); skipping";
+        }
     }
 };
 
