@@ -13,8 +13,11 @@
 namespace {
 
 std::string comeBinary() {
+    // COME_BIN_DIR when set, else this build tree's bin/ (come_cli is a build dependency).
     const char* dir = std::getenv("COME_BIN_DIR");
-    return (std::filesystem::path(dir ? dir : "bin") / "come").string();
+    const std::filesystem::path bin =
+        dir ? std::filesystem::path(dir) : come::test::binaryDir() / "bin";
+    return (bin / "come").string();
 }
 
 int run(const std::string& args) {
@@ -32,11 +35,8 @@ double maxDiff(const std::vector<float>& a, const std::vector<float>& b) {
 class HumanML3DCli : public ::testing::Test {
   protected:
     void SetUp() override {
-        // Under ctest COME_BIN_DIR is set and the tool is a build dependency: missing is a failure.
-        if (!std::filesystem::exists(comeBinary())) {
-            if (std::getenv("COME_BIN_DIR")) FAIL() << comeBinary() << " not found";
-            GTEST_SKIP() << comeBinary() << " not found (set COME_BIN_DIR); skipping";
-        }
+        // come_cli is a build dependency of this test, so a missing tool is a failure.
+        if (!std::filesystem::exists(comeBinary())) FAIL() << comeBinary() << " not found";
     }
 };
 
