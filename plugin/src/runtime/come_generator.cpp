@@ -1,0 +1,144 @@
+// come::Generator on a model directory: request validation, batching, and clips out.
+#include <cmath>
+#include <stdexcept>
+
+#include "come/skeleton/features.hpp"
+#include "diffusion/cancelled.hpp"
+#include "runtime/generator.hpp"
+#include "runtime/job.hpp"
+#include "runtime/latent_generation.hpp"
+#include "runtime/model_directory.hpp"
+
+namespace come {
+
+namespace {
+
+class ComeGenerator final : public Generator {
+  public:
+    explicit ComeGenerator(LoadedModel model) : model_(std::move(model)) {}
+
+    std::vector<GeneratedClip> generate(const GenerationRequest& request,
+                                        const StepCallback& onStep) const override {
+        validate(request);
+        c10::InferenceMode inference;
+        const int64_t factor = int64_t(1) << model_.manifest.config.mocmae.downsampleLayers;
+        const int frames = framesForSeconds(request.seconds, factor);
+
+        LatentBatchRequest batch;
+        for (const auto& prompt : request.prompts)
+            for (int s = 0; s < request.samplesPerPrompt; ++s) {
+                batch.prompts.push_back(prompt);
+                batch.frames.push_back(frames);
+            }
+        batch.cfgScale = request.cfgScale;
+        batch.steps = request.steps;
+        batch.sampler = request.sampler;
+        batch.seed = request.seed;
+        batch.controlScale = request.controlScale;
+        if (request.trajectory) {
+            const auto& t = *request.trajectory;
+            const int64_t n = static_cast<int64_t>(batch.prompts.size());
+            auto positions = torch::zeros({1, frames, 3});
+            auto mask = torch::zeros({1, frames}, torch::kBool);
+            const int usable = std::min<int>(frames, static_cast<int>(t.positions.size()));
+            for (int f = 0; f < usable; ++f) {
+                if (!t.mask[f]) continue;
+                positions[0][f][0] = t.positions[f].x;
+                positions[0][f][1] = t.positions[f].y;
+                positions[0][f][2] = t.positions[f].z;
+                mask[0][f] = true;
+            }
+            batch.controlPositions = positions.expand({n, -1, -1}).contiguous();
+            batch.controlMask = mask.expand({n, -1}).contiguous();
+        }
+
+        LatentBatchResult result;
+        try {
+            result =
+                generateBatch(model_, batch,
+                              onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
+        } catch (const diffusion::Cancelled&) {
+            throw Cancelled();
+        }
+
+        std::vector<GeneratedClip> clips;
+        const torch::Tensor features = result.features.to(torch::kFloat32).contiguous();
+        for (int64_t i = 0; i < static_cast<int64_t>(batch.prompts.size()); ++i) {
+            GeneratedClip clip;
+            clip.prompt = batch.prompts[static_cast<size_t>(i)];
+            clip.sample = static_cast<int>(i % request.samplesPerPrompt);
+            clip.features = FeatureClip(frames);
+            const torch::Tensor rows = features[i].narrow(0, 0, frames).contiguous();
+            std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + rows.numel(),
+                      clip.features.values.begin());
+            clip.joints = jointsFromFeatures(clip.features);
+            clip.unknownWords = result.unknownWords[static_cast<size_t>(i)];
+            clips.push_back(std::move(clip));
+        }
+        return clips;
+    }
+
+    std::vector<std::string> unknownWords(const std::string& prompt) const override {
+        if (prompt.size() > limits_.maxPromptBytes)
+            throw std::invalid_argument("prompt is longer than " +
+                                        std::to_string(limits_.maxPromptBytes) + " bytes");
+        c10::InferenceMode inference;
+        return model_.textEncoder->encode({prompt}).unknownWords.at(0);
+    }
+
+    bool hasControlNet() const override { return static_cast<bool>(model_.controlnet); }
+    std::vector<std::string> examplePrompts() const override {
+        return model_.manifest.examplePrompts;
+    }
+    const GeneratorLimits& limits() const override { return limits_; }
+
+  private:
+    void validate(const GenerationRequest& r) const {
+        if (r.prompts.empty()) throw std::invalid_argument("request: no prompts");
+        for (const auto& p : r.prompts)
+            if (p.size() > limits_.maxPromptBytes)
+                throw std::invalid_argument("request: a prompt is longer than " +
+                                            std::to_string(limits_.maxPromptBytes) + " bytes");
+        if (r.samplesPerPrompt < 1 || r.samplesPerPrompt > limits_.maxBatch ||
+            static_cast<int64_t>(r.prompts.size()) * r.samplesPerPrompt > limits_.maxBatch)
+            throw std::invalid_argument("request: prompts x samples must be within 1.." +
+                                        std::to_string(limits_.maxBatch));
+        auto finiteIn = [](float v, float lo, float hi, const char* name) {
+            if (!std::isfinite(v) || v < lo || v > hi)
+                throw std::invalid_argument(std::string("request: ") + name + " must be in [" +
+                                            std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        };
+        finiteIn(r.seconds, kMinFrames / kFps, kMaxFrames / kFps, "seconds");
+        finiteIn(r.cfgScale, 0.0f, 20.0f, "cfgScale");
+        finiteIn(r.controlScale, 0.0f, 10.0f, "controlScale");
+        if (r.steps < 1 || r.steps > 1000)
+            throw std::invalid_argument("request: steps must be in [1, 1000]");
+        if (r.trajectory) {
+            if (!hasControlNet())
+                throw std::invalid_argument("request: this model has no ControlNet");
+            const auto& t = *r.trajectory;
+            if (t.positions.size() != t.mask.size() || t.positions.empty() ||
+                t.positions.size() > static_cast<size_t>(kMaxFrames))
+                throw std::invalid_argument(
+                    "request: trajectory needs 1..196 positions with a mask each");
+            for (size_t i = 0; i < t.positions.size(); ++i)
+                if (t.mask[i] &&
+                    !(std::isfinite(t.positions[i].x) && std::isfinite(t.positions[i].y) &&
+                      std::isfinite(t.positions[i].z)))
+                    throw std::invalid_argument("request: trajectory frame " + std::to_string(i) +
+                                                " is not finite");
+        }
+    }
+
+    LoadedModel model_;
+    GeneratorLimits limits_;
+};
+
+}  // namespace
+
+std::shared_ptr<const Generator> Generator::load(const std::filesystem::path& modelDir) {
+    c10::InferenceMode inference;
+    return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir));
+}
+
+}  // namespace come

@@ -1,0 +1,44 @@
+#pragma once
+// The generation pipeline on a loaded model, as tensors: text -> guided diffusion in the latent
+// space (+ ControlNet) -> MoCMAE decoder -> real features. Shared by come::Generator, evaluation
+// and the trainers' previews, so all of them sample exactly the same way.
+#include <torch/torch.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "diffusion/sampler.hpp"
+#include "runtime/generator.hpp"
+#include "runtime/model_directory.hpp"
+
+namespace come {
+
+// Frames a request of `seconds` produces: rounded to whole latent steps, within 40..196.
+int framesForSeconds(float seconds, int64_t framesPerLatent);
+
+diffusion::SamplerConfig samplerConfigFor(const ModelManifest& manifest, SamplerChoice choice,
+                                          int steps);
+
+struct LatentBatchRequest {
+    std::vector<std::string> prompts;  // one per clip (already expanded for samples)
+    std::vector<int> frames;           // per clip, multiples of the latent rate
+    float cfgScale = 2.5f;
+    int steps = 10;
+    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    uint64_t seed = 0;
+    // Optional control: (B, T, 3) pelvis positions and (B, T) constrained flags at the frame rate.
+    torch::Tensor controlPositions, controlMask;
+    float controlScale = 1.0f;
+};
+
+struct LatentBatchResult {
+    torch::Tensor features;   // (B, Tmax, 263) real (denormalised) features; padded rows are 0
+    torch::Tensor frameMask;  // (B, Tmax) bool
+    std::vector<std::vector<std::string>> unknownWords;
+};
+
+LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchRequest& request,
+                                const diffusion::StepCallback& onStep = {});
+
+}  // namespace come

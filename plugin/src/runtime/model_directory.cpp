@@ -1,0 +1,289 @@
+#include "runtime/model_directory.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "come/skeleton/atomic_file.hpp"
+#include "tensor/module_state.hpp"
+#include "text/clip_text_encoder.hpp"
+#include "text/default_text_encoder.hpp"
+
+namespace come {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr size_t kMaxManifestBytes = 4 << 20;
+constexpr size_t kMaxWeightsBytes = size_t(2) << 30;
+
+[[noreturn]] void fail(const std::string& source, const std::string& message) {
+    throw std::runtime_error(source + ": " + message);
+}
+
+// Manifest fields are strict: every key known, every value of the right type.
+void requireKeys(const json& object, const std::set<std::string>& allowed,
+                 const std::string& where) {
+    if (!object.is_object()) fail(where, "must be a JSON object");
+    for (const auto& item : object.items())
+        if (!allowed.count(item.key())) fail(where, "unknown field '" + item.key() + "'");
+}
+
+template <typename T>
+T field(const json& object, const std::string& key, const std::string& where) {
+    auto it = object.find(key);
+    if (it == object.end()) fail(where, "missing field '" + key + "'");
+    try {
+        return it->get<T>();
+    } catch (const json::exception&) {
+        fail(where, "field '" + key + "' has the wrong type");
+    }
+}
+
+json scheduleToJson(const diffusion::NoiseScheduleConfig& s) {
+    return {{"num_train_timesteps", s.numTrainTimesteps},
+            {"beta_start", s.betaStart},
+            {"beta_end", s.betaEnd},
+            {"beta_schedule", diffusion::betaScheduleName(s.betaSchedule)},
+            {"zero_terminal_snr", s.zeroTerminalSnr}};
+}
+
+diffusion::NoiseScheduleConfig scheduleFromJson(const json& j, const std::string& where) {
+    requireKeys(
+        j, {"num_train_timesteps", "beta_start", "beta_end", "beta_schedule", "zero_terminal_snr"},
+        where);
+    diffusion::NoiseScheduleConfig s;
+    s.numTrainTimesteps = field<int64_t>(j, "num_train_timesteps", where);
+    s.betaStart = field<double>(j, "beta_start", where);
+    s.betaEnd = field<double>(j, "beta_end", where);
+    try {
+        s.betaSchedule =
+            diffusion::parseBetaSchedule(field<std::string>(j, "beta_schedule", where));
+    } catch (const std::exception& e) {
+        fail(where, e.what());
+    }
+    s.zeroTerminalSnr = field<bool>(j, "zero_terminal_snr", where);
+    try {
+        s.validate();
+    } catch (const std::exception& e) {
+        fail(where, e.what());
+    }
+    return s;
+}
+
+std::vector<float> floatVector(const json& j, const std::string& key, size_t size,
+                               const std::string& where) {
+    auto values = field<std::vector<double>>(j, key, where);
+    if (values.size() != size)
+        fail(where, "'" + key + "' has " + std::to_string(values.size()) + " values, expected " +
+                        std::to_string(size));
+    std::vector<float> out;
+    for (double v : values) {
+        if (!std::isfinite(v)) fail(where, "'" + key + "' holds a non-finite value");
+        out.push_back(static_cast<float>(v));
+    }
+    return out;
+}
+
+text::ClipTextConfig clipConfigFromJson(const json& j, const std::string& where) {
+    requireKeys(j, {"width", "layers", "heads", "context_length", "vocab_size", "embed_dim"},
+                where);
+    text::ClipTextConfig c;
+    c.width = field<int64_t>(j, "width", where);
+    c.layers = field<int64_t>(j, "layers", where);
+    c.heads = field<int64_t>(j, "heads", where);
+    c.contextLength = field<int64_t>(j, "context_length", where);
+    c.vocabSize = field<int64_t>(j, "vocab_size", where);
+    c.embedDim = field<int64_t>(j, "embed_dim", where);
+    try {
+        c.validate();
+    } catch (const std::exception& e) {
+        fail(where, e.what());
+    }
+    return c;
+}
+
+fs::path resolve(const fs::path& dir, const std::string& file) {
+    const fs::path p(file);
+    return p.is_absolute() ? p : dir / p;
+}
+
+std::map<std::string, torch::Tensor> loadWeights(const fs::path& path) {
+    if (!fs::exists(path)) throw std::runtime_error(path.string() + ": missing");
+    return loadTensors(path, /*widenToFloat32=*/true);
+}
+
+}  // namespace
+
+json manifestToJson(const ModelManifest& m) {
+    json text = {{"kind", m.textEncoder.kind}, {"config", m.textEncoder.config}};
+    if (m.textEncoder.kind == "clip") text["clip_merges"] = m.textEncoder.clipMerges;
+    return {{"format", "come-model"},
+            {"format_version", kModelFormatVersion},
+            {"name", m.name},
+            {"description", m.description},
+            {"model", model::toJson(m.config)},
+            {"has_controlnet", m.hasControlNet},
+            {"text_encoder", text},
+            {"schedule", scheduleToJson(m.schedule)},
+            {"latent_stats", {{"mean", m.latentStats.mean}, {"std", m.latentStats.std}}},
+            {"example_prompts", m.examplePrompts}};
+}
+
+ModelManifest manifestFromJson(const json& j, const std::string& source) {
+    requireKeys(j,
+                {"format", "format_version", "name", "description", "model", "has_controlnet",
+                 "text_encoder", "schedule", "latent_stats", "example_prompts"},
+                source);
+    if (field<std::string>(j, "format", source) != "come-model")
+        fail(source, "field 'format' is not \"come-model\"");
+    const int version = field<int>(j, "format_version", source);
+    if (version != kModelFormatVersion)
+        fail(source, "format_version " + std::to_string(version) +
+                         " is not supported (this build reads " +
+                         std::to_string(kModelFormatVersion) + ")");
+    ModelManifest m;
+    m.name = field<std::string>(j, "name", source);
+    m.description = field<std::string>(j, "description", source);
+    try {
+        m.config = model::modelConfigFromJson(j.at("model"), source + ": model");
+        model::validate(m.config);
+    } catch (const json::exception& e) {
+        fail(source, std::string("model: ") + e.what());
+    }
+    m.hasControlNet = field<bool>(j, "has_controlnet", source);
+
+    const std::string textWhere = source + ": text_encoder";
+    const json& text = j.at("text_encoder");
+    requireKeys(text, {"kind", "config", "clip_merges"}, textWhere);
+    m.textEncoder.kind = field<std::string>(text, "kind", textWhere);
+    m.textEncoder.config = field<json>(text, "config", textWhere);
+    if (m.textEncoder.kind == "clip")
+        m.textEncoder.clipMerges = field<std::string>(text, "clip_merges", textWhere);
+    else if (m.textEncoder.kind != "default")
+        fail(textWhere, "kind '" + m.textEncoder.kind + "' is not \"default\" or \"clip\"");
+
+    m.schedule = scheduleFromJson(j.at("schedule"), source + ": schedule");
+    if (m.schedule.numTrainTimesteps != m.config.ccdit.numTrainTimesteps)
+        fail(source, "schedule.num_train_timesteps differs from model.ccdit's");
+
+    const std::string latentWhere = source + ": latent_stats";
+    const json& latent = j.at("latent_stats");
+    requireKeys(latent, {"mean", "std"}, latentWhere);
+    const auto channels = static_cast<size_t>(m.config.ccdit.latentDim);
+    m.latentStats.mean = floatVector(latent, "mean", channels, latentWhere);
+    m.latentStats.std = floatVector(latent, "std", channels, latentWhere);
+    for (float s : m.latentStats.std)
+        if (!(s > 0.0f)) fail(latentWhere, "'std' values must be positive");
+
+    m.examplePrompts = field<std::vector<std::string>>(j, "example_prompts", source);
+    if (m.examplePrompts.size() > 1000) fail(source, "too many example_prompts");
+    return m;
+}
+
+LoadedModel loadModelDirectory(const fs::path& dir) {
+    if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a model directory");
+    LoadedModel out;
+    out.dir = dir;
+    const fs::path manifestPath = dir / "model.json";
+    json manifestJson;
+    try {
+        manifestJson = json::parse(readFileLimited(manifestPath, kMaxManifestBytes));
+    } catch (const json::parse_error& e) {
+        throw std::runtime_error(manifestPath.string() + ": " + e.what());
+    }
+    out.manifest = manifestFromJson(manifestJson, manifestPath.string());
+    const ModelManifest& m = out.manifest;
+
+    out.mocmae = model::MoCmae(m.config.mocmae);
+    loadModuleState(*out.mocmae, loadWeights(dir / "mocmae.safetensors"),
+                    (dir / "mocmae.safetensors").string());
+    out.mocmae->eval();
+    out.ccdit = model::Ccdit(m.config.ccdit);
+    loadModuleState(*out.ccdit, loadWeights(dir / "ccdit.safetensors"),
+                    (dir / "ccdit.safetensors").string());
+    out.ccdit->eval();
+    if (m.hasControlNet) {
+        out.controlnet = model::ControlNet(m.config.ccdit, m.config.controlnet);
+        loadModuleState(*out.controlnet, loadWeights(dir / "controlnet.safetensors"),
+                        (dir / "controlnet.safetensors").string());
+        out.controlnet->eval();
+    }
+
+    const std::string textWhere = manifestPath.string() + ": text_encoder.config";
+    if (m.textEncoder.kind == "default") {
+        auto vocabulary = text::WordVocabulary::load(dir / "vocabulary.json");
+        auto config = text::DefaultTextConfig::fromJson(m.textEncoder.config, textWhere);
+        if (config.vocabSize != vocabulary.size())
+            fail(textWhere, "vocab_size " + std::to_string(config.vocabSize) +
+                                " differs from vocabulary.json's " +
+                                std::to_string(vocabulary.size()));
+        text::DefaultTextModel textModel(config);
+        text::loadDefaultTextState(textModel, loadWeights(dir / "text_encoder.safetensors"),
+                                   (dir / "text_encoder.safetensors").string());
+        textModel->eval();
+        out.textEncoder =
+            std::make_shared<text::DefaultTextEncoder>(std::move(vocabulary), textModel);
+    } else {
+        const auto config = clipConfigFromJson(m.textEncoder.config, textWhere);
+        out.textEncoder = text::ClipTextEncoder::load(resolve(dir, m.textEncoder.clipMerges),
+                                                      dir / "clip_text.safetensors", config);
+    }
+    if (out.textEncoder->sentenceDim() != m.config.ccdit.sentenceDim ||
+        out.textEncoder->wordDim() != m.config.ccdit.wordDim)
+        fail(manifestPath.string(),
+             "the text encoder's sentence/word sizes differ from ccdit's "
+             "sentenceDim/wordDim");
+
+    out.featureStats = loadNormalizationStats(dir / "Mean.npy", dir / "Std.npy");
+    return out;
+}
+
+void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {
+    if (c.mocmae.empty() || c.ccdit.empty() || c.textEncoder.empty())
+        throw std::invalid_argument(
+            "writeModelDirectory: mocmae, ccdit and text encoder weights are required");
+    if (c.manifest.hasControlNet != !c.controlnet.empty())
+        throw std::invalid_argument(
+            "writeModelDirectory: has_controlnet disagrees with the weights given");
+    const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
+    fs::create_directories(parent);
+    const fs::path tmp =
+        parent / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()));
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    try {
+        const std::map<std::string, std::string> meta = {{"format", "come-model"}};
+        saveTensors(tmp / "mocmae.safetensors", c.mocmae, meta, c.storeHalf);
+        saveTensors(tmp / "ccdit.safetensors", c.ccdit, meta, c.storeHalf);
+        if (c.manifest.hasControlNet)
+            saveTensors(tmp / "controlnet.safetensors", c.controlnet, meta, c.storeHalf);
+        if (c.manifest.textEncoder.kind == "default") {
+            if (!c.vocabulary) throw std::invalid_argument("writeModelDirectory: no vocabulary");
+            saveTensors(tmp / "text_encoder.safetensors", c.textEncoder, meta, c.storeHalf);
+            c.vocabulary->save(tmp / "vocabulary.json");
+        } else {
+            saveTensors(tmp / "clip_text.safetensors", c.textEncoder, meta, c.storeHalf);
+        }
+        saveNormalizationStats(c.featureStats, tmp);
+        writeFileAtomically(tmp / "MODEL_CARD.md", c.modelCard);
+        writeFileAtomically(tmp / "model.json", manifestToJson(c.manifest).dump(2) + "\n");
+        // Replace a previous model only once the new one is complete.
+        const fs::path old =
+            parent / ("." + dir.filename().string() + ".old-" + std::to_string(::getpid()));
+        fs::remove_all(old);
+        if (fs::exists(dir)) fs::rename(dir, old);
+        fs::rename(tmp, dir);
+        fs::remove_all(old);
+    } catch (...) {
+        std::error_code ec;
+        fs::remove_all(tmp, ec);
+        throw;
+    }
+}
+
+}  // namespace come

@@ -1,0 +1,89 @@
+#pragma once
+// The model directory: everything generation needs, in one folder a studio can ship.
+//
+//   model.json              manifest: format version, MoCMAE / ccDIT / ControlNet configurations,
+//                           text encoder kind and configuration, diffusion schedule, latent
+//                           statistics, example prompts
+//   mocmae.safetensors      MoCMAE weights (EMA)          ccdit.safetensors   ccDIT weights (EMA)
+//   text_encoder.safetensors + vocabulary.json            the embedded default text encoder, or
+//   clip_text.safetensors + the CLIP merges file          a user-supplied CLIP text tower
+//   controlnet.safetensors  optional COME-ControlNet
+//   Mean.npy, Std.npy       the dataset's feature statistics (normalisation inside the model)
+//   MODEL_CARD.md           data, licence, training, evaluation
+//
+// Loading checks every tensor against the configuration and names the first mismatch.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "come/skeleton/normalization.hpp"
+#include "diffusion/noise_schedule.hpp"
+#include "model/ccdit.hpp"
+#include "model/config.hpp"
+#include "model/controlnet.hpp"
+#include "model/mocmae.hpp"
+#include "tensor/safetensors_torch.hpp"
+#include "text/text_encoder.hpp"
+#include "text/word_vocabulary.hpp"
+
+namespace come {
+
+inline constexpr int kModelFormatVersion = 1;
+
+// ccDIT works on standardised latents: (z - mean) / std per channel, measured on the training set.
+struct LatentStats {
+    std::vector<float> mean, std;
+};
+
+struct TextEncoderSpec {
+    std::string kind = "default";                      // "default" | "clip"
+    nlohmann::json config = nlohmann::json::object();  // DefaultTextConfig or ClipTextConfig
+    std::string clipMerges;  // kind "clip": path of bpe_simple_vocab_16e6.txt.gz (relative
+                             // to the model directory, or absolute)
+};
+
+struct ModelManifest {
+    std::string name = "come";
+    std::string description;
+    model::ModelConfig config;
+    bool hasControlNet = false;
+    TextEncoderSpec textEncoder;
+    diffusion::NoiseScheduleConfig schedule;
+    LatentStats latentStats;
+    std::vector<std::string> examplePrompts;
+};
+
+nlohmann::json manifestToJson(const ModelManifest& manifest);
+ModelManifest manifestFromJson(const nlohmann::json& json, const std::string& source);
+
+// A model ready to run: modules in eval mode, weights loaded.
+struct LoadedModel {
+    std::filesystem::path dir;
+    ModelManifest manifest;
+    model::MoCmae mocmae{nullptr};
+    model::Ccdit ccdit{nullptr};
+    model::ControlNet controlnet{nullptr};  // null without a ControlNet
+    std::shared_ptr<const text::TextEncoder> textEncoder;
+    NormalizationStats featureStats;
+};
+
+LoadedModel loadModelDirectory(const std::filesystem::path& dir);
+
+// What a training run hands over to be packaged.
+struct ModelDirectoryContents {
+    ModelManifest manifest;
+    NamedTensors mocmae, ccdit, controlnet, textEncoder;
+    std::optional<text::WordVocabulary> vocabulary;  // kind "default"
+    NormalizationStats featureStats;
+    std::string modelCard;
+    bool storeHalf = false;  // float16 storage (the loader widens to float32)
+};
+
+// Writes into a temporary sibling folder, then renames it over `dir` (replacing a previous model).
+void writeModelDirectory(const std::filesystem::path& dir, const ModelDirectoryContents& contents);
+
+}  // namespace come

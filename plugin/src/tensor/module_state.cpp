@@ -1,0 +1,44 @@
+#include "tensor/module_state.hpp"
+
+#include <set>
+#include <stdexcept>
+
+namespace come {
+
+NamedTensors moduleState(const torch::nn::Module& module, const std::string& prefix) {
+    NamedTensors out;
+    for (const auto& p : module.named_parameters(/*recurse=*/true))
+        out.emplace_back(prefix + p.key(), p.value().detach());
+    for (const auto& b : module.named_buffers(/*recurse=*/true))
+        out.emplace_back(prefix + b.key(), b.value().detach());
+    return out;
+}
+
+void loadModuleState(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
+                     const std::string& source, const std::string& prefix) {
+    torch::NoGradGuard noGrad;
+    std::set<std::string> used;
+    auto assign = [&](const std::string& name, torch::Tensor& target) {
+        const std::string key = prefix + name;
+        auto it = tensors.find(key);
+        if (it == tensors.end())
+            throw std::runtime_error(source + ": tensor '" + key + "' is missing");
+        const torch::Tensor& value = it->second;
+        if (value.sizes() != target.sizes())
+            throw std::runtime_error(source + ": tensor '" + key + "' has shape " +
+                                     c10::str(value.sizes()) + ", the model expects " +
+                                     c10::str(target.sizes()));
+        if (!value.is_floating_point() && target.is_floating_point())
+            throw std::runtime_error(source + ": tensor '" + key + "' is not floating point");
+        target.copy_(value.to(target.dtype()));
+        used.insert(key);
+    };
+    for (auto& p : module.named_parameters(true)) assign(p.key(), p.value());
+    for (auto& b : module.named_buffers(true)) assign(b.key(), b.value());
+    for (const auto& [name, value] : tensors) {
+        if (name.rfind(prefix, 0) == 0 && !used.count(name))
+            throw std::runtime_error(source + ": tensor '" + name + "' is not part of the model");
+    }
+}
+
+}  // namespace come

@@ -1,0 +1,18 @@
+#pragma once
+// A module's weights as named tensors (parameters and buffers under their registered names),
+// and a strict loader: every tensor the module has must be present with the same shape, and no
+// tensor may be left over. The first problem is reported with the source and the tensor's name.
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+
+#include "tensor/safetensors_torch.hpp"
+
+namespace come {
+
+NamedTensors moduleState(const torch::nn::Module& module, const std::string& prefix = "");
+void loadModuleState(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
+                     const std::string& source, const std::string& prefix = "");
+
+}  // namespace come
