@@ -1,0 +1,9 @@
+# Characters, joint maps, retargeting, foot lock, resampling, GLB and BVH export.
+come_add_test(NAME test_export_unit LABEL unit
+    SOURCES joint_map_test.cpp gltf_malformed_test.cpp resample_test.cpp test_rigs.cpp
+    LIBS come_skeleton)
+come_add_test(NAME test_export_data LABEL data
+    SOURCES retarget_test.cpp export_files_test.cpp foot_lock_test.cpp test_rigs.cpp
+    LIBS come_skeleton)
+target_compile_definitions(test_export_data PRIVATE
+    COME_GLTF_VALIDATOR_SCRIPT="${PROJECT_SOURCE_DIR}/tools/validate_gltf.js")
