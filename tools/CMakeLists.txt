@@ -8,6 +8,7 @@ come_area_library(come_eval DIRS "${COME_TOOLS_SRC}/eval" DEPS come_train come_r
     INCLUDES ${COME_TOOLS_SRC})
 come_use_torch_pch(come_train)
 come_use_torch_pch(come_eval)
+include("${COME_TOOLS_SRC}/train/train.cmake")  # c10d backends for distributed training
 
 # Subcommands register themselves (tools/come/command.hpp), so their objects are linked directly.
 file(GLOB COME_CLI_SOURCES CONFIGURE_DEPENDS "${COME_TOOLS_SRC}/come/*.cpp" "${COME_TOOLS_SRC}/come/commands/*.cpp")

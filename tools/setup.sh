@@ -10,6 +10,7 @@ packages=(
     libtorch-dev libopenblas0-openmp   # LibTorch 1.13; OpenBLAS makes its matrix products ~25x faster
     libglfw3-dev libglm-dev libimgui-dev libtinygltf-dev libassimp-dev nlohmann-json3-dev libstb-dev
     libgtest-dev
+    libgloo-dev                        # Gloo headers for LibTorch's c10d (distributed training)
     xvfb xauth libgl1-mesa-dri         # headless OpenGL for the viewer tests and screenshots
     assimp-utils                       # an independent reader the export tests check against
     nodejs npm                         # the Khronos glTF validator (npm package gltf-validator)

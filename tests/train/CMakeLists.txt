@@ -1,0 +1,17 @@
+# The generic training infrastructure (tools/train): all unit tests, no ../shared needed.
+add_executable(come_train_test_worker train_worker.cpp)
+target_link_libraries(come_train_test_worker PRIVATE come_train)
+target_include_directories(come_train_test_worker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+come_target_warnings(come_train_test_worker)
+come_use_torch_pch(come_train_test_worker)
+
+foreach(name lr_schedule ema optimizer checkpoint resume crash distributed training_log)
+    come_add_test(NAME test_train_${name} LABEL unit SOURCES ${name}_test.cpp LIBS come_train
+        TIMEOUT 300)
+    target_include_directories(test_train_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+foreach(name crash distributed)
+    add_dependencies(test_train_${name} come_train_test_worker)
+    target_compile_definitions(test_train_${name} PRIVATE
+        COME_TRAIN_WORKER="$<TARGET_FILE:come_train_test_worker>")
+endforeach()

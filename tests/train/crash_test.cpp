@@ -1,0 +1,106 @@
+// Crash safety: a training process that writes a checkpoint after every step is SIGKILLed at
+// random moments, again and again. After every kill the latest checkpoint loads and equals the
+// checkpoint an uninterrupted run wrote at that step; resuming finally ends bit-identical to
+// the uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "child_process.hpp"
+#include "support/shared_dir.hpp"
+#include "train/checkpoint.hpp"
+
+using namespace come::train;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kSteps = 150;
+
+std::vector<std::string> workerArgs(const fs::path& run, int keep, bool resume) {
+    std::vector<std::string> args{COME_TRAIN_WORKER,
+                                  "--run",
+                                  run.string(),
+                                  "--steps",
+                                  std::to_string(kSteps),
+                                  "--batch",
+                                  "8",
+                                  "--checkpoint-every",
+                                  "1",
+                                  "--keep",
+                                  std::to_string(keep),
+                                  "--width",
+                                  "160"};
+    if (resume) args.push_back("--resume");
+    return args;
+}
+
+void expectEqualFiles(const std::map<std::string, torch::Tensor>& a,
+                      const std::map<std::string, torch::Tensor>& b, const std::string& what) {
+    ASSERT_EQ(a.size(), b.size()) << what;
+    for (const auto& [name, t] : a) {
+        ASSERT_TRUE(b.count(name)) << what << " " << name;
+        EXPECT_TRUE(torch::equal(t, b.at(name))) << what << " " << name;
+    }
+}
+
+}  // namespace
+
+TEST(CrashSafety, SigkillDuringCheckpointWritesNeverLosesTheLatest) {
+    const auto dir = come::test::scratchDir("train_crash");
+    // The uninterrupted reference, keeping every checkpoint.
+    auto ref = come::test::spawnChild(workerArgs(dir / "reference", kSteps + 1, false));
+    ASSERT_TRUE(come::test::exitedCleanly(come::test::waitChild(ref, 120000)));
+    CheckpointStore refStore(dir / "reference" / "checkpoints", kSteps + 1);
+    ASSERT_EQ(refStore.list().size(), static_cast<size_t>(kSteps));
+
+    const auto run = dir / "killed";
+    CheckpointStore store(run / "checkpoints", 3);
+    std::mt19937 rng(20240521);
+    int kills = 0, midWrite = 0;
+    int64_t lastStep = -1;
+    const auto start = std::chrono::steady_clock::now();
+    while (kills < 40 && std::chrono::steady_clock::now() - start < std::chrono::seconds(18)) {
+        auto child = come::test::spawnChild(workerArgs(run, 3, true));
+        ASSERT_GT(child.pid, 0);
+        const bool ready = come::test::waitForLine(child, "ready", 30000);
+        if (ready) {
+            std::this_thread::sleep_for(std::chrono::microseconds(rng() % 120000));
+            ::kill(child.pid, SIGKILL);
+        }
+        const int status = come::test::waitChild(child, 30000);
+        if (!ready || !WIFSIGNALED(status)) break;  // it finished before the kill
+        ++kills;
+        // Evidence that the kill landed inside a checkpoint write.
+        for (const auto& e : fs::directory_iterator(run / "checkpoints"))
+            if (e.path().filename().string().rfind(".tmp-", 0) == 0) {
+                ++midWrite;
+                break;
+            }
+        std::optional<LoadedCheckpoint> latest;
+        ASSERT_NO_THROW(latest = store.loadLatest()) << "after kill " << kills;
+        if (!latest) continue;  // killed before the first checkpoint completed
+        ASSERT_GE(latest->step, lastStep) << "the latest checkpoint went backwards";
+        lastStep = latest->step;
+        const auto expected =
+            CheckpointStore::load(refStore.dir() / CheckpointStore::folderName(latest->step));
+        for (const auto& file : {"model", "ema", "optimizer"})
+            expectEqualFiles(latest->tensorFiles.at(file), expected.tensorFiles.at(file),
+                             "step " + std::to_string(latest->step) + " " + file);
+        EXPECT_EQ(latest->state["optimizer_steps"], expected.state["optimizer_steps"]);
+        EXPECT_EQ(latest->state["sampler"], expected.state["sampler"]);
+        // Every checkpoint folder present is complete, not only the latest.
+        for (const auto& [step, folder] : store.list())
+            ASSERT_NO_THROW(CheckpointStore::load(folder));
+    }
+    std::printf("[ crash    ] %d kills, %d inside a checkpoint write, reached step %lld of %d\n",
+                kills, midWrite, static_cast<long long>(lastStep), kSteps);
+    EXPECT_GE(kills, 5);
+    EXPECT_GE(midWrite, 1);  // most of each step's time is the checkpoint write
+
+    auto finish = come::test::spawnChild(workerArgs(run, 3, true));
+    ASSERT_TRUE(come::test::exitedCleanly(come::test::waitChild(finish, 120000)));
+    expectEqualFiles(come::loadTensors(run / "final-rank0.safetensors", false),
+                     come::loadTensors(dir / "reference" / "final-rank0.safetensors", false),
+                     "final weights");
+}

@@ -1,0 +1,288 @@
+#include "train/stages/ccdit_stage.hpp"
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include "come/skeleton/progress.hpp"
+#include "diffusion/forward_process.hpp"
+#include "diffusion/loss_weighting.hpp"
+#include "diffusion/noise_schedule.hpp"
+#include "model/ccdit.hpp"
+#include "train/rng_state.hpp"
+#include "train/stages/motion_batches.hpp"
+#include "train/stages/packaging.hpp"
+#include "train/stages/stage_config.hpp"
+#include "train/stages/text_stage.hpp"
+
+namespace come::stages {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+train::TrainConfig ccditTrainDefaults(const std::string& base) {
+    train::TrainConfig t;  // the paper's: AdamW, lr 1e-4, warm-up 100, cosine, EMA 0.999
+    t.lr = 1e-4;
+    t.warmupSteps = 100;
+    t.batchSize = 64;
+    t.steps = 183000;  // ~500 epochs of HumanML3D at batch 64
+    t.valEvery = 1000;
+    t.checkpointEvery = 1000;
+    if (base == "embedded") {
+        t.steps = 20000;
+        t.lr = 2e-4;
+        t.valEvery = 500;
+        t.checkpointEvery = 250;
+    } else if (base == "tiny") {
+        t.batchSize = 8;
+        t.lr = 2e-3;
+        t.warmupSteps = 10;
+        t.steps = 150;
+        t.emaDecay = 0.9;
+        t.valEvery = 50;
+        t.checkpointEvery = 50;
+        t.logEvery = 10;
+    }
+    return t;
+}
+
+diffusion::NoiseScheduleConfig scheduleFor(const model::CcditConfig& c) {
+    diffusion::NoiseScheduleConfig s;
+    s.numTrainTimesteps = c.numTrainTimesteps;
+    s.zeroTerminalSnr = c.zeroTerminalSnr;
+    return s;
+}
+
+// One diffusion training example set: per-clip timestep, noise and condition dropout drawn from
+// the clip's own generator.
+struct DiffusionDraws {
+    torch::Tensor timesteps;  // (B) long
+    torch::Tensor noise;      // (B, N, C)
+    std::vector<bool> drop;
+};
+
+DiffusionDraws drawDiffusion(const std::function<torch::Generator(int64_t)>& generatorOf,
+                             int64_t batch, int64_t tokens, int64_t maxTokens, int64_t channels,
+                             int64_t numTimesteps, double dropProbability) {
+    DiffusionDraws d;
+    std::vector<int64_t> ts;
+    std::vector<torch::Tensor> noise;
+    for (int64_t i = 0; i < batch; ++i) {
+        auto g = generatorOf(i);
+        d.drop.push_back(torch::rand({1}, g).item<double>() < dropProbability);
+        ts.push_back(torch::randint(0, numTimesteps, {1}, g).item<int64_t>());
+        // Always the full length, so a clip's noise does not depend on its batch's longest clip.
+        noise.push_back(torch::randn({maxTokens, channels}, g).narrow(0, 0, tokens));
+    }
+    d.timesteps = torch::tensor(ts, torch::kLong);
+    d.noise = torch::stack(noise);
+    return d;
+}
+
+}  // namespace
+
+torch::Tensor diffusionLossWeights(const model::CcditConfig& config, const torch::Tensor& snr) {
+    if (!config.useStableMinSnr) return torch::ones_like(snr);
+    diffusion::LossWeightConfig w;
+    w.gamma = config.minSnrGamma;
+    w.phi = config.minSnrPhi;
+    // Eq. 9 is the weight of the v loss. |v err|^2 = (1 + SNR) |x0 err|^2 and
+    // |eps err|^2 = SNR |x0 err|^2, so the same weighting in x0 terms is w_v (1 + SNR) for an x0
+    // target and w_v (1 + SNR) / SNR = min(1, gamma / SNR) (SNR + 1) / (SNR + phi) for epsilon.
+    const auto wv = diffusion::lossWeights(w, snr);
+    if (config.target == "v") return wv;
+    if (config.target == "x0") return wv * (1.0 + snr);
+    w.kind = diffusion::LossWeighting::MinSnr;  // min(1, gamma / SNR), 1 at SNR = 0
+    return diffusion::lossWeights(w, snr) * (snr + 1.0) / (snr + config.minSnrPhi);
+}
+
+nlohmann::json CcditStageConfig::toJson() const {
+    return {{"stage", "ccdit"},
+            {"base", base},
+            {"model", model::toJson(model)},
+            {"train", train.toJson()}};
+}
+
+CcditStageConfig CcditStageConfig::byName(const std::string& name) {
+    CcditStageConfig c;
+    c.base = name;
+    c.model = model::modelConfigByName(name).ccdit;
+    c.train = ccditTrainDefaults(name);
+    return c;
+}
+
+CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const std::string& source) {
+    requireKnownKeys(json, {"stage", "base", "model", "train"}, source);
+    if (json.contains("stage") && json["stage"] != "ccdit")
+        throw std::runtime_error(source + ": stage: must be \"ccdit\"");
+    const std::string base = json.contains("base") && json["base"].is_string()
+                                 ? json["base"].get<std::string>()
+                                 : std::string("embedded");
+    CcditStageConfig c = byName(base);
+    c.model = model::ccditConfigFromJson(
+        mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
+                       source + ": model"),
+        source + ": model");
+    model::validate(c.model);
+    c.train = train::TrainConfig::fromJson(
+        mergeOverrides(c.train.toJson(), json.value("train", nlohmann::json()), source + ": train"),
+        source + ": train");
+    c.train.validate();
+    return c;
+}
+
+LatentStats measureLatentStats(model::MoCmae mocmae, const MotionClips& data, int maxFrames) {
+    torch::NoGradGuard noGrad;
+    const int multiple = 1 << mocmae->config().downsampleLayers;
+    const int64_t channels = mocmae->config().latentDim;
+    auto sum = torch::zeros({channels}, torch::kDouble);
+    auto sumSq = torch::zeros({channels}, torch::kDouble);
+    double count = 0.0;
+    ProgressBar bar("latent stats", data.size());
+    for (int64_t begin = 0; begin < data.size(); begin += 32) {
+        std::vector<int64_t> idx;
+        for (int64_t i = begin; i < std::min(data.size(), begin + 32); ++i) idx.push_back(i);
+        const MotionBatch b = evaluationBatch(data, idx, maxFrames, multiple);
+        const auto enc = mocmae->encode(b.x, b.frameMask);
+        const auto z = enc.mean.to(torch::kDouble).reshape({-1, channels});
+        const auto m = enc.latentMask.reshape({-1});
+        const auto valid = z.index({m});
+        sum += valid.sum(0);
+        sumSq += valid.pow(2).sum(0);
+        count += static_cast<double>(valid.size(0));
+        bar.update(begin + static_cast<int64_t>(idx.size()));
+    }
+    bar.finish();
+    const auto mean = sum / count;
+    const auto var = (sumSq / count - mean.pow(2)).clamp_min(0.0);
+    LatentStats stats;
+    for (int64_t c = 0; c < channels; ++c) {
+        stats.mean.push_back(static_cast<float>(mean[c].item<double>()));
+        // A dead channel (constant) keeps unit scale instead of exploding.
+        const double s = std::sqrt(var[c].item<double>());
+        stats.std.push_back(static_cast<float>(s > 1e-6 ? s : 1.0));
+    }
+    return stats;
+}
+
+StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
+                       const StageOptions& options) {
+    CcditStageConfig config = configIn;
+    applyOverrides(config.train, options);
+    const MotionClips data = loadMotionClips(options.data, "train");
+    std::optional<MotionClips> val;
+    if (hasSplit(options.data, "val")) val = loadMotionClips(options.data, "val");
+    FrozenMocmae mocmae = loadMocmaeRun(runs.mocmae);
+    FrozenTextEncoder text = loadTextRun(runs.text);
+
+    // Dimensions fixed by the frozen stages.
+    config.model.latentDim = mocmae.config.latentDim;
+    const int64_t factor = int64_t{1} << mocmae.config.downsampleLayers;
+    config.model.maxLatentTokens = (mocmae.config.maxFrames + factor - 1) / factor;
+    config.model.sentenceDim = text.encoder->sentenceDim();
+    config.model.wordDim = text.encoder->wordDim();
+    config.model.maxWords = text.encoder->maxWords();
+    model::validate(config.model);
+    const int maxFrames = static_cast<int>(mocmae.config.maxFrames);
+    const int64_t channels = config.model.latentDim;
+
+    const LatentStats stats = measureLatentStats(mocmae.net, data, maxFrames);
+    const auto latentMean = torch::tensor(stats.mean).view({1, 1, channels});
+    const auto latentStd = torch::tensor(stats.std).view({1, 1, channels});
+    const diffusion::NoiseSchedule schedule(scheduleFor(config.model));
+    const auto snrTable = schedule.snrTable().to(torch::kFloat);
+    const auto prediction = diffusion::parsePredictionType(config.model.target);
+
+    train::seedEverything(config.train.seed);
+    model::Ccdit net(config.model);
+    train::Trainer trainer(config.train, *net, options.out);
+    nlohmann::json stage = config.toJson();
+    stage["mocmae_run"] = fs::absolute(runs.mocmae).string();
+    stage["text_run"] = fs::absolute(runs.text).string();
+    stage["latent_stats"] = {{"mean", stats.mean}, {"std", stats.std}};
+    trainer.setStageConfig(stage);
+    trainer.setDatasetSize(data.size());
+
+    // The loss of one batch; `generatorOf(i)` gives clip i's random stream.
+    auto diffusionLoss = [&](const MotionBatch& b,
+                             const std::function<torch::Generator(int64_t)>& generatorOf,
+                             double dropProbability, torch::Device device,
+                             torch::Tensor* plainMse) {
+        torch::Tensor z, latentMask;
+        {
+            torch::NoGradGuard noGrad;
+            const auto enc = mocmae.net->encode(b.x, b.frameMask);
+            latentMask = enc.latentMask;
+            z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
+        }
+        const int64_t batch = z.size(0), tokens = z.size(1);
+        const DiffusionDraws d =
+            drawDiffusion(generatorOf, batch, tokens, config.model.maxLatentTokens, channels,
+                          config.model.numTrainTimesteps, dropProbability);
+        std::vector<std::string> prompts = b.captions;
+        for (int64_t i = 0; i < batch; ++i)
+            if (d.drop[size_t(i)]) prompts[size_t(i)].clear();
+        const text::TextEncoding cond = text.encoder->encode(prompts);
+        const auto xt = diffusion::qSample(schedule, z, d.noise, d.timesteps);
+        const auto target =
+            diffusion::trainingTarget(prediction, schedule, z, d.noise, d.timesteps);
+        const auto pred =
+            net->forward(xt.to(device), d.timesteps.to(device), cond.sentence.to(device),
+                         cond.words.to(device), cond.wordMask.to(device), latentMask.to(device));
+        const auto m = latentMask.unsqueeze(-1).to(torch::kFloat).to(device);
+        const auto perClip = ((pred - target.to(device)).pow(2) * m).sum({1, 2}) /
+                             (m.sum({1, 2}) * double(channels));
+        const auto w =
+            diffusionLossWeights(config.model, snrTable.index_select(0, d.timesteps)).to(device);
+        if (plainMse) *plainMse = perClip.mean().detach();
+        return (w * perClip).mean();
+    };
+
+    trainer.onStep([&](train::StepContext& ctx) {
+        const MotionBatch b = trainingBatch(data, ctx.indices, ctx.seed, ctx.step, ctx.shardBegin,
+                                            maxFrames, static_cast<int>(factor));
+        torch::Tensor mse;
+        const auto loss = diffusionLoss(
+            b, [&](int64_t i) { return ctx.sampleGenerator(i); },
+            config.model.conditionDropProbability, ctx.device, &mse);
+        return train::Losses{{"loss", loss}, {"mse", mse}};
+    });
+    const MotionClips& valData = val ? *val : data;
+    trainer.onValidate([&](const train::ValContext& ctx) {
+        // Fixed draws (seeded by position only), so validation losses are comparable over time.
+        double loss = 0.0, mse = 0.0;
+        int64_t batches = 0;
+        for (int64_t begin = 0; begin < std::min<int64_t>(valData.size(), 256); begin += 32) {
+            std::vector<int64_t> idx;
+            for (int64_t i = begin; i < std::min(valData.size(), begin + 32); ++i) idx.push_back(i);
+            const MotionBatch b =
+                evaluationBatch(valData, idx, maxFrames, static_cast<int>(factor));
+            torch::Tensor m;
+            loss += diffusionLoss(
+                        b, [&](int64_t i) { return train::makeCpuGenerator(977 + begin + i); }, 0.0,
+                        ctx.device, &m)
+                        .item<double>();
+            mse += m.item<double>();
+            ++batches;
+        }
+        return train::Values{{"loss", loss / batches}, {"mse", mse / batches}};
+    });
+
+    StageResult result;
+    result.clips = data.size();
+    result.run = trainer.run({options.resume, options.maxStepsThisRun});
+    if (!result.run.stoppedEarly && trainer.distributed().isMain()) {
+        saveTensors(runWeightsPath(options.out), trainer.modelTensors(true),
+                    {{"stage", "ccdit"}, {"steps", std::to_string(result.run.endStep)}});
+        PackageInputs inputs;
+        inputs.mocmaeRun = runs.mocmae;
+        inputs.textRun = runs.text;
+        inputs.ccditRun = options.out;
+        inputs.data = options.data;
+        packageModel(inputs, options.out / "model");
+    }
+    return result;
+}
+
+}  // namespace come::stages
