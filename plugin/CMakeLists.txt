@@ -64,3 +64,27 @@ target_include_directories(come_header_check PRIVATE "${CMAKE_CURRENT_SOURCE_DIR
 set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_c.c" PROPERTIES
     COMPILE_OPTIONS "-std=c99;-pedantic")
 target_compile_options(come_header_check PRIVATE -Wall -Wextra -Werror -Wpedantic)
+
+# Install: libcome.so, the public headers and a CMake package (find_package(come) -> come::come).
+if(TARGET come_plugin)
+    include(GNUInstallDirs)
+    include(CMakePackageConfigHelpers)
+    set_target_properties(come_plugin PROPERTIES EXPORT_NAME come)
+    # An engine links libcome alone: every dependency is resolved inside it or by its runpath.
+    set_target_properties(come_plugin PROPERTIES INSTALL_RPATH "$ORIGIN")
+    target_link_options(come_plugin PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+    install(TARGETS come_plugin EXPORT comeTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    install(FILES include/come/come.h include/come/come.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/come)
+    install(EXPORT comeTargets NAMESPACE come:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)
+    configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/comeConfig.cmake.in"
+        "${CMAKE_CURRENT_BINARY_DIR}/comeConfig.cmake"
+        INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)
+    write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/comeConfigVersion.cmake"
+        VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+    install(FILES "${CMAKE_CURRENT_BINARY_DIR}/comeConfig.cmake"
+        "${CMAKE_CURRENT_BINARY_DIR}/comeConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)
+endif()

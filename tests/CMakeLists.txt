@@ -29,7 +29,8 @@ function(come_add_test)
     gtest_discover_tests(${ARG_NAME}
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
         PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
-        ENVIRONMENT "COME_SHARED_DIR=${COME_SHARED_DIR};COME_BIN_DIR=${PROJECT_BINARY_DIR}/bin"
+        # gtest_discover_tests splits list values, so the semicolon is escaped for its script.
+        ENVIRONMENT "COME_SHARED_DIR=${COME_SHARED_DIR}\\;COME_BIN_DIR=${PROJECT_BINARY_DIR}/bin"
         DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -1,0 +1,30 @@
+# The C ABI as engines use it: a plain-C host that dlopens libcome, and a separate project that
+# finds an installed libcome with find_package(come).
+if(NOT TARGET come_plugin)
+    return()
+endif()
+set(model_dir "${CMAKE_CURRENT_BINARY_DIR}/random-model")
+add_test(NAME abi.make_random_model
+    COMMAND come_cli make-random-model --out "${model_dir}" --config tiny --seed 7)
+set_tests_properties(abi.make_random_model PROPERTIES FIXTURES_SETUP abi_model LABELS unit)
+
+add_executable(abi_host abi_host.c)
+set_target_properties(abi_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(abi_host PRIVATE "${PROJECT_SOURCE_DIR}/plugin/include")
+target_compile_options(abi_host PRIVATE -Wall -Wextra -Werror -pedantic)
+target_compile_definitions(abi_host PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(abi_host PRIVATE ${CMAKE_DL_LIBS} Threads::Threads m)
+add_dependencies(abi_host come_plugin)
+add_test(NAME abi.dlopen_host
+    COMMAND abi_host $<TARGET_FILE:come_plugin> "${model_dir}" "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(abi.dlopen_host PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit TIMEOUT 600)
+
+add_test(NAME abi.find_package_example
+    COMMAND ${CMAKE_COMMAND}
+        -DBUILD_DIR=${PROJECT_BINARY_DIR}
+        -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/plugin/examples/minimal_host
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find-package
+        -DMODEL_DIR=${model_dir}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package_example.cmake)
+set_tests_properties(abi.find_package_example PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit
+    TIMEOUT 600)
