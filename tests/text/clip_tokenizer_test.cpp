@@ -87,10 +87,11 @@ TEST_F(ClipTokenizerGolden, EveryCaseMatchesExactly) {
         EXPECT_EQ(tokens, c.at("tokens_77").get<std::vector<int32_t>>());
         const auto eot = std::max_element(tokens.begin(), tokens.end()) - tokens.begin();
         EXPECT_EQ(eot, c.at("eot_index").get<int64_t>());
-        if (c.at("raises_without_truncate").get<bool>())
+        if (c.at("raises_without_truncate").get<bool>()) {
             EXPECT_THROW(tokenizer_->tokenize(text, 77, false), std::runtime_error);
-        else
+        } else {
             EXPECT_EQ(tokenizer_->tokenize(text, 77, false), tokens);
+        }
     }
 }
 
