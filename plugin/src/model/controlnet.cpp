@@ -97,7 +97,7 @@ ControlNet makeControlNet(Ccdit ccdit, const ControlNetConfig& config) {
     ControlNet net(ccdit->config(), config);
     net->copyFrom(ccdit);
     // Follow the source's device and dtype.
-    const torch::Tensor& reference = ccdit->parameters().front();
+    const torch::Tensor reference = ccdit->parameters().front();
     net->to(reference.device(), reference.scalar_type());
     return net;
 }

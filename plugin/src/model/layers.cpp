@@ -35,7 +35,7 @@ TimestepEmbedderImpl::TimestepEmbedderImpl(int64_t frequencyDim, int64_t width)
 }
 
 torch::Tensor TimestepEmbedderImpl::forward(const torch::Tensor& t) {
-    const auto& weight = mlp_->parameters().front();
+    const torch::Tensor weight = mlp_->parameters().front();
     return mlp_(sinusoidalEmbedding(t, frequencyDim_).to(weight.scalar_type()));
 }
 

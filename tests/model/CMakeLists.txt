@@ -1,0 +1,5 @@
+come_add_test(NAME test_model_config LABEL unit SOURCES config_test.cpp LIBS come_model)
+come_add_test(NAME test_model_mocmae LABEL unit SOURCES mocmae_test.cpp LIBS come_model)
+come_add_test(NAME test_model_ccdit LABEL unit SOURCES ccdit_test.cpp LIBS come_model)
+come_add_test(NAME test_model_controlnet LABEL unit SOURCES controlnet_test.cpp LIBS come_model)
+come_add_test(NAME test_model_flops LABEL unit SOURCES flops_test.cpp LIBS come_model)

@@ -1,0 +1,41 @@
+#pragma once
+// Helpers shared by the model tests.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <string>
+
+namespace come::model::test {
+
+// Gives every all-zero parameter (AdaLN-Zero, zero-init heads, ControlNet zero linears) small
+// random values, so outputs and gradients are not trivially zero.
+inline void perturbZeroParameters(torch::nn::Module& module, double stddev = 0.05) {
+    torch::NoGradGuard noGrad;
+    for (auto& p : module.parameters(true))
+        if (p.abs().max().item<double>() == 0.0) p.add_(torch::randn_like(p) * stddev);
+}
+
+// Every parameter received a defined, finite, non-zero gradient.
+inline void expectAllGradients(torch::nn::Module& module) {
+    for (const auto& p : module.named_parameters(true)) {
+        const torch::Tensor& g = p.value().grad();
+        ASSERT_TRUE(g.defined()) << "no gradient reached " << p.key();
+        const double norm = g.norm().item<double>();
+        EXPECT_TRUE(std::isfinite(norm)) << p.key();
+        EXPECT_GT(norm, 0.0) << "zero gradient at " << p.key();
+    }
+}
+
+inline double maxAbsDiff(const torch::Tensor& a, const torch::Tensor& b) {
+    return (a - b).abs().max().item<double>();
+}
+
+// Masks with the given valid prefix lengths.
+inline torch::Tensor prefixMask(const std::vector<int64_t>& lengths, int64_t total) {
+    torch::Tensor mask = torch::zeros({static_cast<int64_t>(lengths.size()), total}, torch::kBool);
+    for (size_t i = 0; i < lengths.size(); ++i)
+        mask[static_cast<int64_t>(i)].slice(0, 0, lengths[i]).fill_(true);
+    return mask;
+}
+
+}  // namespace come::model::test
