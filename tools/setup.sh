@@ -16,6 +16,15 @@ packages=(
     nodejs npm                         # the Khronos glTF validator (npm package gltf-validator)
 )
 
+deps_only=0
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --deps-only) deps_only=1; shift ;;
+        --with-test-tools) packages+=(blender); shift ;;
+        *) break ;;
+    esac
+done
+
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -35,7 +44,7 @@ if [ ! -x tools/node_modules/.bin/gltf_validator ] && command -v npm >/dev/null;
         echo "setup: warning: npm could not install gltf-validator; its tests will skip"
 fi
 
-if [ "${1:-}" = "--deps-only" ]; then
+if ((deps_only)); then
     exit 0
 fi
 

@@ -3,5 +3,5 @@
 # Safe to re-run. Environment: BUILD_DIR (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh
+tools/setup.sh --with-test-tools
 ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure -j"$(nproc)"
