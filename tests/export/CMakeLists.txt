@@ -2,6 +2,8 @@
 come_add_test(NAME test_export_unit LABEL unit
     SOURCES joint_map_test.cpp gltf_malformed_test.cpp resample_test.cpp test_rigs.cpp
     LIBS come_skeleton)
+# Assimp's own exporters write the COLLADA and FBX files these tests read back.
+come_add_test(NAME test_export_assimp LABEL unit SOURCES assimp_test.cpp LIBS come_skeleton assimp::assimp)
 come_add_test(NAME test_export_data LABEL data
     SOURCES retarget_test.cpp export_files_test.cpp foot_lock_test.cpp test_rigs.cpp
     LIBS come_skeleton)
