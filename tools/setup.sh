@@ -13,7 +13,6 @@ packages=(
     libgloo-dev                        # Gloo headers for LibTorch's c10d (distributed training)
     xvfb xauth libgl1-mesa-dri         # headless OpenGL for the viewer tests and screenshots
     assimp-utils                       # an independent reader the export tests check against
-    nodejs npm                         # the Khronos glTF validator (npm package gltf-validator)
 )
 
 deps_only=0
@@ -24,6 +23,9 @@ while [ $# -gt 0 ]; do
         *) break ;;
     esac
 done
+
+# Node.js runs the Khronos glTF validator (npm package gltf-validator); machines here have it.
+command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -38,9 +40,9 @@ if ((${#missing[@]})); then
 fi
 
 # The glTF validator, installed once into tools/node_modules (npm registry).
-if [ ! -x tools/node_modules/.bin/gltf_validator ] && command -v npm >/dev/null; then
+if [ ! -f tools/node_modules/gltf-validator/package.json ] && command -v npm >/dev/null; then
     echo "setup: installing gltf-validator (npm)"
-    (cd tools && npm install --no-audit --no-fund --silent gltf-validator@2 >/dev/null) ||
+    (cd tools && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 >/dev/null) ||
         echo "setup: warning: npm could not install gltf-validator; its tests will skip"
 fi
 
