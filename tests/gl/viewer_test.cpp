@@ -1,0 +1,233 @@
+// come-viewer end to end: headless runs under xvfb-run (Mesa), checked on real pixels of the
+// screenshots (character where the viewer's own camera puts it, panels, the drawn trajectory)
+// and on the files a scripted session exports.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+
+#include "camera.hpp"
+#include "come/skeleton/character_gltf.hpp"
+#include "come/skeleton/features.hpp"
+#include "come/skeleton/npy.hpp"
+#include "support/shared_dir.hpp"
+
+namespace fs = std::filesystem;
+using come::viewer::framingCamera;
+
+namespace {
+
+constexpr int kWidth = 1280, kHeight = 720;
+
+struct Png {
+    int width = 0, height = 0;
+    std::unique_ptr<unsigned char, void (*)(void*)> data{nullptr, stbi_image_free};
+    glm::ivec3 at(int x, int y) const {
+        const unsigned char* p = data.get() + (size_t(y) * size_t(width) + size_t(x)) * 3;
+        return {p[0], p[1], p[2]};
+    }
+};
+
+Png readPng(const fs::path& path) {
+    Png png;
+    int channels = 0;
+    png.data.reset(stbi_load(path.string().c_str(), &png.width, &png.height, &channels, 3));
+    if (!png.data) ADD_FAILURE() << "cannot read " << path;
+    return png;
+}
+
+fs::path viewerBinary() {
+    const char* dir = std::getenv("COME_BIN_DIR");
+    return fs::path(dir && *dir ? dir : (come::test::binaryDir() / "bin").string()) / "come-viewer";
+}
+
+bool haveXvfb() {
+    return std::system("command -v xvfb-run > /dev/null 2>&1") == 0;
+}
+
+// Runs come-viewer under a fresh X server; returns the exit status and fills `output`.
+int runViewer(const std::string& args, std::string& output) {
+    const std::string command = "xvfb-run -a -s \"-screen 0 1280x720x24\" " +
+                                viewerBinary().string() + " " + args + " 2>&1";
+    output.clear();
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return -1;
+    char buffer[4096];
+    while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+    const int status = pclose(pipe);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
+
+int difference(const glm::ivec3& a, const glm::ivec3& b) {
+    return std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z);
+}
+
+bool isPanel(const glm::ivec3& c) {
+    return c.x < 45 && c.y < 45 && c.z < 50;
+}
+bool isTrajectoryOrange(const glm::ivec3& c) {
+    return c.x > 200 && c.y > 90 && c.y < 190 && c.z < 80;
+}
+
+class ViewerTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (!haveXvfb()) GTEST_SKIP() << "xvfb-run not installed; skipping the viewer tests";
+        ASSERT_TRUE(fs::exists(viewerBinary())) << viewerBinary() << " missing (build come_viewer)";
+    }
+};
+
+std::string q(const fs::path& p) {
+    return "\"" + p.string() + "\"";
+}
+
+}  // namespace
+
+TEST_F(ViewerTest, ClipScreenshotShowsCharacterPanelsAndTrajectory) {
+    COME_REQUIRE_SHARED(clip, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const fs::path dir = come::test::scratchDir("viewer_shot");
+    const come::JointClip joints = come::jointsFromFeatures(come::readFeatureClip(clip));
+    ASSERT_GT(joints.frames, 40);
+    const int frame = 40;
+    const glm::vec3 pelvis = joints.at(frame, come::kPelvis);
+    const come::viewer::Camera camera = framingCamera(pelvis);
+
+    // The simplest form: --clip --frame --screenshot.
+    std::string out;
+    ASSERT_EQ(
+        runViewer("--headless --clip " + q(clip) + " --frame 40 --screenshot " + q(dir / "a.png"),
+                  out),
+        0)
+        << out;
+    // The same frame with the character and overlays hidden, then a drawn trajectory.
+    const glm::vec3 t0 = glm::vec3(pelvis.x - 0.8f, 0.02f, pelvis.z - 0.8f),
+                    t1 = glm::vec3(pelvis.x + 0.8f, 0.02f, pelvis.z - 0.8f);
+    const std::string script =
+        "[{\"action\": \"load_clip\", \"path\": " + q(clip) +
+        "}, {\"action\": \"scrub\", \"frame\": 40}, {\"action\": \"frame_camera\"},"
+        " {\"action\": \"show\", \"character\": false, \"skeleton\": false,"
+        " \"root_path\": false, \"contacts\": false},"
+        " {\"action\": \"screenshot\", \"path\": " +
+        q(dir / "b.png") +
+        "},"
+        " {\"action\": \"trajectory\", \"points\": [[" +
+        std::to_string(t0.x) + ", " + std::to_string(t0.z) + "], [" + std::to_string(t1.x) + ", " +
+        std::to_string(t1.z) +
+        "]]},"
+        " {\"action\": \"screenshot\", \"path\": " +
+        q(dir / "c.png") + "}]";
+    writeText(dir / "shot.json", script);
+    ASSERT_EQ(runViewer("--headless --script " + q(dir / "shot.json"), out), 0) << out;
+
+    const Png a = readPng(dir / "a.png"), b = readPng(dir / "b.png"), c = readPng(dir / "c.png");
+    ASSERT_EQ(a.width, kWidth);
+    ASSERT_EQ(a.height, kHeight);
+    ASSERT_EQ(b.width, kWidth);
+    ASSERT_EQ(c.width, kWidth);
+
+    // The character: where the camera projects the pelvis, spine and chest, the shot with the
+    // character differs from the one without it.
+    for (int joint : {int(come::kPelvis), int(come::kSpine2), int(come::kSpine3)}) {
+        const auto p = camera.project(joints.at(frame, joint), kWidth, kHeight);
+        ASSERT_TRUE(p.has_value());
+        const int x = int(p->x), y = int(p->y);
+        ASSERT_TRUE(x > 400 && x < 940 && y > 10 && y < 600)
+            << "joint " << joint << " at " << x << "," << y;
+        EXPECT_GT(difference(a.at(x, y), b.at(x, y)), 40)
+            << "joint " << joint << " at " << x << "," << y;
+    }
+    // The sky above the horizon, between the panels, is the background colour in both shots
+    // (0.30, 0.34, 0.40).
+    const glm::ivec3 sky(77, 87, 102);
+    EXPECT_LT(difference(a.at(660, 40), sky), 8);
+    EXPECT_LT(difference(b.at(660, 40), sky), 8);
+
+    // The panels: the prompt panel's right margin and the timeline's top band are panel-dark.
+    int dark = 0, total = 0;
+    for (int y = 60; y < 560; y += 5, ++total) dark += isPanel(a.at(384, y));
+    EXPECT_GT(dark, total * 8 / 10) << dark << " of " << total;
+    dark = total = 0;
+    for (int x = 420; x < 1250; x += 10, ++total) dark += isPanel(a.at(x, kHeight - 14));
+    EXPECT_GT(dark, total * 8 / 10) << dark << " of " << total;
+    // ... and the scene between them is not.
+    EXPECT_FALSE(isPanel(a.at(660, 40)));
+
+    // The trajectory: orange near its projected midpoint in c, never in b.
+    const auto mid = camera.project((t0 + t1) * 0.5f, kWidth, kHeight);
+    ASSERT_TRUE(mid.has_value());
+    ASSERT_TRUE(mid->x > 400 && mid->x < 930 && mid->y > 190 && mid->y < 590)
+        << mid->x << "," << mid->y;
+    int orangeC = 0, orangeB = 0;
+    for (int dy = -4; dy <= 4; ++dy)
+        for (int dx = -4; dx <= 4; ++dx) {
+            orangeC += isTrajectoryOrange(c.at(int(mid->x) + dx, int(mid->y) + dy));
+            orangeB += isTrajectoryOrange(b.at(int(mid->x) + dx, int(mid->y) + dy));
+        }
+    EXPECT_GT(orangeC, 0);
+    EXPECT_EQ(orangeB, 0);
+}
+
+TEST_F(ViewerTest, ScriptedSessionExportsGlbAndBvhFromTheDatasetBrowser) {
+    COME_REQUIRE_SHARED(clip, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const fs::path dir = come::test::scratchDir("viewer_export");
+    const fs::path data = dir / "data";
+    fs::create_directories(data / "new_joint_vecs");
+    fs::create_directories(data / "texts");
+    fs::copy_file(clip, data / "new_joint_vecs" / "012314.npy");
+    writeText(data / "texts" / "012314.txt",
+              "a person walks forward.#a/DET person/NOUN walk/VERB forward/ADV#0.0#0.0\n");
+    writeText(data / "test.txt", "012314\n");
+    const int frames = come::readFeatureClip(clip).frames;
+
+    const std::string script = "[{\"action\": \"open_dataset\", \"path\": " + q(data) +
+                               ", \"split\": \"test\"}, {\"action\": \"play_item\", \"index\": 0},"
+                               " {\"action\": \"scrub\", \"frame\": 10},"
+                               " {\"action\": \"export\", \"path\": " +
+                               q(dir / "out.glb") +
+                               "},"
+                               " {\"action\": \"export\", \"path\": " +
+                               q(dir / "out.bvh") + ", \"in_place\": true, \"foot_lock\": true}]";
+    writeText(dir / "export.json", script);
+    std::string out;
+    ASSERT_EQ(runViewer("--headless --script " + q(dir / "export.json"), out), 0) << out;
+    EXPECT_NE(out.find("out.glb"), std::string::npos) << out;
+
+    const come::GltfAnimated glb = come::loadAnimatedGltf((dir / "out.glb").string(), 20.0f);
+    EXPECT_FALSE(glb.character.meshes.empty());
+    EXPECT_GE(glb.character.skeleton.bones.size(), size_t(22));
+    EXPECT_NEAR(glb.animation.frames, frames, 1);
+    std::ifstream bvh(dir / "out.bvh");
+    std::string first;
+    std::getline(bvh, first);
+    EXPECT_EQ(first.rfind("HIERARCHY", 0), 0u) << first;
+}
+
+TEST_F(ViewerTest, ScriptErrorsNameTheActionAndGenerateExplainsWhyItIsUnavailable) {
+    const fs::path dir = come::test::scratchDir("viewer_errors");
+    writeText(dir / "bad.json", "[{\"action\": \"scrub\", \"frame\": \"forty\"}]");
+    std::string out;
+    EXPECT_NE(runViewer("--headless --script " + q(dir / "bad.json"), out), 0);
+    EXPECT_NE(out.find("action 0"), std::string::npos) << out;
+    EXPECT_NE(out.find("'frame'"), std::string::npos) << out;
+
+    writeText(
+        dir / "gen.json",
+        "[{\"action\": \"set_prompt\", \"text\": \"a person jumps\"}, {\"action\": \"generate\"}]");
+    EXPECT_NE(runViewer("--headless --script " + q(dir / "gen.json"), out), 0);
+    EXPECT_NE(out.find("no model loaded"), std::string::npos) << out;
+
+    writeText(dir / "deep.json", std::string(100, '[') + std::string(100, ']'));
+    EXPECT_NE(runViewer("--headless --script " + q(dir / "deep.json"), out), 0);
+    EXPECT_NE(out.find("nested"), std::string::npos) << out;
+}

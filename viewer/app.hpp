@@ -1,0 +1,119 @@
+#pragma once
+// The viewer's state and every user action. The panels and the headless script runner call the
+// same action functions, so a script exercises exactly the code paths the UI does.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "camera.hpp"
+#include "come/skeleton/dataset.hpp"
+#include "generation_session.hpp"
+#include "motion_take.hpp"
+#include "renderer.hpp"
+#include "skinned_mesh.hpp"
+#include "trajectory_tool.hpp"
+
+struct GLFWwindow;
+
+namespace come::viewer {
+
+struct AppOptions {
+    std::string clip, data, model, character = "builtin:mannequin";
+    std::string split = "test";
+};
+
+struct ExportOptions {
+    bool inPlace = false;
+    bool footLock = false;
+};
+
+class App {
+  public:
+    App(GLFWwindow* window, const AppOptions& options);
+    ~App();
+
+    // One frame: generation polling, playback, ImGui's NewFrame, panels, scene, ImGui draw data.
+    // `dt` in seconds (0 in scripted runs so that frames stay where scripts put them).
+    void frame(float dt);
+    float lastDrawMilliseconds() const { return drawMs_; }
+
+    // --- actions (UI and scripts) ---
+    void loadClip(const std::string& path);
+    void loadCharacter(const std::string& source);
+    void openDataset(const std::string& dir, const std::string& split);
+    void playDatasetItem(size_t index);
+    void setPrompt(const std::string& text);
+    void generate();  // throws with the reason when it cannot start
+    void cancelGeneration();
+    void waitForGeneration();  // blocks, then takes the result in
+    void setFrame(int frame);
+    void setPlaying(bool playing) { playing_ = playing; }
+    void selectTake(size_t index);
+    void addTrajectoryPoint(const glm::vec3& ground, float time);
+    void clearTrajectory() { trajectory_.clear(); }
+    void setTrajectoryMode(TrajectoryTool::Mode mode) { trajectory_.mode = mode; }
+    std::string exportCurrent(const std::string& path, const ExportOptions& options);
+    void setShow(bool character, bool skeleton, bool trajectory, bool contacts);
+    void setCamera(const Camera& camera) { camera_ = camera; }
+    void frameCurrentTake();  // the framing camera on the current take's frame
+
+    // --- state the runner and tests read ---
+    const Camera& camera() const { return camera_; }
+    int currentFrame() const;
+    const MotionTake* currentTake() const;
+    const std::vector<MotionTake>& takes() const { return takes_; }
+    const GenerationSession& generation() const { return generation_; }
+    const std::string& status() const { return status_; }
+    const TrajectoryTool& trajectory() const { return trajectory_; }
+
+  private:
+    void drawScene(int width, int height);
+    void drawPanels(int width, int height);
+    void promptPanel(int width, int height);
+    void timelinePanel(int width, int height);
+    void exportPanel(int width, int height);
+    void datasetPanel(int width, int height);
+    void handleMouse(int width, int height);
+    void takeGeneratedClips(std::vector<GeneratedClip> clips);
+    glm::vec3 takeOffset(size_t index) const;
+    GenerationRequest buildRequest() const;
+
+    GLFWwindow* window_;
+    Renderer renderer_;
+    CharacterRig rig_;
+    std::unique_ptr<SkinnedMesh> mesh_;
+    std::vector<MotionTake> takes_;
+    size_t current_ = 0;
+    bool sideBySide_ = true;
+    float time_ = 0.0f;
+    bool playing_ = true, loop_ = true;
+    float speed_ = 1.0f;
+    Camera camera_;
+    bool showCharacter_ = true, showSkeleton_ = true, showTrajectory_ = true, showContacts_ = true;
+
+    GenerationSession generation_;
+    std::string prompt_;
+    std::vector<std::string> history_;
+    std::vector<std::string> unknownWords_;
+    float seconds_ = 6.0f, cfg_ = 2.5f;
+    int steps_ = 10, sampler_ = 0, samples_ = 1;
+    unsigned long long seed_ = 1;
+
+    TrajectoryTool trajectory_;
+    bool drawingTrajectory_ = false, useTrajectory_ = true;
+
+    std::string exportPath_ = "motion.glb";
+    ExportOptions exportOptions_;
+    std::string exportMessage_;
+
+    std::string datasetDir_, datasetSplit_ = "test";
+    std::optional<MotionDataset> dataset_;
+    int datasetSelected_ = -1;
+
+    std::string status_;
+    float drawMs_ = 0.0f;
+    bool dragging_ = false;
+};
+
+}  // namespace come::viewer

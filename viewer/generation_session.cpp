@@ -1,0 +1,70 @@
+#include "generation_session.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace come::viewer {
+
+void GenerationSession::loadModel(const std::string& dir) {
+    try {
+        generator_ = Generator::load(dir);
+        reason_.clear();
+    } catch (const std::exception& e) {
+        generator_.reset();
+        reason_ = std::string("model not loaded: ") + e.what();
+    }
+}
+
+void GenerationSession::start(const GenerationRequest& request) {
+    if (!generator_) throw std::runtime_error("generate: " + reason_);
+    if (running()) throw std::runtime_error("generate: a generation is already running");
+    job_.reset();
+    auto generator = generator_;
+    auto result = std::make_shared<std::vector<GeneratedClip>>();
+    result_ = result;
+    lastError_.clear();
+    job_ = std::make_unique<Job>([generator, request, result](Job::Context& context) {
+        *result = generator->generate(request, [&context](int step, int steps) {
+            context.setProgress(steps > 0 ? float(step) / float(steps) : 0.0f);
+            return !context.cancelled();
+        });
+        context.setProgress(1.0f);
+    });
+}
+
+bool GenerationSession::running() const {
+    return job_ && job_->state() == Job::State::kRunning;
+}
+
+void GenerationSession::cancel() {
+    if (job_) job_->cancel();
+}
+
+std::optional<std::vector<GeneratedClip>> GenerationSession::poll() {
+    if (!job_ || running()) return std::nullopt;
+    const Job::State state = job_->state();
+    std::vector<GeneratedClip> clips;
+    if (state == Job::State::kDone) {
+        clips = std::move(*result_);
+    } else if (state == Job::State::kCancelled) {
+        lastError_ = "cancelled";
+    } else {
+        try {
+            if (auto error = job_->error()) std::rethrow_exception(error);
+            lastError_ = "generation failed";
+        } catch (const Cancelled&) {
+            lastError_ = "cancelled";
+        } catch (const std::exception& e) {
+            lastError_ = e.what();
+        }
+    }
+    job_.reset();
+    result_.reset();
+    return clips;
+}
+
+void GenerationSession::waitForJob() {
+    if (job_) job_->wait(std::chrono::milliseconds(-1));
+}
+
+}  // namespace come::viewer

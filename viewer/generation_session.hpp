@@ -1,0 +1,43 @@
+#pragma once
+// The viewer's link to come::Generator: the loaded model (or the reason there is none) and at
+// most one running come::Job. The UI thread only polls; the job's thread never touches GL.
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/generator.hpp"
+#include "runtime/job.hpp"
+
+namespace come::viewer {
+
+class GenerationSession {
+  public:
+    // Loads the model now; a failure is kept as the reason Generate is unavailable.
+    void loadModel(const std::string& dir);
+    bool hasModel() const { return generator_ != nullptr; }
+    const std::string& unavailableReason() const { return reason_; }
+    const Generator* generator() const { return generator_.get(); }
+
+    // Starts a job; throws when a job is running or no model is loaded (the message says why).
+    void start(const GenerationRequest& request);
+    bool running() const;
+    float progress() const { return job_ ? job_->progress() : 0.0f; }
+    void cancel();
+    // Once the job has finished: its clips (and clears it); nullopt while running or idle.
+    // A failed or cancelled job yields an empty vector and sets lastError().
+    std::optional<std::vector<GeneratedClip>> poll();
+    // Blocks until the running job ends (scripts' "wait").
+    void waitForJob();
+    const std::string& lastError() const { return lastError_; }
+
+  private:
+    std::shared_ptr<const Generator> generator_;
+    std::string reason_ = "no model loaded (start with --model DIR)";
+    std::unique_ptr<Job> job_;
+    std::shared_ptr<std::vector<GeneratedClip>> result_;
+    std::string lastError_;
+};
+
+}  // namespace come::viewer

@@ -1,0 +1,221 @@
+// The viewer's panels: prompt (with the trajectory tool), timeline, export and dataset browser.
+// Each widget calls an App action, the same one the headless scripts call.
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <random>
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include "app.hpp"
+
+namespace come::viewer {
+namespace {
+
+// Greys out what follows and shows why when `reason` is non-empty.
+struct Disabled {
+    explicit Disabled(bool disabled) : on(disabled) {
+        if (on) ImGui::BeginDisabled();
+    }
+    ~Disabled() {
+        if (on) ImGui::EndDisabled();
+    }
+    bool on;
+};
+
+void reasonText(const std::string& reason) {
+    if (!reason.empty()) ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.3f, 1.0f), "%s", reason.c_str());
+}
+
+void place(float x, float y, float w, float h) {
+    ImGui::SetNextWindowPos(ImVec2(x, y), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(w, h), ImGuiCond_Always);
+}
+
+constexpr ImGuiWindowFlags kPanelFlags =
+    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
+
+}  // namespace
+
+void App::drawPanels(int width, int height) {
+    promptPanel(width, height);
+    timelinePanel(width, height);
+    exportPanel(width, height);
+    datasetPanel(width, height);
+}
+
+void App::promptPanel(int, int height) {
+    place(10, 10, 380, float(std::max(200, height - 140)));
+    ImGui::Begin("Prompt", nullptr, kPanelFlags);
+    if (ImGui::InputTextMultiline("##prompt", &prompt_, ImVec2(-1, 70))) setPrompt(prompt_);
+    if (!unknownWords_.empty()) {
+        std::string words;
+        for (const auto& w : unknownWords_) words += (words.empty() ? "" : ", ") + w;
+        ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "unknown words: %s", words.c_str());
+    }
+    if (!history_.empty() && ImGui::BeginCombo("history", "(previous prompts)")) {
+        for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+            if (ImGui::Selectable(it->c_str())) setPrompt(*it);
+        ImGui::EndCombo();
+    }
+    if (generation_.hasModel() && ImGui::TreeNode("example prompts")) {
+        for (const auto& example : generation_.generator()->examplePrompts())
+            if (ImGui::Selectable(example.c_str())) setPrompt(example);
+        ImGui::TreePop();
+    }
+    ImGui::SliderFloat("seconds", &seconds_, float(kMinFrames) / kFps, float(kMaxFrames) / kFps,
+                       "%.1f");
+    ImGui::SliderFloat("CFG scale", &cfg_, 0.0f, 10.0f, "%.2f");
+    ImGui::SliderInt("steps", &steps_, 1, 100);
+    const char* samplers[] = {"dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"};
+    ImGui::Combo("sampler", &sampler_, samplers, 4);
+    ImGui::InputScalar("seed", ImGuiDataType_U64, &seed_);
+    ImGui::SameLine();
+    if (ImGui::Button("re-roll"))
+        seed_ = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
+    ImGui::SliderInt("samples", &samples_, 1, 4);
+    ImGui::Checkbox("side by side", &sideBySide_);
+
+    const bool running = generation_.running();
+    {
+        Disabled off(!generation_.hasModel() || running);
+        if (ImGui::Button("Generate", ImVec2(120, 0))) {
+            try {
+                generate();
+            } catch (const std::exception& e) {
+                status_ = e.what();
+            }
+        }
+    }
+    if (running) {
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel")) cancelGeneration();
+        ImGui::ProgressBar(generation_.progress(), ImVec2(-1, 0));
+    }
+    reasonText(generation_.unavailableReason());
+
+    ImGui::Separator();
+    ImGui::Text("Trajectory (pelvis path)");
+    const bool control = generation_.hasModel() && generation_.generator()->hasControlNet();
+    int mode = trajectory_.mode == TrajectoryTool::Mode::kStroke ? 0 : 1;
+    if (ImGui::RadioButton("draw path", mode == 0))
+        trajectory_.mode = TrajectoryTool::Mode::kStroke;
+    ImGui::SameLine();
+    if (ImGui::RadioButton("keyframes", mode == 1))
+        trajectory_.mode = TrajectoryTool::Mode::kKeyframes;
+    ImGui::Checkbox("edit on ground (LMB, shift = move)", &drawingTrajectory_);
+    if (ImGui::Button("undo point")) trajectory_.removeLast();
+    ImGui::SameLine();
+    if (ImGui::Button("clear")) trajectory_.clear();
+    ImGui::Text("%zu point(s)", trajectory_.points().size());
+    {
+        Disabled off(!control);
+        ImGui::Checkbox("use trajectory in Generate", &useTrajectory_);
+    }
+    if (!control)
+        reasonText(generation_.hasModel() ? "the loaded model has no ControlNet"
+                                          : "trajectory control needs a model with a ControlNet");
+    ImGui::Separator();
+    ImGui::Checkbox("character", &showCharacter_);
+    ImGui::SameLine();
+    ImGui::Checkbox("skeleton", &showSkeleton_);
+    ImGui::Checkbox("root path", &showTrajectory_);
+    ImGui::SameLine();
+    ImGui::Checkbox("foot contacts", &showContacts_);
+    ImGui::TextWrapped("%s", status_.c_str());
+    ImGui::End();
+}
+
+void App::timelinePanel(int width, int height) {
+    place(400, float(height - 120), float(std::max(200, width - 410)), 110);
+    ImGui::Begin("Timeline", nullptr, kPanelFlags);
+    const MotionTake* take = currentTake();
+    if (!take) {
+        ImGui::Text("no clip: open one with --clip, the dataset browser or Generate");
+        ImGui::End();
+        return;
+    }
+    if (ImGui::Button(playing_ ? "Pause" : "Play", ImVec2(60, 0))) playing_ = !playing_;
+    ImGui::SameLine();
+    ImGui::Checkbox("loop", &loop_);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(120);
+    ImGui::SliderFloat("speed", &speed_, 0.1f, 3.0f, "%.2fx");
+    ImGui::SameLine();
+    ImGui::Text("frame %d / %d   %.2f s / %.2f s", currentFrame(), take->frames() - 1, time_,
+                float(take->frames()) / kFps);
+    int frame = currentFrame();
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderInt("##scrub", &frame, 0, take->frames() - 1)) setFrame(frame);
+    if (takes_.size() > 1) {
+        for (size_t i = 0; i < takes_.size(); ++i) {
+            if (i) ImGui::SameLine();
+            char label[32];
+            std::snprintf(label, sizeof label, "sample %zu", i + 1);
+            if (ImGui::RadioButton(label, current_ == i)) selectTake(i);
+        }
+    }
+    ImGui::TextUnformatted(take->label.c_str());
+    ImGui::End();
+}
+
+void App::exportPanel(int width, int) {
+    place(float(width - 340), 10, 330, 170);
+    ImGui::Begin("Export", nullptr, kPanelFlags);
+    ImGui::InputText("path", &exportPath_);
+    ImGui::Checkbox("in place", &exportOptions_.inPlace);
+    ImGui::SameLine();
+    ImGui::Checkbox("foot lock", &exportOptions_.footLock);
+    Disabled off(currentTake() == nullptr);
+    const auto save = [this](const char* extension) {
+        std::string path = exportPath_;
+        const auto dot = path.find_last_of('.');
+        path = (dot == std::string::npos ? path : path.substr(0, dot)) + extension;
+        exportPath_ = path;
+        try {
+            exportCurrent(path, exportOptions_);
+        } catch (const std::exception& e) {
+            exportMessage_ = std::string("export failed: ") + e.what();
+        }
+    };
+    if (ImGui::Button("Export GLB")) save(".glb");
+    ImGui::SameLine();
+    if (ImGui::Button("Export BVH")) save(".bvh");
+    ImGui::TextWrapped("%s", exportMessage_.c_str());
+    ImGui::End();
+}
+
+void App::datasetPanel(int width, int height) {
+    place(float(width - 340), 190, 330, float(std::max(120, height - 320)));
+    ImGui::Begin("Dataset", nullptr, kPanelFlags);
+    ImGui::InputText("folder", &datasetDir_);
+    ImGui::InputText("split", &datasetSplit_);
+    if (ImGui::Button("Open")) {
+        try {
+            openDataset(datasetDir_, datasetSplit_);
+        } catch (const std::exception& e) {
+            status_ = e.what();
+        }
+    }
+    if (dataset_) {
+        ImGui::Text("%zu clips", dataset_->items.size());
+        ImGui::BeginChild("clips");
+        for (size_t i = 0; i < dataset_->items.size(); ++i) {
+            const auto& item = dataset_->items[i];
+            std::string line =
+                item.name + "  " + (item.texts.empty() ? "" : item.texts.front().caption);
+            if (ImGui::Selectable(line.c_str(), datasetSelected_ == int(i))) {
+                try {
+                    playDatasetItem(i);
+                } catch (const std::exception& e) {
+                    status_ = e.what();
+                }
+            }
+        }
+        ImGui::EndChild();
+    }
+    ImGui::End();
+}
+
+}  // namespace come::viewer
