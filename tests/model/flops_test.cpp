@@ -24,37 +24,43 @@ int64_t matrixWeights(torch::nn::Module& m, const std::string& prefix) {
 }  // namespace
 
 TEST(Flops, ReportForPaperAndEmbeddedConfigs) {
+    const int64_t frames = 196, tokens = 49, words = 20;
     for (const char* name : {"paper", "embedded"}) {
         const ModelConfig c = modelConfigByName(name);
-        MoCmae mocmae(c.mocmae);
-        Ccdit ccdit(c.ccdit);
-        ControlNet control(c.ccdit, c.controlnet);
-        const int64_t frames = 196, tokens = 49, words = 20;
         const double enc = mocmaeEncoderFlops(c.mocmae, frames);
         const double dec = mocmaeDecoderFlops(c.mocmae, frames);
         const double den = ccditFlops(c.ccdit, tokens, words);
         const double ctl = controlNetFlops(c.ccdit, c.controlnet, tokens, words);
         std::printf(
-            "%s: MoCMAE %.2f M params (encoder %.2f M, decoder %.2f M), ccDIT %.2f M, ControlNet "
-            "%.2f M\n  per forward at %lld frames / %lld words: encoder %.3f GFLOP, decoder %.3f "
-            "GFLOP, ccDIT %.3f GFLOP, ControlNet %.3f GFLOP; 10 steps + CFG + decode %.3f GFLOP\n",
-            name, parameterCount(*mocmae) / 1e6, parameterCount(*mocmae->encoder()) / 1e6,
-            parameterCount(*mocmae->decoder()) / 1e6, parameterCount(*ccdit) / 1e6,
-            parameterCount(*control) / 1e6, static_cast<long long>(frames),
-            static_cast<long long>(words), enc / 1e9, dec / 1e9, den / 1e9, ctl / 1e9,
-            (20 * den + dec) / 1e9);
-        // ccDIT: every weight matrix of the blocks is applied to every latent token (cross
-        // attention's k/v to the words instead), plus attention products.
-        const double blockWeights = static_cast<double>(matrixWeights(*ccdit, "blocks."));
-        EXPECT_GT(den, 2.0 * blockWeights * (tokens - 1) * 0.9);
-        EXPECT_LT(den, 2.0 * blockWeights * (tokens + words) * 1.5);
-        // Decoder: convolutions over the frames, dominated by the full-rate convs.
+            "%s per forward at %lld frames / %lld words: encoder %.3f GFLOP, decoder %.3f GFLOP, "
+            "ccDIT %.3f GFLOP, ControlNet %.3f GFLOP; 10 steps + CFG + decode %.3f GFLOP\n",
+            name, static_cast<long long>(frames), static_cast<long long>(words), enc / 1e9,
+            dec / 1e9, den / 1e9, ctl / 1e9, (20 * den + dec) / 1e9);
         EXPECT_GT(dec, enc * 0.1);
-        EXPECT_GT(enc, 2.0 * matrixWeights(*mocmae->encoder(), "transformer.") * (frames / 4));
         // The ControlNet costs about one ccDIT trunk.
         EXPECT_GT(ctl, 0.8 * den);
         EXPECT_LT(ctl, 1.5 * den);
     }
+    // Parameter bounds on the embedded models (the paper's take seconds to initialise; their
+    // counts: MoCMAE 30.5 M, ccDIT 69.5 M, ControlNet 71.8 M).
+    const ModelConfig c = modelConfigByName("embedded");
+    MoCmae mocmae(c.mocmae);
+    Ccdit ccdit(c.ccdit);
+    ControlNet control(c.ccdit, c.controlnet);
+    std::printf(
+        "embedded: MoCMAE %.2f M params (encoder %.2f M, decoder %.2f M), ccDIT %.2f M, "
+        "ControlNet %.2f M\n",
+        parameterCount(*mocmae) / 1e6, parameterCount(*mocmae->encoder()) / 1e6,
+        parameterCount(*mocmae->decoder()) / 1e6, parameterCount(*ccdit) / 1e6,
+        parameterCount(*control) / 1e6);
+    // ccDIT: every weight matrix of the blocks is applied to every latent token (cross
+    // attention's k/v to the words instead), plus attention products.
+    const double den = ccditFlops(c.ccdit, tokens, words);
+    const double blockWeights = static_cast<double>(matrixWeights(*ccdit, "blocks."));
+    EXPECT_GT(den, 2.0 * blockWeights * (tokens - 1) * 0.9);
+    EXPECT_LT(den, 2.0 * blockWeights * (tokens + words) * 1.5);
+    EXPECT_GT(mocmaeEncoderFlops(c.mocmae, frames),
+              2.0 * matrixWeights(*mocmae->encoder(), "transformer.") * (frames / 4));
 }
 
 TEST(Flops, ExactForAOneLayerConvStack) {
