@@ -26,6 +26,9 @@ int run(const come::viewer::ViewerOptions& options) {
         // Headless shots wait for the clip; the benchmark measures while it generates.
         if (options.headless) app.waitForGeneration();
     }
+    // The benchmark measures drawing while a generation runs whenever a model is loaded.
+    if (options.prompt.empty() && options.benchmarkFrames > 0 && app.generation().hasModel())
+        app.generate();
     if (options.frame) {
         app.setFrame(*options.frame);
         app.frameCurrentTake();
