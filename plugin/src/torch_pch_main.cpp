@@ -1,0 +1,2 @@
+// Anchor for the executables' LibTorch precompiled header (see plugin/CMakeLists.txt).
+int main() { return 0; }
