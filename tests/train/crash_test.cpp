@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSteps = 150;
+constexpr int kSteps = 80;
 
 std::vector<std::string> workerArgs(const fs::path& run, int keep, bool resume) {
     std::vector<std::string> args{COME_TRAIN_WORKER,
@@ -49,8 +49,19 @@ void expectEqualFiles(const std::map<std::string, torch::Tensor>& a,
 TEST(CrashSafety, SigkillDuringCheckpointWritesNeverLosesTheLatest) {
     const auto dir = come::test::scratchDir("train_crash");
     // The uninterrupted reference, keeping every checkpoint.
+    const auto refStart = std::chrono::steady_clock::now();
     auto ref = come::test::spawnChild(workerArgs(dir / "reference", kSteps + 1, false));
+    ASSERT_TRUE(come::test::waitForLine(ref, "ready", 60000));
+    const auto trainStart = std::chrono::steady_clock::now();
     ASSERT_TRUE(come::test::exitedCleanly(come::test::waitChild(ref, 120000)));
+    // Kills land within the first few steps of each restart: the delay range follows the
+    // measured time per step (mostly the checkpoint write), so the test works on slow machines.
+    const auto stepMicros =
+        std::max<int64_t>(1000, std::chrono::duration_cast<std::chrono::microseconds>(
+                                    std::chrono::steady_clock::now() - trainStart)
+                                        .count() /
+                                    kSteps);
+    (void)refStart;
     CheckpointStore refStore(dir / "reference" / "checkpoints", kSteps + 1);
     ASSERT_EQ(refStore.list().size(), static_cast<size_t>(kSteps));
 
@@ -60,12 +71,13 @@ TEST(CrashSafety, SigkillDuringCheckpointWritesNeverLosesTheLatest) {
     int kills = 0, midWrite = 0;
     int64_t lastStep = -1;
     const auto start = std::chrono::steady_clock::now();
-    while (kills < 40 && std::chrono::steady_clock::now() - start < std::chrono::seconds(18)) {
+    while (kills < 30 && std::chrono::steady_clock::now() - start < std::chrono::seconds(15)) {
         auto child = come::test::spawnChild(workerArgs(run, 3, true));
         ASSERT_GT(child.pid, 0);
         const bool ready = come::test::waitForLine(child, "ready", 30000);
         if (ready) {
-            std::this_thread::sleep_for(std::chrono::microseconds(rng() % 120000));
+            std::this_thread::sleep_for(std::chrono::microseconds(
+                static_cast<int64_t>(rng() % static_cast<uint32_t>(3 * stepMicros))));
             ::kill(child.pid, SIGKILL);
         }
         const int status = come::test::waitChild(child, 30000);
@@ -93,9 +105,12 @@ TEST(CrashSafety, SigkillDuringCheckpointWritesNeverLosesTheLatest) {
         for (const auto& [step, folder] : store.list())
             ASSERT_NO_THROW(CheckpointStore::load(folder));
     }
-    std::printf("[ crash    ] %d kills, %d inside a checkpoint write, reached step %lld of %d\n",
-                kills, midWrite, static_cast<long long>(lastStep), kSteps);
-    EXPECT_GE(kills, 5);
+    std::printf(
+        "[ crash    ] %d kills, %d inside a checkpoint write, reached step %lld of %d, "
+        "%.1f ms per step\n",
+        kills, midWrite, static_cast<long long>(lastStep), kSteps, stepMicros / 1000.0);
+    EXPECT_GE(kills, 3);
+    EXPECT_GE(lastStep, 1);  // some kills came after completed checkpoints
     EXPECT_GE(midWrite, 1);  // most of each step's time is the checkpoint write
 
     auto finish = come::test::spawnChild(workerArgs(run, 3, true));

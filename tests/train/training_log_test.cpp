@@ -120,9 +120,9 @@ TEST(LossPlot, DrawsTheCurvesWhereTheLossesAre) {
     EXPECT_EQ(image.width(), 960);
     // The train curve (first palette colour) is present across the plot and falls from left to
     // right; on a log axis an exponential decay is a straight line, so the row is linear in x.
-    const int below = 140;  // under the legend
-    const double left = meanRowOf(image, 110, come::colors::kBlue, below);
-    const double mid = meanRowOf(image, 480, come::colors::kBlue, below);
+    const int below = 140;                                              // under the legend
+    const double left = meanRowOf(image, 110, come::colors::kBlue, 0);  // no legend there
+    const double mid = meanRowOf(image, 480, come::colors::kBlue, 0);
     const double right = meanRowOf(image, 900, come::colors::kBlue, below);
     ASSERT_GT(left, 0);
     ASSERT_GT(mid, 0);
