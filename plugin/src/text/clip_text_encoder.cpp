@@ -49,15 +49,16 @@ torch::Tensor ClipTextEncoder::tokenize(const std::vector<std::string>& prompts)
 
 TextEncoding ClipTextEncoder::encode(const std::vector<std::string>& prompts) const {
     torch::NoGradGuard noGrad;
-    const auto tokens = tokenize(prompts);
     ClipTextTransformer model = model_;  // shares the module; forward is not const
+    const auto device = model->parameters().front().device();
+    const auto tokens = tokenize(prompts).to(device);
     const auto out = model->forward(tokens);
     const int64_t longest = out.eotIndex.max().item<int64_t>() + 1;
     TextEncoding result;
     result.sentence = out.sentence;
     result.words = out.features.slice(1, 0, longest).contiguous();
     result.wordMask =
-        torch::arange(longest, torch::kInt64).unsqueeze(0) <= out.eotIndex.unsqueeze(1);
+        torch::arange(longest, out.eotIndex.options()).unsqueeze(0) <= out.eotIndex.unsqueeze(1);
     result.words = result.words * result.wordMask.unsqueeze(-1).to(result.words.dtype());
     result.unknownWords.assign(prompts.size(), {});
     return result;

@@ -68,7 +68,9 @@ TextEncoding DefaultTextEncoder::encode(const std::vector<std::string>& prompts)
     DefaultTextModel model = model_;  // shares the module; forward is not const
     const bool wasTraining = model->is_training();
     model->eval();
-    const auto out = model->forward(batch.ids, batch.mask);
+    const auto device = model->parameters().front().device();
+    batch.mask = batch.mask.to(device);
+    const auto out = model->forward(batch.ids.to(device), batch.mask);
     if (wasTraining) model->train();
     return {out.sentence, out.words, batch.mask, std::move(batch.unknownWords)};
 }

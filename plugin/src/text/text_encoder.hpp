@@ -10,7 +10,7 @@
 namespace come::text {
 
 struct TextEncoding {
-    torch::Tensor sentence;  // (B, sentenceDim) float32
+    torch::Tensor sentence;  // (B, sentenceDim) float32, on the encoder's device
     torch::Tensor words;     // (B, L, wordDim) float32, L <= maxWords (longest prompt of the batch)
     torch::Tensor wordMask;  // (B, L) bool, true = real token
     // Per prompt, the words the encoder does not know (in order of appearance; empty for
