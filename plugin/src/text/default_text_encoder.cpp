@@ -66,8 +66,10 @@ TextEncoding DefaultTextEncoder::encode(const std::vector<std::string>& prompts)
     torch::NoGradGuard noGrad;
     auto batch = prepare(prompts);
     DefaultTextModel model = model_;  // shares the module; forward is not const
+    // A loaded model is already in eval mode and shared by concurrent jobs: only a model being
+    // trained is switched (and switched back), so inference never writes to shared state.
     const bool wasTraining = model->is_training();
-    model->eval();
+    if (wasTraining) model->eval();
     const auto device = model->parameters().front().device();
     batch.mask = batch.mask.to(device);
     const auto out = model->forward(batch.ids.to(device), batch.mask);
