@@ -1,0 +1,115 @@
+// The evaluator on a tiny synthetic dataset whose captions determine the motion (8 verbs x 8
+// adverbs, each a distinct frequency / channel pattern): contrastive training lifts R-precision
+// far above chance, and the saved directory reloads to identical embeddings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "come/skeleton/atomic_file.hpp"
+#include "eval/evaluator_training.hpp"
+#include "support/shared_dir.hpp"
+
+namespace ev = come::eval;
+
+namespace {
+
+const char* kVerbs[] = {"walks", "runs", "jumps", "waves", "kicks", "spins", "crawls", "dances"};
+const char* kAdverbs[] = {"slowly", "quickly", "left", "right", "happily", "sadly", "up", "down"};
+
+come::DatasetItem makeItem(int verb, int adverb, int copy, std::mt19937_64& rng) {
+    come::DatasetItem item;
+    item.name = item.id =
+        "c" + std::to_string(verb) + "_" + std::to_string(adverb) + "_" + std::to_string(copy);
+    const int frames = 40 + static_cast<int>(rng() % 5) * 4;
+    item.startFrame = 0;
+    item.endFrame = frames;
+    item.features = come::FeatureClip(frames);
+    std::normal_distribution<float> noise(0.0f, 0.3f);
+    const float phase = static_cast<float>(rng() % 100) * 0.0628f;
+    for (int f = 0; f < frames; ++f) {
+        float* row = item.features.frame(f);
+        for (int d = 0; d < come::kFeatureDim; ++d) row[d] = noise(rng);
+        // the verb sets a frequency on channels 0..7, the adverb lights channel block 8..15
+        const float wave =
+            std::sin(0.15f * static_cast<float>(verb + 1) * static_cast<float>(f) + phase);
+        for (int d = 0; d < 8; ++d) row[d] += 2.0f * wave;
+        row[8 + adverb] += 2.0f;
+    }
+    come::DatasetText text;
+    text.caption = std::string("a person ") + kVerbs[verb] + " " + kAdverbs[adverb];
+    text.tokens = {"a/DET", "person/NOUN", std::string(kVerbs[verb]) + "/VERB",
+                   std::string(kAdverbs[adverb]) + "/ADV"};
+    item.texts.push_back(text);
+    return item;
+}
+
+std::vector<const come::DatasetItem*> pointers(const std::vector<come::DatasetItem>& items) {
+    std::vector<const come::DatasetItem*> out;
+    for (const auto& i : items) out.push_back(&i);
+    return out;
+}
+
+}  // namespace
+
+TEST(Evaluator, ContrastiveTrainingBeatsChanceAndReloads) {
+    torch::manual_seed(0);
+    torch::set_num_threads(1);
+    std::mt19937_64 rng(3);
+    std::vector<come::DatasetItem> train, test;
+    for (int v = 0; v < 8; ++v)
+        for (int a = 0; a < 8; ++a) {
+            for (int c = 0; c < 4; ++c) train.push_back(makeItem(v, a, c, rng));
+            test.push_back(makeItem(v, a, 99, rng));  // one per caption: no ties in a batch
+        }
+    std::shuffle(test.begin(), test.end(), rng);
+
+    ev::EvaluatorTrainingOptions options;
+    options.model.wordDim = 32;
+    options.model.posDim = 4;
+    options.model.textHidden = 32;
+    options.model.movementDim = 48;
+    options.model.motionHidden = 48;
+    options.model.embedDim = 32;
+    options.train.steps = 200;
+    options.train.batchSize = 32;
+    options.train.lr = 3e-3;
+    options.train.warmupSteps = 10;
+    options.train.emaDecay = 0.0;
+    options.train.valEvery = 0;
+    options.train.checkpointEvery = 1000;
+    options.train.progress = false;
+    options.train.threads = 1;
+    const auto dir = come::test::scratchDir("eval_evaluator");
+    const auto result = ev::trainEvaluator(pointers(train), {}, options, dir / "run",
+                                           dir / "evaluator", {{"data", "synthetic"}});
+    EXPECT_EQ(result.steps, 200);
+
+    ev::TrainedEvaluator loaded = ev::TrainedEvaluator::load(dir / "evaluator");
+    const auto q = ev::evaluatorQuality(loaded, pointers(test));
+    EXPECT_EQ(q.clips, 64);
+    // chance: 1/32, 2/32, 3/32
+    EXPECT_GT(q.top1, 0.3) << "top1 " << q.top1;
+    EXPECT_GT(q.top3, 0.5) << "top3 " << q.top3;
+    EXPECT_GT(q.mmDist, 0.0);
+
+    // A second load embeds identically (weights, vocabulary and Mean/Std round-trip).
+    ev::TrainedEvaluator again = ev::TrainedEvaluator::load(dir / "evaluator");
+    std::vector<const come::FeatureClip*> clips = {&test[0].features, &test[1].features};
+    EXPECT_TRUE(torch::equal(loaded.embedMotions(clips), again.embedMotions(clips)));
+    std::vector<const come::DatasetText*> texts = {&test[0].texts[0]};
+    EXPECT_TRUE(torch::equal(loaded.embedTexts(texts), again.embedTexts(texts)));
+}
+
+TEST(Evaluator, RejectsBrokenDirectory) {
+    const auto dir = come::test::scratchDir("eval_evaluator_broken");
+    EXPECT_THROW(ev::TrainedEvaluator::load(dir), std::runtime_error);
+    come::writeFileAtomically(dir / "evaluator.json", R"({"format": "come-evaluator", "version": 1,
+        "config": {"word_vocab": 10, "pos_vocab": 5, "embed_dim": -3}})");
+    try {
+        ev::TrainedEvaluator::load(dir);
+        FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("embed_dim"), std::string::npos) << e.what();
+    }
+}
