@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/config.hpp"
+#include "model/mocmae.hpp"
 #include "train/trainer.hpp"
 
 namespace come::stages {

@@ -1,0 +1,362 @@
+// The stage trainers end to end on a tiny HumanML3D-layout dataset built from the real reference
+// clip 012314 (170 frames) and its mirror: MoCMAE overfits, resume is exact, the text encoder
+// and a small ccDIT learn two captions, the packaged model loads and generates deterministic
+// clips of the requested length, and `come generate` writes the same clip.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/mirror.hpp"
+#include "come/skeleton/normalization.hpp"
+#include "come/skeleton/npy.hpp"
+#include "runtime/generator.hpp"
+#include "support/shared_dir.hpp"
+#include "train/stages/ccdit_stage.hpp"
+#include "train/stages/motion_batches.hpp"
+#include "train/stages/packaging.hpp"
+#include "train/stages/stage_config.hpp"
+#include "train/stages/text_stage.hpp"
+
+namespace fs = std::filesystem;
+using namespace come;
+
+namespace {
+
+const char* kOriginal = "the original clip";
+const char* kMirrored = "the mirrored clip";
+
+void writeText(const fs::path& path, const std::string& text) {
+    writeFileAtomically(path, text);
+}
+
+std::string captionLine(const std::string& caption) {
+    std::string tokens;
+    size_t start = 0;
+    while (start < caption.size()) {
+        size_t end = caption.find(' ', start);
+        if (end == std::string::npos) end = caption.size();
+        tokens += (tokens.empty() ? "" : " ") + caption.substr(start, end - start) + "/OTHER";
+        start = end + 1;
+    }
+    return caption + "#" + tokens + "#0.0#0.0\n";
+}
+
+// A: the reference clip, B: its mirror (a different, real motion); for the autoencoder also two
+// overlapping crops. Mean/Std are HumanML3D's.
+fs::path makeDataset(const fs::path& reference, const fs::path& dir, bool withCrops) {
+    const fs::path root = reference.parent_path().parent_path();
+    fs::create_directories(dir / "new_joint_vecs");
+    fs::create_directories(dir / "texts");
+    const FeatureClip a = readFeatureClip(reference);
+    const FeatureClip b = mirrorFeatures(a);
+    writeFeatureClip(dir / "new_joint_vecs" / "A.npy", a);
+    writeFeatureClip(dir / "new_joint_vecs" / "B.npy", b);
+    writeText(dir / "texts" / "A.txt", captionLine(kOriginal));
+    writeText(dir / "texts" / "B.txt", captionLine(kMirrored));
+    std::string ids = "A\nB\n";
+    if (withCrops) {
+        for (int c = 0; c < 2; ++c) {
+            FeatureClip crop(100);
+            std::copy(a.frame(c * 70), a.frame(c * 70 + 100), crop.values.begin());
+            const std::string id = "C" + std::to_string(c);
+            writeFeatureClip(dir / "new_joint_vecs" / (id + ".npy"), crop);
+            writeText(dir / "texts" / (id + ".txt"), captionLine(kOriginal));
+            ids += id + "\n";
+        }
+    }
+    writeText(dir / "train.txt", ids);
+    writeText(dir / "val.txt", ids);
+    fs::copy_file(root / "Mean.npy", dir / "Mean.npy", fs::copy_options::overwrite_existing);
+    fs::copy_file(root / "Std.npy", dir / "Std.npy", fs::copy_options::overwrite_existing);
+    return dir;
+}
+
+stages::MocmaeStageConfig tinyMocmae(int64_t steps) {
+    auto c = stages::MocmaeStageConfig::byName("tiny");
+    c.model.dropout = 0.0;
+    c.train.steps = steps;
+    c.train.progress = false;
+    c.train.threads = 2;
+    return c;
+}
+
+// Mean squared reconstruction error (normalised features) of every clip's centred window.
+double reconstructionMse(const fs::path& run, const fs::path& data) {
+    auto frozen = stages::loadMocmaeRun(run);
+    const auto clips = stages::loadMotionClips(data, "train");
+    std::vector<int64_t> idx;
+    for (int64_t i = 0; i < clips.size(); ++i) idx.push_back(i);
+    const auto b = stages::evaluationBatch(clips, idx, 64, 4);
+    torch::NoGradGuard g;
+    const auto enc = frozen.net->encode(b.x, b.frameMask);
+    const auto rec = frozen.net->decode(enc.mean, enc.latentMask, b.frameMask);
+    const auto m = b.frameMask.unsqueeze(-1).to(torch::kFloat);
+    return ((rec - b.x).pow(2) * m).sum().item<double>() / (m.sum().item<double>() * kFeatureDim);
+}
+
+std::string comeBinary() {
+    const char* dir = std::getenv("COME_BIN_DIR");
+    const fs::path bin = dir ? fs::path(dir) : test::binaryDir() / "bin";
+    return (bin / "come").string();
+}
+
+// Smallest per-frame MSE between `x` (T, 263) and any window of `clip` (normalised).
+double nearestWindowMse(const torch::Tensor& x, const torch::Tensor& clip) {
+    const int64_t t = x.size(0);
+    double best = 1e30;
+    for (int64_t s = 0; s + t <= clip.size(0); s += 2)
+        best = std::min(best, (clip.narrow(0, s, t) - x).pow(2).mean().item<double>());
+    return best;
+}
+
+torch::Tensor normalisedTensor(FeatureClip clip, const NormalizationStats& stats) {
+    normalize(clip, stats);
+    return torch::from_blob(clip.values.data(), {clip.frames, kFeatureDim}, torch::kFloat).clone();
+}
+
+}  // namespace
+
+TEST(StageConfig, JsonOverridesAndErrors) {
+    const auto c = stages::MocmaeStageConfig::fromJson(
+        nlohmann::json::parse(R"({"base":"tiny","model":{"mask_ratio":0.3},"train":{"steps":7}})"),
+        "cfg.json");
+    EXPECT_EQ(c.base, "tiny");
+    EXPECT_EQ(c.train.steps, 7);
+    EXPECT_DOUBLE_EQ(c.model.maskRatio, 0.3);
+    EXPECT_EQ(c.model.width, model::modelConfigByName("tiny").mocmae.width);
+    // The round trip keeps every field.
+    const auto back = stages::MocmaeStageConfig::fromJson(c.toJson(), "round trip");
+    EXPECT_EQ(back.toJson(), c.toJson());
+    EXPECT_THROW(stages::MocmaeStageConfig::fromJson(nlohmann::json::parse(R"({"bogus":1})"), "x"),
+                 std::runtime_error);
+    EXPECT_THROW(stages::MocmaeStageConfig::fromJson(
+                     nlohmann::json::parse(R"({"model":{"mask_ratio":"half"}})"), "x"),
+                 std::runtime_error);
+    EXPECT_THROW(
+        stages::CcditStageConfig::fromJson(nlohmann::json::parse(R"({"base":"huge"})"), "x"),
+        std::runtime_error);
+    const auto paper = stages::CcditStageConfig::byName("paper");
+    EXPECT_EQ(paper.model.width, 512);
+    EXPECT_EQ(paper.model.depth, 10);
+    EXPECT_DOUBLE_EQ(paper.train.lr, 1e-4);
+    EXPECT_EQ(paper.train.warmupSteps, 100);
+    EXPECT_DOUBLE_EQ(paper.train.emaDecay, 0.999);
+}
+
+TEST(StageLoss, StableMinSnrWeightsPerTarget) {
+    model::CcditConfig c;
+    const auto snr = torch::tensor({0.0, 0.5, 4.0, 100.0}, torch::kDouble);
+    const auto wv = stages::diffusionLossWeights(c, snr);
+    // Eq. 9: min(SNR, 4) / (SNR + 2).
+    EXPECT_NEAR(wv[0].item<double>(), 0.0, 1e-12);
+    EXPECT_NEAR(wv[1].item<double>(), 0.5 / 2.5, 1e-9);
+    EXPECT_NEAR(wv[3].item<double>(), 4.0 / 102.0, 1e-9);
+    c.target = "eps";
+    const auto we = stages::diffusionLossWeights(c, snr);
+    EXPECT_TRUE(std::isfinite(we[0].item<double>()));
+    // Equal weighting in x0 terms: w_eps * SNR == w_v * (1 + SNR).
+    EXPECT_NEAR(we[2].item<double>() * 4.0, wv[2].item<double>() * 5.0, 1e-9);
+    c.useStableMinSnr = false;
+    EXPECT_TRUE(torch::equal(stages::diffusionLossWeights(c, snr), torch::ones_like(snr)));
+}
+
+TEST(MocmaeStage, OverfitsRealClips) {
+    COME_REQUIRE_SHARED(reference, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const fs::path dir = test::scratchDir("stages_overfit");
+    const fs::path data = makeDataset(reference, dir / "data", true);
+    stages::StageOptions o;
+    o.data = data;
+    o.out = dir / "run0";
+    stages::trainMocmae(tinyMocmae(0), o);
+    const double before = reconstructionMse(o.out, data);
+    o.out = dir / "run";
+    auto config = tinyMocmae(300);
+    config.train.lr = 3e-3;
+    config.train.emaDecay = 0.9;
+    const auto r = stages::trainMocmae(config, o);
+    EXPECT_EQ(r.run.endStep, 300);
+    EXPECT_TRUE(fs::exists(o.out / "log.jsonl"));
+    EXPECT_TRUE(fs::exists(o.out / "Mean.npy"));
+    const double after = reconstructionMse(o.out, data);
+    std::printf("MoCMAE reconstruction MSE (normalised): %.4f -> %.4f\n", before, after);
+    EXPECT_LT(after, 0.1 * before);
+    EXPECT_LT(after, 0.1);
+}
+
+TEST(MocmaeStage, ResumeContinuesIdentically) {
+    COME_REQUIRE_SHARED(reference, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const fs::path dir = test::scratchDir("stages_resume");
+    const fs::path data = makeDataset(reference, dir / "data", true);
+    auto config = tinyMocmae(8);
+    config.model.dropout = 0.1;  // the dropout stream must resume too
+    config.train.checkpointEvery = 2;
+    stages::StageOptions o;
+    o.data = data;
+    o.out = dir / "straight";
+    stages::trainMocmae(config, o);
+    o.out = dir / "resumed";
+    o.maxStepsThisRun = 4;
+    const auto first = stages::trainMocmae(config, o);
+    EXPECT_TRUE(first.run.stoppedEarly);
+    EXPECT_FALSE(fs::exists(stages::runWeightsPath(o.out)));
+    o.maxStepsThisRun = -1;
+    o.resume = true;
+    const auto second = stages::trainMocmae(config, o);
+    EXPECT_EQ(second.run.startStep, 4);
+    const auto a = stages::loadRunWeights(dir / "straight");
+    const auto b = stages::loadRunWeights(dir / "resumed");
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [name, t] : a) {
+        ASSERT_TRUE(b.count(name)) << name;
+        EXPECT_TRUE(torch::equal(t, b.at(name))) << name;
+    }
+}
+
+class Pipeline : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        const auto shared = test::sharedDir();
+        if (!shared) return;
+        const fs::path reference = *shared / "data/humanml3d-reference/new_joint_vecs/012314.npy";
+        if (!fs::exists(reference)) return;
+        dir_ = new fs::path(test::scratchDir("stages_pipeline"));
+        const fs::path data = makeDataset(reference, *dir_ / "data", false);
+        stages::StageOptions o;
+        o.data = data;
+        o.out = *dir_ / "mocmae";
+        auto m = tinyMocmae(200);
+        m.train.lr = 3e-3;
+        m.train.emaDecay = 0.9;
+        stages::trainMocmae(m, o);
+        auto t = stages::TextStageConfig::byName("tiny");
+        t.train.progress = false;
+        t.train.threads = 2;
+        o.out = *dir_ / "text";
+        stages::trainTextEncoder(t, *dir_ / "mocmae", o);
+        auto c = stages::CcditStageConfig::byName("tiny");
+        c.model.dropout = 0.0;
+        c.train.steps = 400;
+        c.train.progress = false;
+        c.train.threads = 2;
+        o.out = *dir_ / "ccdit";
+        stages::trainCcdit(c, {*dir_ / "mocmae", *dir_ / "text"}, o);
+    }
+    static void TearDownTestSuite() {
+        delete dir_;
+        dir_ = nullptr;
+    }
+    void SetUp() override {
+        if (!dir_) GTEST_SKIP() << "../shared/data/humanml3d-reference not found; skipping";
+    }
+    static fs::path* dir_;
+};
+fs::path* Pipeline::dir_ = nullptr;
+
+TEST_F(Pipeline, TextEncoderRetrievesItsClips) {
+    const auto frozen = stages::loadTextRun(*dir_ / "text");
+    const auto enc = frozen.encoder->encode({kOriginal, kMirrored, ""});
+    EXPECT_EQ(enc.sentence.size(0), 3);
+    EXPECT_TRUE(enc.unknownWords[0].empty());
+    const auto unknown = frozen.encoder->encode({"the original cartwheel"}).unknownWords[0];
+    ASSERT_EQ(unknown.size(), 1u);
+    EXPECT_EQ(unknown[0], "cartwheel");
+    // The two captions are told apart.
+    const auto s = enc.sentence;
+    EXPECT_LT(torch::cosine_similarity(s[0], s[1], 0).item<double>(), 0.99);
+}
+
+TEST_F(Pipeline, CcditGeneratesEachCaptionsOwnClip) {
+    const auto generator = Generator::load(*dir_ / "ccdit" / "model");
+    GenerationRequest request;
+    request.prompts = {kOriginal, kMirrored};
+    request.seconds = 3.2f;
+    request.seed = 5;
+    request.samplesPerPrompt = 2;
+    const auto clips = generator->generate(request);
+    ASSERT_EQ(clips.size(), 4u);
+    const auto stats =
+        loadNormalizationStats(*dir_ / "data" / "Mean.npy", *dir_ / "data" / "Std.npy");
+    const auto a = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/A.npy"), stats);
+    const auto b = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/B.npy"), stats);
+    for (const auto& clip : clips) {
+        EXPECT_EQ(clip.features.frames, 64);
+        const auto x = normalisedTensor(clip.features, stats);
+        const double da = nearestWindowMse(x, a), db = nearestWindowMse(x, b);
+        std::printf("\"%s\" sample %d: nearest-window MSE original %.3f, mirrored %.3f\n",
+                    clip.prompt.c_str(), clip.sample, da, db);
+        if (clip.prompt == kOriginal)
+            EXPECT_LT(da, db);
+        else
+            EXPECT_LT(db, da);
+    }
+}
+
+TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
+    const fs::path model = *dir_ / "packaged";
+    stages::PackageInputs in;
+    in.mocmaeRun = *dir_ / "mocmae";
+    in.textRun = *dir_ / "text";
+    in.ccditRun = *dir_ / "ccdit";
+    in.data = *dir_ / "data";
+    in.storeHalf = true;
+    stages::packageModel(in, model);
+    for (const char* f :
+         {"model.json", "mocmae.safetensors", "ccdit.safetensors", "text_encoder.safetensors",
+          "vocabulary.json", "Mean.npy", "Std.npy", "MODEL_CARD.md"})
+        EXPECT_TRUE(fs::exists(model / f)) << f;
+    const std::string card = readFileLimited(model / "MODEL_CARD.md", 1 << 20);
+    EXPECT_NE(card.find("| ccDIT | 400 |"), std::string::npos) << card;
+    const auto generator = Generator::load(model);
+    const auto examples = generator->examplePrompts();
+    EXPECT_EQ(examples.size(), 2u);
+    GenerationRequest request;
+    request.prompts = {kOriginal};
+    request.seconds = 2.4f;
+    request.seed = 11;
+    request.steps = 6;
+    const auto one = generator->generate(request);
+    const auto two = generator->generate(request);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].features.frames, 48);
+    EXPECT_EQ(one[0].joints.frames, 48);
+    EXPECT_EQ(one[0].features.values, two[0].features.values);
+    request.seed = 12;
+    EXPECT_NE(generator->generate(request)[0].features.values, one[0].features.values);
+}
+
+TEST_F(Pipeline, GenerateCommandEndToEnd) {
+    const std::string come = comeBinary();
+    if (!fs::exists(come)) FAIL() << come << " not found";
+    const fs::path model = *dir_ / "ccdit" / "model";
+    const fs::path out = *dir_ / "cli";
+    fs::create_directories(out);
+    const std::string cmd = come + " generate --model " + model.string() +
+                            " --prompt \"the original clip\" --prompt \"the mirrored cartwheel\"" +
+                            " --seconds 2.4 --cfg 2.5 --steps 6 --sampler dpmpp-sde --seed 3" +
+                            " --out " + (out / "clip.npy").string() + " --joints " +
+                            (out / "joints.npy").string() + " > " + (out / "log.txt").string() +
+                            " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << readFileLimited(out / "log.txt", 1 << 20);
+    const std::string log = readFileLimited(out / "log.txt", 1 << 20);
+    EXPECT_NE(log.find("cartwheel"), std::string::npos) << log;  // the unknown word is reported
+    const auto clip0 = readFeatureClip(out / "clip_0.npy");
+    EXPECT_EQ(clip0.frames, 48);
+    EXPECT_EQ(readJointClip(out / "joints_1.npy").frames, 48);
+    // The same clip as the C++ API for the same request.
+    GenerationRequest request;
+    request.prompts = {"the original clip", "the mirrored cartwheel"};
+    request.seconds = 2.4f;
+    request.steps = 6;
+    request.seed = 3;
+    const auto clips = Generator::load(model)->generate(request);
+    EXPECT_EQ(clips[0].features.values, clip0.values);
+    // Bad usage is refused without output.
+    EXPECT_NE(std::system((come + " generate --model " + model.string() + " --prompt x --out " +
+                           (out / "bad.txt").string() + " > /dev/null 2>&1")
+                              .c_str()),
+              0);
+    EXPECT_FALSE(fs::exists(out / "bad.txt"));
+}
