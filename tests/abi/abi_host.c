@@ -258,7 +258,8 @@ int main(int argc, char** argv) {
         CHECK(api.job_wait(job, -1) == COME_OK, "wait: %s", api.last_error());
         come_clip* clip = NULL;
         CHECK(api.job_take_clip(job, &clip) == COME_OK, "take: %s", api.last_error());
-        CHECK(api.job_take_clip(job, &clip) == COME_ERR_ARG, "a clip can be taken once");
+        come_clip* again = NULL;
+        CHECK(api.job_take_clip(job, &again) == COME_ERR_ARG && !again, "a clip can be taken once");
         api.job_free(job);
         char path[4096];
         struct stat st;

@@ -68,7 +68,10 @@ TEST(GoldenFile, CommandReportsDeviationAndExitCode) {
     EXPECT_NE(r.output.find("steps[3].prev_sample"), std::string::npos) << r.output;
     const std::string badLast = lastLine(r.output);
     ASSERT_EQ(badLast.rfind("max deviation: ", 0), 0u) << r.output;
-    EXPECT_NEAR(std::stod(badLast.substr(15)), 1e-3, 1e-5);
+    // Deviations are relative to max(1, the quantity's largest |value|), so 1e-3 shows as <= 1e-3.
+    const double reported = std::stod(badLast.substr(15));
+    EXPECT_GT(reported, 1e-4);
+    EXPECT_LE(reported, 1e-3 + 1e-6);
 
     // Malformed: a clear error naming the field, nonzero exit.
     doc = makeGoldenReferenceFile();

@@ -84,7 +84,9 @@ TEST(CrashSafety, SigkillDuringCheckpointWritesNeverLosesTheLatest) {
         if (!ready || !WIFSIGNALED(status)) break;  // it finished before the kill
         ++kills;
         // Evidence that the kill landed inside a checkpoint write.
-        for (const auto& e : fs::directory_iterator(run / "checkpoints"))
+        // (A kill before the run created its checkpoint folder leaves nothing to look at.)
+        std::error_code noFolder;
+        for (const auto& e : fs::directory_iterator(run / "checkpoints", noFolder))
             if (e.path().filename().string().rfind(".tmp-", 0) == 0) {
                 ++midWrite;
                 break;
