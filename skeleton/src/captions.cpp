@@ -1,4 +1,5 @@
 #include "come/skeleton/captions.hpp"
+#include "come/skeleton/json_fields.hpp"
 
 #include <cctype>
 #include <cstdio>
@@ -23,15 +24,8 @@ const std::set<std::string> kPosTags = {"ADJ",  "ADP",   "ADV",   "AUX",  "CCONJ
                                         "DET",  "INTJ",  "NOUN",  "NUM",  "PART",
                                         "PRON", "PROPN", "SCONJ", "VERB", "X"};
 
-[[noreturn]] void fail(const std::string& name, const std::string& field, const std::string& what) {
-    throw std::runtime_error(name + ": " + (field.empty() ? "" : "field " + field + ": ") + what);
-}
-
-void checkKeys(const json& object, const std::set<std::string>& allowed, const std::string& name,
-               const std::string& prefix) {
-    for (const auto& item : object.items())
-        if (!allowed.count(item.key())) fail(name, prefix + item.key(), "unknown field");
-}
+using json_fields::checkKeys;
+using json_fields::fail;
 
 // Phrases are lowercase words, spaces, and in templates the two placeholders and a final '.'.
 std::string phrase(const json& value, const std::string& name, const std::string& field) {

@@ -1,4 +1,5 @@
 #include "come/skeleton/rig_map.hpp"
+#include "come/skeleton/json_fields.hpp"
 
 #include <cmath>
 #include <set>
@@ -16,15 +17,8 @@ using nlohmann::json;
 
 constexpr size_t kMaxRigMapBytes = 64 * 1024;
 
-[[noreturn]] void fail(const std::string& name, const std::string& field, const std::string& what) {
-    throw std::runtime_error(name + ": " + (field.empty() ? "" : "field " + field + ": ") + what);
-}
-
-void checkKeys(const json& object, const std::set<std::string>& allowed, const std::string& name,
-               const std::string& prefix) {
-    for (const auto& item : object.items())
-        if (!allowed.count(item.key())) fail(name, prefix + item.key(), "unknown field");
-}
+using json_fields::checkKeys;
+using json_fields::fail;
 
 std::string jointNameField(const json& value, const std::string& name, const std::string& field) {
     if (!value.is_string()) fail(name, field, "must be a joint name (string)");

@@ -1,0 +1,16 @@
+#pragma once
+// Strict JSON field checks shared by the project's hand-written file formats (rig maps, caption
+// tables): errors read "FILE: field PATH: what".
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace come::json_fields {
+
+[[noreturn]] void fail(const std::string& name, const std::string& field, const std::string& what);
+// Refuses any key of `object` outside `allowed`, naming it as prefix + key.
+void checkKeys(const nlohmann::json& object, const std::set<std::string>& allowed,
+               const std::string& name, const std::string& prefix);
+
+}  // namespace come::json_fields
