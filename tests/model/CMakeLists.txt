@@ -3,3 +3,5 @@ come_add_test(NAME test_model_mocmae LABEL unit SOURCES mocmae_test.cpp LIBS com
 come_add_test(NAME test_model_ccdit LABEL unit SOURCES ccdit_test.cpp LIBS come_model)
 come_add_test(NAME test_model_controlnet LABEL unit SOURCES controlnet_test.cpp LIBS come_model)
 come_add_test(NAME test_model_flops LABEL unit SOURCES flops_test.cpp LIBS come_model)
+come_add_test(NAME test_model_root_trajectory LABEL data SOURCES root_trajectory_test.cpp
+    LIBS come_model come_skeleton)

@@ -14,7 +14,9 @@
 #include "come/skeleton/npy.hpp"
 #include "runtime/generator.hpp"
 #include "support/shared_dir.hpp"
+#include "come/skeleton/features.hpp"
 #include "train/stages/ccdit_stage.hpp"
+#include "train/stages/controlnet_stage.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
@@ -359,4 +361,64 @@ TEST_F(Pipeline, GenerateCommandEndToEnd) {
                               .c_str()),
               0);
     EXPECT_FALSE(fs::exists(out / "bad.txt"));
+}
+
+namespace {
+
+// Mean pelvis distance (m) of a generated clip to a target path over its constrained frames.
+double pelvisError(const GeneratedClip& clip, const PelvisTrajectory& path) {
+    double sum = 0.0;
+    int count = 0;
+    for (int t = 0; t < clip.joints.frames && t < static_cast<int>(path.mask.size()); ++t) {
+        if (!path.mask[size_t(t)]) continue;
+        sum += glm::length(clip.joints.at(t, 0) - path.positions[size_t(t)]);
+        ++count;
+    }
+    return sum / std::max(count, 1);
+}
+
+}  // namespace
+
+TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
+    // Target: the mirrored clip's own pelvis path, asked for with the original clip's caption,
+    // so the control has to move the motion away from what the text alone gives.
+    const FeatureClip b = readFeatureClip(*dir_ / "data/new_joint_vecs/B.npy");
+    const JointClip bJoints = jointsFromFeatures(b);
+    PelvisTrajectory path;
+    for (int t = 0; t < 64; ++t) {
+        path.positions.push_back(bJoints.at(t, 0));
+        path.mask.push_back(1);
+    }
+    GenerationRequest request;
+    request.prompts = {kOriginal};
+    request.seconds = 3.2f;
+    request.seed = 9;
+    request.steps = 8;
+
+    auto config = stages::ControlNetStageConfig::byName("tiny");
+    config.train.progress = false;
+    config.train.threads = 2;
+    config.denseFraction = 1.0;
+    config.sparseFraction = 0.0;
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "controlnet0";
+    config.train.steps = 0;
+    stages::trainControlNet(config, *dir_ / "ccdit" / "model", o);
+    const auto untrained = Generator::load(o.out / "model");
+    ASSERT_TRUE(untrained->hasControlNet());
+    const auto plain = Generator::load(*dir_ / "ccdit" / "model")->generate(request);
+    request.trajectory = path;
+    const auto atInit = untrained->generate(request);
+    // Zero-initialised output layers: the controlled model is exactly the plain one.
+    EXPECT_EQ(atInit[0].features.values, plain[0].features.values);
+
+    o.out = *dir_ / "controlnet";
+    config.train.steps = 150;
+    config.train.lr = 2e-3;
+    stages::trainControlNet(config, *dir_ / "ccdit" / "model", o);
+    const auto trained = Generator::load(o.out / "model")->generate(request);
+    const double before = pelvisError(atInit[0], path), after = pelvisError(trained[0], path);
+    std::printf("ControlNet pelvis error on the control path: %.3f m -> %.3f m\n", before, after);
+    EXPECT_LT(after, 0.7 * before);
 }

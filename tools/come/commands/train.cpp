@@ -1,16 +1,19 @@
-// `come train mocmae|text|ccdit`: the stage trainers (tools/train/stages). Ctrl-C writes a
+// `come train mocmae|text|ccdit|controlnet`: the stage trainers (tools/train/stages). Ctrl-C writes a
 // checkpoint; --resume continues exactly.
 #include <cstdio>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "train/stages/ccdit_stage.hpp"
+#include "train/stages/controlnet_stage.hpp"
 #include "train/stages/stage_config.hpp"
 #include "train/stages/text_stage.hpp"
 
 namespace {
 
 using come::stages::StageOptions;
+
+const char* const kStages = "mocmae, text, ccdit, controlnet";
 
 // {"base": NAME} from --config-name, overridden by --config FILE.
 nlohmann::json stageJson(const come::cli::Args& args) {
@@ -36,10 +39,10 @@ void report(const char* stage, const come::stages::StageResult& r, const std::st
 int runTrain(const std::vector<std::string>& argv) {
     const come::cli::Args args(argv,
                                {"data", "out", "config", "config-name", "steps", "threads",
-                                "mocmae", "text", "max-steps-this-run"},
+                                "mocmae", "text", "model", "max-steps-this-run"},
                                {"resume", "print-config"});
     if (args.positional().size() != 1)
-        throw come::cli::UsageError("expected one stage: mocmae, text or ccdit");
+        throw come::cli::UsageError(std::string("expected one stage: ") + kStages);
     const std::string stage = args.positional()[0];
     if (args.has("print-config")) {
         // The complete configuration (every field) to copy into a --config file.
@@ -51,8 +54,10 @@ int runTrain(const std::vector<std::string>& argv) {
             full = come::stages::TextStageConfig::fromJson(j, configSource(args)).toJson();
         else if (stage == "ccdit")
             full = come::stages::CcditStageConfig::fromJson(j, configSource(args)).toJson();
+        else if (stage == "controlnet")
+            full = come::stages::ControlNetStageConfig::fromJson(j, configSource(args)).toJson();
         else
-            throw come::cli::UsageError("unknown stage '" + stage + "' (mocmae, text, ccdit)");
+            throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
         std::printf("%s\n", full.dump(2).c_str());
         return 0;
     }
@@ -83,8 +88,15 @@ int runTrain(const std::vector<std::string>& argv) {
         report("ccdit", result, options.out.string());
         if (!result.run.stoppedEarly)
             std::printf("ccdit: model directory %s\n", (options.out / "model").string().c_str());
+    } else if (stage == "controlnet") {
+        const auto config = come::stages::ControlNetStageConfig::fromJson(j, configSource(args));
+        const auto result = come::stages::trainControlNet(config, args.str("model"), options);
+        report("controlnet", result, options.out.string());
+        if (!result.run.stoppedEarly)
+            std::printf("controlnet: model directory with the ControlNet %s\n",
+                        (options.out / "model").string().c_str());
     } else {
-        throw come::cli::UsageError("unknown stage '" + stage + "' (mocmae, text, ccdit)");
+        throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
     }
     return 0;
 }
@@ -92,7 +104,8 @@ int runTrain(const std::vector<std::string>& argv) {
 }  // namespace
 
 COME_COMMAND("train",
-             "mocmae|text|ccdit --data DATASET --out RUN [--mocmae RUN] [--text RUN] "
+             "mocmae|text|ccdit|controlnet --data DATASET --out RUN [--mocmae RUN] [--text RUN] "
+             "[--model DIR (controlnet)] "
              "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
              "[--threads N] [--resume] [--print-config]",
-             "train a COME stage (MoCMAE, default text encoder, ccDIT)", runTrain);
+             "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet)", runTrain);

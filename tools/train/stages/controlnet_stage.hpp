@@ -1,0 +1,41 @@
+#pragma once
+// `come train controlnet`: COME-ControlNet on a packaged model directory (MoCMAE, text encoder
+// and ccDIT frozen). The branch starts as a copy of the ccDIT trunk with zero output layers, so
+// training starts from the uncontrolled model. Each clip's control is its own ground-truth
+// pelvis path under one of three masks (dense: every frame; sparse: a few random keyframes;
+// end: the last frame only). Loss: the ccDIT's weighted diffusion loss plus
+// controlLossWeight x the squared pelvis error (m^2) on constrained frames of the decoded clean
+// prediction (latent x0 -> MoCMAE decoder -> features -> rootPositionsFromFeatures).
+// Writes RUN/weights.safetensors and RUN/model (the input model with the ControlNet added).
+// Configuration: {"base": ..., "model": {ControlNetConfig fields}, "train": {...},
+// "control_loss_weight": 1.0, "dense_fraction": 0.34, "sparse_fraction": 0.33}.
+#include <filesystem>
+
+#include "model/config.hpp"
+#include "train/stages/mocmae_stage.hpp"
+
+namespace come::stages {
+
+struct ControlNetStageConfig {
+    std::string base = "embedded";
+    model::ControlNetConfig model;
+    train::TrainConfig train;
+    double controlLossWeight = 1.0;
+    double denseFraction = 0.34;   // the rest after sparse is end-point only
+    double sparseFraction = 0.33;
+
+    nlohmann::json toJson() const;
+    static ControlNetStageConfig fromJson(const nlohmann::json& json, const std::string& source);
+    static ControlNetStageConfig byName(const std::string& base);
+};
+
+StageResult trainControlNet(const ControlNetStageConfig& config,
+                            const std::filesystem::path& modelDir, const StageOptions& options);
+
+// Copies the model directory `modelDir` to `outDir` (atomically) with the ControlNet of the
+// finished run `controlnetRun` added.
+void addControlNetToModel(const std::filesystem::path& modelDir,
+                          const std::filesystem::path& controlnetRun,
+                          const std::filesystem::path& outDir);
+
+}  // namespace come::stages
