@@ -4,7 +4,7 @@
 # stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> default text encoder
 # -> ccDIT -> ControlNet -> evaluator -> evaluation -> package into assets/models/default.
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
-# (default: all cores), and the step counts below (the defaults are what the shipped model used).
+# (default: all cores). Sizes and step counts: tools/train/configs/default_*.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,11 +12,7 @@ shared=${COME_SHARED_DIR:-../shared}
 work=${WORK:-out/train-default}
 threads=${THREADS:-$(nproc)}
 come=build/bin/come
-MOCMAE_STEPS=${MOCMAE_STEPS:-3000}
-TEXT_STEPS=${TEXT_STEPS:-1500}
-CCDIT_STEPS=${CCDIT_STEPS:-6000}
-CONTROLNET_STEPS=${CONTROLNET_STEPS:-1200}
-EVALUATOR_STEPS=${EVALUATOR_STEPS:-2000}
+configs=tools/train/configs  # sizes and step counts of the shipped model, one file per stage
 EVAL_REPEATS=${EVAL_REPEATS:-5}
 [ -x "$come" ] || tools/setup.sh
 mkdir -p "$work"
@@ -47,10 +43,33 @@ stage() {
     "$come" train "$name" --data "$data" --out "$run" --threads "$threads" --resume "$@"
 }
 
-stage mocmae "$work/mocmae" --steps "$MOCMAE_STEPS"
-stage text "$work/text" --mocmae "$work/mocmae" --steps "$TEXT_STEPS"
-stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$work/text" --steps "$CCDIT_STEPS"
-stage controlnet "$work/controlnet" --model "$work/ccdit/model" --steps "$CONTROLNET_STEPS"
+stage mocmae "$work/mocmae" --config $configs/default_mocmae.json
+stage text "$work/text" --mocmae "$work/mocmae" --config $configs/default_text.json
+stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$work/text" \
+    --config $configs/default_ccdit.json
+stage controlnet "$work/controlnet" --model "$work/ccdit/model" \
+    --config $configs/default_controlnet.json
+# The evaluator judges the generator: its own networks, trained on the training split only.
+if [ ! -f "$work/evaluator/evaluator.json" ]; then
+    "$come" train evaluator --data "$data" --out "$work/evaluator" --run "$work/evaluator.run" \
+        --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
+fi
 "$come" package --mocmae "$work/mocmae" --text "$work/text" --ccdit "$work/ccdit" \
     --controlnet "$work/controlnet" --data "$data" --out "$work/model" --half
 echo "train-default: model directory $work/model"
+
+# The tables of the model card, on the test split.
+reports="$work/reports"
+mkdir -p "$reports"
+"$come" eval --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
+    --repeats "$EVAL_REPEATS" --mm-captions 30 --threads "$threads" \
+    --out "$reports/t2m.md" --json "$reports/t2m.json"
+"$come" eval-mocmae --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
+    --out "$reports/mocmae.md" --png "$reports/mocmae_latents.png"
+for mode in dense sparse end; do
+    "$come" eval --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
+        --control "$mode" --threads "$threads" --out "$reports/control_$mode.md" \
+        --json "$reports/control_$mode.json"
+done
+"$come" retrieval --model "$work/model" --data "$data" --out "$reports/retrieval.md"
+echo "train-default: reports in $reports"

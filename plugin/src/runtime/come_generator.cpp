@@ -21,8 +21,7 @@ class ComeGenerator final : public Generator {
                                         const StepCallback& onStep) const override {
         validate(request);
         c10::InferenceMode inference;
-        const int64_t factor = int64_t(1) << model_.manifest.config.mocmae.downsampleLayers;
-        const int frames = framesForSeconds(request.seconds, factor);
+        const int frames = framesFor(request.seconds);
 
         LatentBatchRequest batch;
         for (const auto& prompt : request.prompts)
@@ -87,6 +86,10 @@ class ComeGenerator final : public Generator {
     }
 
     bool hasControlNet() const override { return static_cast<bool>(model_.controlnet); }
+    int framesFor(float seconds) const override {
+        return framesForSeconds(seconds,
+                                int64_t(1) << model_.manifest.config.mocmae.downsampleLayers);
+    }
     std::vector<std::string> examplePrompts() const override {
         return model_.manifest.examplePrompts;
     }

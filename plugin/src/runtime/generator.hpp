@@ -66,6 +66,8 @@ class Generator {
                                                 const StepCallback& onStep = {}) const = 0;
     virtual std::vector<std::string> unknownWords(const std::string& prompt) const = 0;
     virtual bool hasControlNet() const = 0;
+    // Frames a request of `seconds` produces (whole latent steps within 40..196).
+    virtual int framesFor(float seconds) const = 0;
     // A few prompts the model knows well (for UIs), from its model card.
     virtual std::vector<std::string> examplePrompts() const = 0;
     virtual const GeneratorLimits& limits() const = 0;

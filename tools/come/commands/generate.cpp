@@ -7,6 +7,7 @@
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/npy.hpp"
+#include "come/skeleton/trajectory.hpp"
 #include "runtime/generator.hpp"
 
 #if __has_include("come/skeleton/export_clip.hpp")
@@ -38,7 +39,8 @@ int runGenerate(const std::vector<std::string>& argv) {
         }
     }
     const come::cli::Args args(
-        rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints"});
+        rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints",
+               "trajectory", "control-scale"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     if (prompts.empty()) throw come::cli::UsageError("at least one --prompt is needed");
@@ -65,6 +67,22 @@ int runGenerate(const std::vector<std::string>& argv) {
     request.samplesPerPrompt = static_cast<int>(samples);
 
     const auto generator = come::Generator::load(args.str("model"));
+    if (auto file = args.optional("trajectory")) {
+        if (!generator->hasControlNet())
+            throw std::runtime_error(args.str("model") +
+                                     ": this model has no ControlNet, so --trajectory cannot be used");
+        // Parsed for the clip's real length, so keyframes past its end are named errors.
+        const auto constraint =
+            come::readTrajectory(*file, generator->framesFor(request.seconds));
+        come::PelvisTrajectory path;
+        for (int f = 0; f < constraint.frames; ++f) {
+            path.positions.emplace_back(constraint.xyz[3 * f], constraint.xyz[3 * f + 1],
+                                        constraint.xyz[3 * f + 2]);
+            path.mask.push_back(constraint.mask[f]);
+        }
+        request.trajectory = std::move(path);
+        request.controlScale = static_cast<float>(args.number("control-scale", 1.0));
+    }
     const auto clips = generator->generate(request, [&](int step, int total) {
         std::fprintf(stderr, "\rdenoising %d/%d", step, total);
         if (step == total) std::fprintf(stderr, "\n");
@@ -98,5 +116,6 @@ int runGenerate(const std::vector<std::string>& argv) {
 COME_COMMAND("generate",
              "--model DIR --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
              "[--sampler dpmpp-sde|dpmpp-ode|ddim|ddpm] [--seed 1] [--samples N] "
-             "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy]",
+             "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
+             "[--control-scale 1]]",
              "generate motion clips from text prompts", runGenerate);

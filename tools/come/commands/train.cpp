@@ -13,7 +13,7 @@ namespace {
 
 using come::stages::StageOptions;
 
-const char* const kStages = "mocmae, text, ccdit, controlnet";
+const char* const kStages = "mocmae, text, ccdit, controlnet, evaluator";
 
 // {"base": NAME} from --config-name, overridden by --config FILE.
 nlohmann::json stageJson(const come::cli::Args& args) {
@@ -37,6 +37,13 @@ void report(const char* stage, const come::stages::StageResult& r, const std::st
 }
 
 int runTrain(const std::vector<std::string>& argv) {
+    // `come train evaluator ...` is `come train-evaluator ...` (its own options).
+    if (!argv.empty() && argv[0] == "evaluator") {
+        for (const auto& command : come::cli::commands())
+            if (command.name == "train-evaluator")
+                return command.run(std::vector<std::string>(argv.begin() + 1, argv.end()));
+        throw come::cli::UsageError("this build has no evaluator training");
+    }
     const come::cli::Args args(argv,
                                {"data", "out", "config", "config-name", "steps", "threads",
                                 "mocmae", "text", "model", "max-steps-this-run"},
@@ -104,7 +111,7 @@ int runTrain(const std::vector<std::string>& argv) {
 }  // namespace
 
 COME_COMMAND("train",
-             "mocmae|text|ccdit|controlnet --data DATASET --out RUN [--mocmae RUN] [--text RUN] "
+             "mocmae|text|ccdit|controlnet|evaluator --data DATASET --out RUN [--mocmae RUN] [--text RUN] "
              "[--model DIR (controlnet)] "
              "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
              "[--threads N] [--resume] [--print-config]",

@@ -1,23 +1,72 @@
 // `come eval`: the T2M protocol (Table 1) for a model directory against its test split, with a
 // trained evaluator: ground-truth and model rows, mean and 95% CI over repeats, as Markdown
 // and (optionally) JSON.
+#include <chrono>
 #include <cstdio>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/progress.hpp"
+#include "eval/control_protocol.hpp"
 #include "eval/model_source.hpp"
 #include "eval/report_json.hpp"
 #include "eval/t2m_protocol.hpp"
 
 namespace {
 
+// `--control MODE`: Table 6 (trajectory errors, FID, R-precision, diversity) with and without
+// the model's ControlNet.
+int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
+                   come::eval::TrainedEvaluator& evaluator,
+                   const std::vector<const come::DatasetItem*>& items,
+                   const come::eval::ModelSourceOptions& gen, uint64_t seed,
+                   come::eval::ControlMode mode) {
+    come::eval::ControlOptions options;
+    options.mode = mode;
+    options.generation = gen;
+    options.seed = seed;
+    const auto start = std::chrono::steady_clock::now();
+    come::ProgressBar bar("generate", 2 * static_cast<int64_t>(items.size()));
+    int64_t generated = 0;
+    const auto rows = come::eval::evaluateControl(model, evaluator, items, options, [&](int64_t n) {
+        generated += n;
+        bar.update(generated);
+    });
+    bar.finish();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string table = come::eval::toMarkdown(come::eval::controlTable(rows));
+    std::string md = "# Trajectory control evaluation (" + come::eval::controlModeName(mode) +
+                     ")\n\nModel `" + args.str("model") + "`, data `" + args.str("data") +
+                     "`, evaluator `" + args.str("evaluator") +
+                     "`; one generation per captioned clip with its own pelvis path; errors "
+                     "over constrained frames, 50 cm threshold. Time " +
+                     come::formatDuration(seconds) + ".\n\n" + table;
+    come::writeFileAtomically(args.str("out"), md);
+    if (auto json = args.optional("json")) {
+        nlohmann::json j = nlohmann::json::object();
+        j["mode"] = come::eval::controlModeName(mode);
+        for (const auto& r : rows)
+            j["rows"].push_back({{"name", r.name},
+                                 {"fid", r.fid},
+                                 {"r_precision_top3", r.top3},
+                                 {"diversity", r.diversity},
+                                 {"trajectory_error", r.trajectoryError},
+                                 {"location_error", r.locationError},
+                                 {"average_error_m", r.averageError}});
+        come::writeFileAtomically(*json, j.dump(2) + "\n");
+    }
+    std::printf("%s", table.c_str());
+    std::printf("wrote %s (%s)\n", args.str("out").c_str(), come::formatDuration(seconds).c_str());
+    return 0;
+}
+
 int runEval(const std::vector<std::string>& argv) {
     const come::cli::Args args(
         argv,
         {"model", "data", "evaluator", "repeats", "mm-samples", "mm-captions", "split", "out",
-         "json", "seed", "batch", "cfg", "steps", "sampler", "threads"},
+         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control"},
         {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -51,6 +100,10 @@ int runEval(const std::vector<std::string>& argv) {
     come::eval::TrainedEvaluator evaluator =
         come::eval::TrainedEvaluator::load(args.str("evaluator"));
     const come::LoadedModel model = come::loadModelDirectory(args.str("model"));
+
+    if (auto mode = args.optional("control"))
+        return runControlEval(args, model, evaluator, items, gen, options.seed,
+                              come::eval::parseControlMode(*mode));
 
     come::eval::T2mProtocol protocol(evaluator, items, options);
     std::printf("eval: %zu %s clips, %d repeats, %lld motions to generate\n", protocol.clips(),
@@ -99,6 +152,7 @@ int runEval(const std::vector<std::string>& argv) {
 COME_COMMAND("eval",
              "--model DIR --data DATASET --evaluator DIR --out REPORT.md [--json OUT.json] "
              "[--repeats 20] [--mm-samples 10] [--mm-captions 100] [--split test] [--seed 0] "
-             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-sde] [--threads N]",
+             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-sde] [--threads N] "
+             "[--control dense|sparse|end]",
              "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1",
              runEval);

@@ -37,12 +37,13 @@ Encoded runBatch(const LoadedModel& model, const std::vector<const FeatureClip*>
                                stats.std[static_cast<size_t>(d)];
     }
     torch::NoGradGuard noGrad;
-    const model::MoCmaeEncoding enc = model.mocmae->encode(x, mask);
+    model::MoCmae mocmae = model.mocmae;  // a holder copy: forward() is non-const
+    const model::MoCmaeEncoding enc = mocmae->encode(x, mask);
     Encoded out;
     const torch::Tensor lm = enc.latentMask.to(torch::kFloat32).unsqueeze(-1);
     out.pooled = ((enc.mean * lm).sum(1) / lm.sum(1).clamp_min(1.0)).to(torch::kFloat64);
     if (decode) {
-        torch::Tensor rec = model.mocmae->decode(enc.mean, enc.latentMask, mask);
+        torch::Tensor rec = mocmae->decode(enc.mean, enc.latentMask, mask);
         const torch::Tensor mean = torch::tensor(stats.mean);
         const torch::Tensor std = torch::tensor(stats.std);
         out.reconstruction = (rec * std + mean).contiguous();
