@@ -13,6 +13,7 @@ packages=(
     libgloo-dev                        # Gloo headers for LibTorch's c10d (distributed training)
     xvfb xauth libgl1-mesa-dri         # headless OpenGL for the viewer tests and screenshots
     assimp-utils                       # an independent reader the export tests check against
+    clang libclang-rt-14-dev           # libFuzzer + ASan/UBSan runtimes for tools/fuzz.sh
 )
 
 deps_only=0

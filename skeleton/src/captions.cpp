@@ -92,12 +92,8 @@ std::vector<std::string> captionWords(std::string_view sentence) {
 
 CaptionTable parseCaptionTable(std::string_view text, const std::string& name) {
     if (text.size() > kMaxTableBytes) fail(name, "", "caption table larger than 4 MiB");
-    json root;
-    try {
-        root = json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
-        fail(name, "", std::string("invalid JSON: ") + e.what());
-    }
+    // A table nests four levels (styles.old.subjects[i]); duplicate keys would hide entries.
+    const json root = json_fields::parseStrict(text, name, 8);
     if (!root.is_object()) fail(name, "", "the caption table must be a JSON object");
     checkKeys(root,
               {"format", "version", "attribution", "pos_tags", "lexicon", "styles", "contents"},

@@ -1,6 +1,10 @@
 #include "come/skeleton/json_fields.hpp"
 
 #include <stdexcept>
+#include <unordered_set>
+#include <vector>
+
+#include "come/skeleton/json_depth.hpp"
 
 namespace come::json_fields {
 
@@ -12,6 +16,29 @@ void checkKeys(const nlohmann::json& object, const std::set<std::string>& allowe
                const std::string& name, const std::string& prefix) {
     for (const auto& item : object.items())
         if (!allowed.count(item.key())) fail(name, prefix + item.key(), "unknown field");
+}
+
+nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth) {
+    using nlohmann::json;
+    checkJsonNesting(text, maxDepth, name);
+    std::vector<std::unordered_set<std::string>> keysPerObject;
+    auto callback = [&](int, json::parse_event_t event, json& parsed) -> bool {
+        if (event == json::parse_event_t::object_start) {
+            keysPerObject.emplace_back();
+        } else if (event == json::parse_event_t::object_end) {
+            if (!keysPerObject.empty()) keysPerObject.pop_back();
+        } else if (event == json::parse_event_t::key && !keysPerObject.empty()) {
+            const auto& key = parsed.get_ref<const std::string&>();
+            if (!keysPerObject.back().insert(key).second)
+                fail(name, "", "duplicate key \"" + key.substr(0, 64) + "\"");
+        }
+        return true;
+    };
+    try {
+        return json::parse(text.begin(), text.end(), callback);
+    } catch (const json::exception& e) {
+        fail(name, "", std::string("invalid JSON: ") + e.what());
+    }
 }
 
 }  // namespace come::json_fields

@@ -38,12 +38,8 @@ int smplIndex(const std::string& jointName) {
 RigMap parseRigMap(std::string_view text, const std::string& name) {
     if (text.size() > kMaxRigMapBytes)
         fail(name, "", "rig map larger than " + std::to_string(kMaxRigMapBytes) + " bytes");
-    json root;
-    try {
-        root = json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
-        fail(name, "", std::string("invalid JSON: ") + e.what());
-    }
+    // A map nests three levels (joints.spine1.t); a duplicate key would silently win.
+    const json root = json_fields::parseStrict(text, name, 8);
     if (!root.is_object()) fail(name, "", "the rig map must be a JSON object");
     checkKeys(root, {"format", "version", "name", "units_to_metres", "up_axis", "pelvis", "joints"},
               name, "");

@@ -7,3 +7,4 @@ come_add_test(NAME test_hml_cli LABEL data SOURCES hml_cli_test.cpp LIBS come_sk
 if(TARGET come_cli)
     add_dependencies(test_hml_cli come_cli)
 endif()
+come_add_test(NAME test_trajectory LABEL unit SOURCES trajectory_test.cpp LIBS come_skeleton)

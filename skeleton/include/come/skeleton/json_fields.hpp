@@ -3,6 +3,7 @@
 // tables): errors read "FILE: field PATH: what".
 #include <set>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -12,5 +13,8 @@ namespace come::json_fields {
 // Refuses any key of `object` outside `allowed`, naming it as prefix + key.
 void checkKeys(const nlohmann::json& object, const std::set<std::string>& allowed,
                const std::string& name, const std::string& prefix);
+// Parses `text` as JSON, refusing nesting deeper than `maxDepth` (checked before the parser
+// recurses) and duplicate keys (which a plain parse silently collapses to the last one).
+nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth);
 
 }  // namespace come::json_fields
