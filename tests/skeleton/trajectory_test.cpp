@@ -61,11 +61,13 @@ TEST(Trajectory, DenseFramesWithNullsAndShortArray) {
 }
 
 TEST(Trajectory, RefusesNonFiniteAndOutOfRangeValues) {
-    EXPECT_ERROR(keyframes(R"({"t": 0, "x": 1e400, "y": 0, "z": 0})"), "keyframes[0].x: must be finite");
+    // nlohmann refuses numbers beyond double (1e400) while parsing, so no infinity gets through.
+    EXPECT_ERROR(keyframes(R"({"t": 0, "x": 1e400, "y": 0, "z": 0})"), "number overflow parsing '1e400'");
     EXPECT_ERROR(keyframes(R"({"t": 0, "x": "NaN", "y": 0, "z": 0})"), "keyframes[0].x: must be a number");
     EXPECT_ERROR(keyframes(R"({"t": 0, "x": 0, "y": 1000.5, "z": 0})"), "keyframes[0].y: must be within");
     EXPECT_ERROR(R"({"fps": 20, "frames": [null, [0, -1e5, 0]]})", "frames[1][1]: must be within");
-    EXPECT_ERROR(keyframes(R"({"t": 1e400, "x": 0, "y": 0, "z": 0})"), "keyframes[0].t: must be finite");
+    EXPECT_ERROR(keyframes(R"({"t": -1e400, "x": 0, "y": 0, "z": 0})"), "number overflow");
+    EXPECT_ERROR(keyframes(R"({"t": 1e308, "x": 0, "y": 0, "z": 0})"), "keyframes[0].t: 1e+308 s is beyond the clip");
 }
 
 TEST(Trajectory, RefusesBadTimes) {
