@@ -8,8 +8,8 @@
 # code without libFuzzer, as the ctest tests fuzz_replay_<target> (label unit).
 cmake_minimum_required(VERSION 3.18)
 
-set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf clip_tokenizer
-    word_vocabulary model_config)
+set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf joint_map
+    clip_tokenizer word_vocabulary model_config)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     project(come_fuzz LANGUAGES C CXX)

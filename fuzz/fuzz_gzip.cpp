@@ -5,8 +5,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     using namespace come;
     fuzz::expectOnlyRuntimeErrors([&] {
-        const std::string out = io::gunzip(fuzz::bytes(data, size), "fuzz.gz", size_t(1) << 20);
-        if (out.size() > (size_t(1) << 20)) fuzz::broken("gunzip exceeded its output bound");
+        const std::string out = io::gunzip(fuzz::bytes(data, size), "fuzz.gz", size_t(64) << 10);
+        if (out.size() > (size_t(64) << 10)) fuzz::broken("gunzip exceeded its output bound");
     });
     return 0;
 }

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     });
     fuzz::expectOnlyRuntimeErrors([&] {
         const auto vocab = WordVocabulary::load(fuzz::writeInput(input, "vocabulary.json"));
-        for (int32_t id = 0; id < vocab.size(); ++id)
+        // Specials map to <unk> by design (idOf never returns padding or <bos>).
+        for (int32_t id = WordVocabulary::kNumSpecial; id < vocab.size(); ++id)
             if (vocab.idOf(vocab.token(id)) != id) fuzz::broken("vocabulary ids are not unique");
         (void)vocab.encode("a person walks forward");
     });

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/atomic_file.hpp"
-#include "come/skeleton/json_depth.hpp"
+#include "come/skeleton/json_fields.hpp"
 
 namespace come {
 namespace {
@@ -244,13 +244,8 @@ JointMap autoJointMap(const Skeleton& skeleton, const std::string& what) {
 JointMap jointMapFromJson(std::string_view text, const Skeleton& skeleton,
                           const std::string& what) {
     if (text.size() > (1u << 20)) throw std::runtime_error(what + ": joint map larger than 1 MiB");
-    checkJsonNesting(text, 8, what);
-    nlohmann::json doc;
-    try {
-        doc = nlohmann::json::parse(text);
-    } catch (const std::exception& e) {
-        throw std::runtime_error(what + ": invalid JSON: " + e.what());
-    }
+    // A duplicate key would silently override the first mapping of that joint.
+    const nlohmann::json doc = json_fields::parseStrict(text, what, 8);
     if (!doc.is_object()) throw std::runtime_error(what + ": a joint map must be a JSON object");
     JointMap map = guessJointMap(skeleton);
     for (auto it = doc.begin(); it != doc.end(); ++it) {

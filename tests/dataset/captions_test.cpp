@@ -127,4 +127,17 @@ TEST(Captions, MalformedTablesNameTheField) {
     EXPECT_THROW(come::parseCaptionTable("[1, 2", "broken.json"), std::runtime_error);
 }
 
+// A plain JSON parse keeps the last of two equal keys, silently dropping the first.
+TEST(Captions, DuplicateKeysAreErrors) {
+    std::string text = shippedText();
+    text.insert(text.rfind('}'), ", \"styles\": {}");
+    try {
+        come::parseCaptionTable(text, "dup.json");
+        FAIL() << "a duplicate key was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("dup.json: duplicate key \"styles\""),
+                  std::string::npos) << e.what();
+    }
+}
+
 }  // namespace

@@ -111,4 +111,16 @@ TEST(RigMap, MalformedMapsNameTheField) {
     EXPECT_THROW(come::parseRigMap(std::string(70000, ' '), "big.json"), std::runtime_error);
 }
 
+TEST(RigMap, DuplicateKeysAreErrors) {
+    std::string text = shippedMapText();
+    text.insert(text.rfind('}'), ", \"pelvis\": \"Spine\"");
+    try {
+        come::parseRigMap(text, "dup.json");
+        FAIL() << "a duplicate key was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("dup.json: duplicate key \"pelvis\""),
+                  std::string::npos) << e.what();
+    }
+}
+
 }  // namespace

@@ -218,6 +218,7 @@ void expectJsonError(const std::string& text, const std::string& needle) {
 TEST(JointMap, JsonErrors) {
     expectJsonError("[1, 2]", "JSON object");
     expectJsonError("{\"l_hip\": ", "invalid JSON");
+    expectJsonError(R"({"l_hip": "UpperLeg_L", "l_hip": "UpperLeg_R"})", "duplicate key \"l_hip\"");
     expectJsonError(R"({"left_thumb": "Hips"})", "unknown joint 'left_thumb'");
     expectJsonError(R"({"l_hip": 3})", "bone name or null");
     expectJsonError(R"({"l_hip": "NoSuchBone"})", "NoSuchBone");
