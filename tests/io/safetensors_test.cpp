@@ -99,9 +99,10 @@ TEST(Safetensors, RoundTripsEveryDtype) {
         EXPECT_EQ(view->dtype, expected.dtype) << expected.name;
         EXPECT_EQ(view->shape, expected.shape) << expected.name;
         ASSERT_EQ(view->bytes, expected.bytes.size()) << expected.name;
-        if (view->bytes)  // (memcmp on an empty view's null pointer is undefined)
+        if (view->bytes) {  // (memcmp on an empty view's null pointer is undefined)
             EXPECT_EQ(std::memcmp(view->data, expected.bytes.data(), view->bytes), 0)
                 << expected.name;
+        }
     }
     // Storage order is the order given to the writer.
     for (size_t i = 0; i < tensors.size(); ++i) EXPECT_EQ(file.tensors()[i].name, tensors[i].name);
