@@ -35,7 +35,8 @@ struct TrajectoryConstraint {
 
 enum class TrajectoryLayout { kKeyframes, kFrames };
 
-// Parses a trajectory for a clip of `frames` frames (1..kMaxTrajectoryFrames) at 20 fps.
+// Parses a trajectory for a clip of `frames` frames at 20 fps (a `frames` outside
+// 1..kMaxTrajectoryFrames is the caller's bug: std::invalid_argument).
 // Errors are std::runtime_error "NAME: field PATH: what" (e.g. "path.json: field
 // keyframes[3].t: 2.5 s is beyond the clip (40 frames, last frame at 1.95 s)").
 TrajectoryConstraint parseTrajectory(std::string_view json, int frames,
