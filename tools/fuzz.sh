@@ -4,7 +4,8 @@
 # into fuzz/regressions/<target>/ (the normal test run replays that folder from then on) and the
 # script fails.
 # Usage: tools/fuzz.sh [seconds-per-target] [target...]
-# Environment: BUILD_DIR (default build-fuzz), JOBS (parallel runs and build jobs, default 2),
+# Environment: BUILD_DIR (default build-fuzz), JOBS (parallel runs, default 2), BUILD_JOBS
+# (default JOBS),
 # COME_SHARED_DIR (default ../shared: real files cut into seeds, never committed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,7 +16,7 @@ jobs=${JOBS:-2}
 shared=${COME_SHARED_DIR:-../shared}
 
 cmake -S fuzz -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
-cmake --build "$build" -j"$jobs"
+cmake --build "$build" -j"${BUILD_JOBS:-$jobs}"
 
 targets=("$@")
 if ((${#targets[@]} == 0)); then
@@ -58,7 +59,7 @@ run_one() {
     local t=$1
     local log="$build/logs/$t.log" artifacts="$build/artifacts/$t/"
     mkdir -p "$build/corpus/$t" "$artifacts" "$build/logs"
-    if nice -n 19 "$build/fuzz_$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
+    if "$build/fuzz_$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$artifacts" \
         "$build/corpus/$t" "fuzz/corpus/$t" "fuzz/regressions/$t" "$seeds/$t" >"$log" 2>&1; then
         local execs cov

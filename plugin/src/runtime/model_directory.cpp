@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/json_fields.hpp"
 #include "tensor/module_state.hpp"
 #include "text/clip_text_encoder.hpp"
 #include "text/default_text_encoder.hpp"
@@ -190,12 +191,10 @@ LoadedModel loadModelDirectory(const fs::path& dir) {
     LoadedModel out;
     out.dir = dir;
     const fs::path manifestPath = dir / "model.json";
-    json manifestJson;
-    try {
-        manifestJson = json::parse(readFileLimited(manifestPath, kMaxManifestBytes));
-    } catch (const json::parse_error& e) {
-        throw std::runtime_error(manifestPath.string() + ": " + e.what());
-    }
+    // Strict: bounded nesting, duplicate keys refused, and every nlohmann error (a number such
+    // as 1e400 is out_of_range, not parse_error) reported as a runtime_error naming the file.
+    const json manifestJson = json_fields::parseStrict(
+        readFileLimited(manifestPath, kMaxManifestBytes), manifestPath.string(), 16);
     out.manifest = manifestFromJson(manifestJson, manifestPath.string());
     const ModelManifest& m = out.manifest;
 
