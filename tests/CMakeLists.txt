@@ -28,9 +28,9 @@ function(come_add_test)
     endforeach()
     gtest_discover_tests(${ARG_NAME}
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+        # No ENVIRONMENT: the support library falls back to the configured ../shared and this
+        # build's bin/ (COME_SHARED_DIR / COME_BIN_DIR in the caller's environment still win).
         PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
-        # gtest_discover_tests splits list values, so the semicolon is escaped for its script.
-        ENVIRONMENT "COME_SHARED_DIR=${COME_SHARED_DIR}\\;COME_BIN_DIR=${PROJECT_BINARY_DIR}/bin"
         DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -15,6 +15,9 @@ file(GLOB COME_CLI_SOURCES CONFIGURE_DEPENDS "${COME_TOOLS_SRC}/come/*.cpp" "${C
 add_executable(come_cli ${COME_CLI_SOURCES})
 set_target_properties(come_cli PROPERTIES OUTPUT_NAME come RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_include_directories(come_cli PRIVATE ${COME_TOOLS_SRC})
+# The embedded default model of this source tree: `come generate` uses it when --model is absent.
+target_compile_definitions(come_cli PRIVATE
+    COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")
 target_link_libraries(come_cli PRIVATE come_eval come_train come_runtime come_skeleton Threads::Threads)
 come_target_warnings(come_cli)
 come_use_torch_pch(come_cli)

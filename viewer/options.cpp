@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 namespace come::viewer {
@@ -22,7 +24,7 @@ int parseInt(const std::string& option, const std::string& text, int lo, int hi)
 }  // namespace
 
 const char* viewerUsage() {
-    return "usage: come-viewer [--clip FILE.npy] [--data DIR [--split NAME]] [--model DIR]\n"
+    return "usage: come-viewer [--clip FILE.npy] [--data DIR [--split NAME]] [--model DIR | --no-model]\n"
            "                   [--character FILE|builtin:mannequin] [--size WxH]\n"
            "       come-viewer --headless (--clip FILE.npy | --prompt TEXT --model DIR)\n"
            "                   [--frame N] --screenshot OUT.png\n"
@@ -33,6 +35,7 @@ const char* viewerUsage() {
 
 ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
     ViewerOptions o;
+    bool noModel = false;  // --no-model: start without the embedded default model
     for (size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         const auto value = [&]() -> const std::string& {
@@ -51,6 +54,8 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
             o.app.split = value();
         else if (a == "--model")
             o.app.model = value();
+        else if (a == "--no-model")
+            noModel = true;
         else if (a == "--character")
             o.app.character = value();
         else if (a == "--prompt")
@@ -72,6 +77,12 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
             o.height = parseInt(a, s.substr(x + 1), 64, 8192);
         } else
             throw std::runtime_error("unknown option '" + a + "'");
+    }
+    // Without --model the embedded default model is loaded ($COME_MODEL_DIR overrides its place).
+    if (o.app.model.empty() && !noModel) {
+        const char* env = std::getenv("COME_MODEL_DIR");
+        const std::string dir = env && *env ? env : COME_DEFAULT_MODEL_DIR;
+        if (std::filesystem::exists(std::filesystem::path(dir) / "model.json")) o.app.model = dir;
     }
     if (!o.prompt.empty() && o.app.model.empty() && o.benchmarkFrames == 0)
         throw std::runtime_error("--prompt needs --model DIR");

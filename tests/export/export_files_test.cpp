@@ -213,8 +213,9 @@ TEST(ExportBvh, SmplSkeletonReproducesTheClip) {
 TEST(ExportCli, WritesGlbAndBvh) {
     COME_REQUIRE_SHARED(clip, kClip);
     const char* bin = std::getenv("COME_BIN_DIR");
-    const std::string come = bin ? std::string(bin) + "/come" : "";
-    if (come.empty() || !std::filesystem::exists(come)) GTEST_SKIP() << "come CLI not built";
+    const std::string come =
+        ((bin && *bin) ? std::filesystem::path(bin) : test::binaryDir() / "bin").string() + "/come";
+    if (!std::filesystem::exists(come)) FAIL() << come << " not built";
     const auto dir = test::scratchDir("cli");
     const std::string glb = (dir / "out.glb").string(), bvh = (dir / "out.bvh").string();
     EXPECT_EQ(std::system((come + " export --in '" + clip.string() + "' --out '" + glb +

@@ -224,7 +224,7 @@ TEST_F(ViewerTest, ScriptErrorsNameTheActionAndGenerateExplainsWhyItIsUnavailabl
     writeText(
         dir / "gen.json",
         "[{\"action\": \"set_prompt\", \"text\": \"a person jumps\"}, {\"action\": \"generate\"}]");
-    EXPECT_NE(runViewer("--headless --script " + q(dir / "gen.json"), out), 0);
+    EXPECT_NE(runViewer("--headless --no-model --script " + q(dir / "gen.json"), out), 0);
     EXPECT_NE(out.find("no model loaded"), std::string::npos) << out;
 
     writeText(dir / "deep.json", std::string(100, '[') + std::string(100, ']'));

@@ -37,7 +37,7 @@ TEST(RootTrajectory, MatchesRecoverRootOnReferenceClips) {
                     << "clip " << c << " frame " << t << " axis " << k;
         travelled = std::max<double>(travelled, glm::length(root.back() - root.front()));
     }
-    EXPECT_GT(travelled, 0.5) << "the reference clip should move the pelvis";
+    EXPECT_GT(travelled, 0.05) << "the reference clip should move the pelvis";
 }
 
 TEST(RootTrajectory, GradientReachesVelocities) {

@@ -5,3 +5,7 @@ come_add_test(NAME test_stages LABEL data SOURCES stages_test.cpp LIBS come_trai
 if(TARGET come_cli)
     add_dependencies(test_stages come_cli)
 endif()
+
+# The shipped default model (assets/models/default): loads, generates, follows a trajectory.
+come_add_test(NAME test_default_model LABEL model SOURCES default_model_test.cpp
+    LIBS come_runtime come_skeleton TIMEOUT 600)

@@ -2,6 +2,7 @@
 // (.npy, T x 263) or BVH; --joints also writes joint positions (T x 22 x 3). Several clips
 // (prompts x samples) get _N suffixes before the extension.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "come/args.hpp"
@@ -66,10 +67,16 @@ int runGenerate(const std::vector<std::string>& argv) {
     if (samples < 1 || samples > 64) throw come::cli::UsageError("--samples must be in 1..64");
     request.samplesPerPrompt = static_cast<int>(samples);
 
-    const auto generator = come::Generator::load(args.str("model"));
+    // Without --model: the embedded default model ($COME_MODEL_DIR overrides its place).
+    std::string modelDir = args.str("model", "");
+    if (modelDir.empty()) {
+        const char* env = std::getenv("COME_MODEL_DIR");
+        modelDir = env && *env ? env : COME_DEFAULT_MODEL_DIR;
+    }
+    const auto generator = come::Generator::load(modelDir);
     if (auto file = args.optional("trajectory")) {
         if (!generator->hasControlNet())
-            throw std::runtime_error(args.str("model") +
+            throw std::runtime_error(modelDir +
                                      ": this model has no ControlNet, so --trajectory cannot be used");
         // Parsed for the clip's real length, so keyframes past its end are named errors.
         const auto constraint =
@@ -114,7 +121,7 @@ int runGenerate(const std::vector<std::string>& argv) {
 }  // namespace
 
 COME_COMMAND("generate",
-             "--model DIR --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
+             "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
              "[--sampler dpmpp-sde|dpmpp-ode|ddim|ddpm] [--seed 1] [--samples N] "
              "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
              "[--control-scale 1]]",

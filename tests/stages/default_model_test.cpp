@@ -1,0 +1,97 @@
+// The embedded default model as a user meets it: it loads from assets/models/default, knows its
+// example prompts, generates a full-length clip of plausible human motion deterministically by
+// seed, reports unknown words, and its ControlNet pulls the pelvis onto a requested path.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "come/skeleton/features.hpp"
+#include "runtime/generator.hpp"
+#include "support/shared_dir.hpp"
+
+namespace fs = std::filesystem;
+using namespace come;
+
+namespace {
+
+fs::path modelDir() { return test::sourceDir() / "assets/models/default"; }
+
+double pelvisError(const GeneratedClip& clip, const PelvisTrajectory& path) {
+    double sum = 0.0;
+    int n = 0;
+    for (int t = 0; t < clip.joints.frames; ++t)
+        if (path.mask[size_t(t)]) {
+            sum += glm::length(clip.joints.at(t, 0) - path.positions[size_t(t)]);
+            ++n;
+        }
+    return sum / std::max(n, 1);
+}
+
+}  // namespace
+
+class DefaultModel : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (!fs::exists(modelDir() / "model.json"))
+            GTEST_SKIP() << modelDir().string() << " not found (no shipped model); skipping";
+        if (!generator_) generator_ = Generator::load(modelDir());
+    }
+    static std::shared_ptr<const Generator> generator_;
+};
+std::shared_ptr<const Generator> DefaultModel::generator_;
+
+TEST_F(DefaultModel, GeneratesPlausibleFullLengthClips) {
+    const auto examples = generator_->examplePrompts();
+    ASSERT_GE(examples.size(), 3u);
+    GenerationRequest request;
+    request.prompts = {examples[0]};
+    request.seconds = 9.8f;
+    request.seed = 4;
+    const auto clips = generator_->generate(request);
+    ASSERT_EQ(clips.size(), 1u);
+    const auto& clip = clips[0];
+    EXPECT_EQ(clip.features.frames, 196);
+    EXPECT_TRUE(clip.unknownWords.empty());
+    for (float v : clip.features.values) ASSERT_TRUE(std::isfinite(v));
+    // A standing human: pelvis 0.45..1.35 m above the lowest foot, head above the pelvis.
+    for (int t = 0; t < clip.joints.frames; t += 7) {
+        const float foot = std::min(clip.joints.at(t, 10).y, clip.joints.at(t, 11).y);
+        const float pelvis = clip.joints.at(t, 0).y - foot;
+        EXPECT_GT(pelvis, 0.45f) << "frame " << t;
+        EXPECT_LT(pelvis, 1.35f) << "frame " << t;
+        EXPECT_GT(clip.joints.at(t, 15).y, clip.joints.at(t, 0).y) << "frame " << t;
+    }
+    // Same seed, same clip; another seed, another clip.
+    EXPECT_EQ(generator_->generate(request)[0].features.values, clip.features.values);
+    request.seed = 5;
+    EXPECT_NE(generator_->generate(request)[0].features.values, clip.features.values);
+}
+
+TEST_F(DefaultModel, ReportsUnknownWords) {
+    const auto unknown = generator_->unknownWords("a person plays the xylophone");
+    ASSERT_FALSE(unknown.empty());
+    EXPECT_EQ(unknown.back(), "xylophone");
+}
+
+TEST_F(DefaultModel, ControlNetFollowsAStraightPath) {
+    ASSERT_TRUE(generator_->hasControlNet());
+    // Walk 3 m forward (+Z) in 6 s at pelvis height 0.95 m.
+    PelvisTrajectory path;
+    const int frames = generator_->framesFor(6.0f);
+    for (int t = 0; t < frames; ++t) {
+        path.positions.emplace_back(0.0f, 0.95f, 3.0f * float(t) / float(frames - 1));
+        path.mask.push_back(1);
+    }
+    GenerationRequest request;
+    request.prompts = {generator_->examplePrompts()[0]};
+    request.seconds = 6.0f;
+    request.seed = 2;
+    const auto plain = generator_->generate(request);
+    request.trajectory = path;
+    const auto controlled = generator_->generate(request);
+    const double before = pelvisError(plain[0], path), after = pelvisError(controlled[0], path);
+    std::printf("pelvis error to a 3 m straight path: %.3f m without control, %.3f m with\n",
+                before, after);
+    EXPECT_LT(after, before);
+}
