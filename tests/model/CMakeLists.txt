@@ -5,3 +5,5 @@ come_add_test(NAME test_model_controlnet LABEL unit SOURCES controlnet_test.cpp 
 come_add_test(NAME test_model_flops LABEL unit SOURCES flops_test.cpp LIBS come_model)
 come_add_test(NAME test_model_root_trajectory LABEL data SOURCES root_trajectory_test.cpp
     LIBS come_model come_skeleton)
+come_add_test(NAME test_row_quantization LABEL unit SOURCES row_quantization_test.cpp
+    LIBS come_tensor)

@@ -8,6 +8,7 @@
 
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/json_fields.hpp"
+#include "tensor/row_quantization.hpp"
 #include "tensor/module_state.hpp"
 #include "text/clip_text_encoder.hpp"
 #include "text/default_text_encoder.hpp"
@@ -115,7 +116,8 @@ fs::path resolve(const fs::path& dir, const std::string& file) {
 
 std::map<std::string, torch::Tensor> loadWeights(const fs::path& path) {
     if (!fs::exists(path)) throw std::runtime_error(path.string() + ": missing");
-    return loadTensors(path, /*widenToFloat32=*/true);
+    // Half-precision and int8-with-row-scales storage are widened to float32 here.
+    return dequantizeRows(loadTensors(path, /*widenToFloat32=*/true), path.string());
 }
 
 }  // namespace
