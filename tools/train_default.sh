@@ -55,7 +55,7 @@ if [ ! -f "$work/evaluator/evaluator.json" ]; then
         --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
 fi
 "$come" package --mocmae "$work/mocmae" --text "$work/text" --ccdit "$work/ccdit" \
-    --controlnet "$work/controlnet" --data "$data" --out "$work/model" --half
+    --controlnet "$work/controlnet" --data "$data" --out "$work/model" --half --int8-controlnet
 echo "train-default: model directory $work/model"
 
 # The tables of the model card, on the test split.
