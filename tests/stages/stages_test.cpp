@@ -234,6 +234,13 @@ TEST(MocmaeStage, ResumeContinuesIdentically) {
 class Pipeline : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
+        try {
+            trainPipeline();
+        } catch (const std::exception& e) {
+            error_ = new std::string(e.what());  // reported as a failure by every test
+        }
+    }
+    static void trainPipeline() {
         const auto shared = test::sharedDir();
         if (!shared) return;
         const fs::path reference = *shared / "data/humanml3d-reference/new_joint_vecs/012314.npy";
@@ -263,13 +270,18 @@ class Pipeline : public ::testing::Test {
     static void TearDownTestSuite() {
         delete dir_;
         dir_ = nullptr;
+        delete error_;
+        error_ = nullptr;
     }
     void SetUp() override {
+        if (error_) FAIL() << "training the pipeline failed: " << *error_;
         if (!dir_) GTEST_SKIP() << "../shared/data/humanml3d-reference not found; skipping";
     }
     static fs::path* dir_;
+    static std::string* error_;
 };
 fs::path* Pipeline::dir_ = nullptr;
+std::string* Pipeline::error_ = nullptr;
 
 TEST_F(Pipeline, TextEncoderRetrievesItsClips) {
     const auto frozen = stages::loadTextRun(*dir_ / "text");

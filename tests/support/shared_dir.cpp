@@ -1,5 +1,7 @@
 #include "support/shared_dir.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 
 namespace come::test {
@@ -22,6 +24,9 @@ std::filesystem::path scratchDir(const std::string& name) {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string leaf = name;
     if (info) leaf = std::string(info->test_suite_name()) + "." + info->name() + "." + name;
+    // Outside a test (a suite's set-up) ctest may run several processes of the same suite at
+    // once: each gets its own folder.
+    else leaf += "." + std::to_string(::getpid());
     auto dir = std::filesystem::path(COME_BINARY_DIR) / "test-scratch" / leaf;
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);

@@ -21,11 +21,13 @@ int runPackage(const std::vector<std::string>& argv) {
     if (auto c = args.optional("controlnet")) inputs.controlnetRun = *c;
     inputs.data = args.str("data");
     inputs.storeHalf = args.has("half");
+    if (args.has("int8-controlnet") && !inputs.controlnetRun)
+        throw come::cli::UsageError("--int8-controlnet needs --controlnet");
     come::stages::packageModel(inputs, args.str("out"));
     if (args.has("int8-controlnet")) {
-        if (!inputs.controlnetRun) throw come::cli::UsageError("--int8-controlnet needs --controlnet");
         // The ControlNet's matrices as int8 + row scales (the loader widens them back).
-        const std::filesystem::path file = std::filesystem::path(args.str("out")) / "controlnet.safetensors";
+        const std::filesystem::path file =
+            std::filesystem::path(args.str("out")) / "controlnet.safetensors";
         const auto loaded = come::loadTensorsWithMetadata(file);
         come::NamedTensors tensors(loaded.tensors.begin(), loaded.tensors.end());
         come::saveTensors(file, come::quantizeRows(tensors), loaded.metadata);
