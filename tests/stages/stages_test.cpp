@@ -82,7 +82,7 @@ stages::MocmaeStageConfig tinyMocmae(int64_t steps) {
     c.model.dropout = 0.0;
     c.train.steps = steps;
     c.train.progress = false;
-    c.train.threads = 2;
+    c.train.threads = 1;  // ctest runs two test processes at once on 2 cores
     return c;
 }
 
@@ -256,14 +256,14 @@ class Pipeline : public ::testing::Test {
         stages::trainMocmae(m, o);
         auto t = stages::TextStageConfig::byName("tiny");
         t.train.progress = false;
-        t.train.threads = 2;
+        t.train.threads = 1;  // ctest runs two test processes at once on 2 cores
         o.out = *dir_ / "text";
         stages::trainTextEncoder(t, *dir_ / "mocmae", o);
         auto c = stages::CcditStageConfig::byName("tiny");
         c.model.dropout = 0.0;
         c.train.steps = 400;
         c.train.progress = false;
-        c.train.threads = 2;
+        c.train.threads = 1;  // ctest runs two test processes at once on 2 cores
         o.out = *dir_ / "ccdit";
         stages::trainCcdit(c, {*dir_ / "mocmae", *dir_ / "text"}, o);
     }
@@ -436,7 +436,7 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
 
     auto config = stages::ControlNetStageConfig::byName("tiny");
     config.train.progress = false;
-    config.train.threads = 2;
+    config.train.threads = 1;  // ctest runs two test processes at once on 2 cores
     config.denseFraction = 1.0;
     config.sparseFraction = 0.0;
     stages::StageOptions o;
