@@ -114,21 +114,13 @@ CcditStageConfig CcditStageConfig::byName(const std::string& name) {
 
 CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const std::string& source) {
     requireKnownKeys(json, {"stage", "base", "model", "train"}, source);
-    if (json.contains("stage") && json["stage"] != "ccdit")
-        throw std::runtime_error(source + ": stage: must be \"ccdit\"");
-    const std::string base = json.contains("base") && json["base"].is_string()
-                                 ? json["base"].get<std::string>()
-                                 : std::string("embedded");
-    CcditStageConfig c = byName(base);
+    CcditStageConfig c = byName(stageBase(json, "ccdit", source));
     c.model = model::ccditConfigFromJson(
         mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
                        source + ": model"),
         source + ": model");
     model::validate(c.model);
-    c.train = train::TrainConfig::fromJson(
-        mergeOverrides(c.train.toJson(), json.value("train", nlohmann::json()), source + ": train"),
-        source + ": train");
-    c.train.validate();
+    c.train = mergedTrainConfig(c.train, json, source);
     return c;
 }
 

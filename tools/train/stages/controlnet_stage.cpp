@@ -121,23 +121,13 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
                      {"stage", "base", "model", "train", "control_loss_weight", "dense_fraction",
                       "sparse_fraction"},
                      source);
-    if (json.contains("stage") && json["stage"] != "controlnet")
-        throw std::runtime_error(source + ": stage: must be \"controlnet\"");
-    std::string base = "embedded";
-    if (json.contains("base")) {
-        if (!json["base"].is_string()) throw std::runtime_error(source + ": base: not a string");
-        base = json["base"].get<std::string>();
-    }
-    ControlNetStageConfig c = byName(base);
+    ControlNetStageConfig c = byName(stageBase(json, "controlnet", source));
     c.model = model::controlNetConfigFromJson(
         mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
                        source + ": model"),
         source + ": model");
     model::validate(c.model);
-    c.train = train::TrainConfig::fromJson(
-        mergeOverrides(c.train.toJson(), json.value("train", nlohmann::json()), source + ": train"),
-        source + ": train");
-    c.train.validate();
+    c.train = mergedTrainConfig(c.train, json, source);
     const auto number = [&](const char* key, double fallback, double lo, double hi) {
         if (!json.contains(key)) return fallback;
         if (!json[key].is_number()) throw std::runtime_error(source + ": " + key + ": not a number");

@@ -60,23 +60,13 @@ MocmaeStageConfig MocmaeStageConfig::byName(const std::string& name) {
 MocmaeStageConfig MocmaeStageConfig::fromJson(const nlohmann::json& json,
                                               const std::string& source) {
     requireKnownKeys(json, {"stage", "base", "model", "train"}, source);
-    if (json.contains("stage") && json["stage"] != "mocmae")
-        throw std::runtime_error(source + ": stage: must be \"mocmae\"");
-    std::string base = "embedded";
-    if (json.contains("base")) {
-        if (!json["base"].is_string()) throw std::runtime_error(source + ": base: not a string");
-        base = json["base"].get<std::string>();
-    }
-    MocmaeStageConfig c = byName(base);
+    MocmaeStageConfig c = byName(stageBase(json, "mocmae", source));
     c.model = model::moCmaeConfigFromJson(
         mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
                        source + ": model"),
         source + ": model");
     model::validate(c.model);
-    c.train = train::TrainConfig::fromJson(
-        mergeOverrides(c.train.toJson(), json.value("train", nlohmann::json()), source + ": train"),
-        source + ": train");
-    c.train.validate();
+    c.train = mergedTrainConfig(c.train, json, source);
     return c;
 }
 

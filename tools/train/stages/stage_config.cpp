@@ -76,4 +76,22 @@ NamedTensors withoutPrefix(const NamedTensors& tensors, const std::string& prefi
     return out;
 }
 
+std::string stageBase(const nlohmann::json& json, const std::string& stage,
+                      const std::string& source) {
+    if (json.contains("stage") && json["stage"] != stage)
+        throw std::runtime_error(source + ": stage: must be \"" + stage + "\"");
+    if (!json.contains("base")) return "embedded";
+    if (!json["base"].is_string()) throw std::runtime_error(source + ": base: not a string");
+    return json["base"].get<std::string>();
+}
+
+train::TrainConfig mergedTrainConfig(const train::TrainConfig& defaults, const nlohmann::json& json,
+                                     const std::string& source) {
+    train::TrainConfig t = train::TrainConfig::fromJson(
+        mergeOverrides(defaults.toJson(), json.value("train", nlohmann::json()), source + ": train"),
+        source + ": train");
+    t.validate();
+    return t;
+}
+
 }  // namespace come::stages

@@ -28,6 +28,14 @@ nlohmann::json mergeOverrides(const nlohmann::json& base, const nlohmann::json& 
 void requireKnownKeys(const nlohmann::json& json, std::initializer_list<const char*> allowed,
                       const std::string& where);
 
+// The "base" of a stage configuration file (default "embedded"), after checking that its
+// optional "stage" field names `stage`.
+std::string stageBase(const nlohmann::json& json, const std::string& stage,
+                      const std::string& source);
+// `defaults` with the file's "train" overrides applied, validated.
+train::TrainConfig mergedTrainConfig(const train::TrainConfig& defaults, const nlohmann::json& json,
+                                     const std::string& source);
+
 // The "stage" object of RUN/config.json, checked to be of `expectedStage` ("mocmae", ...).
 nlohmann::json readRunStage(const std::filesystem::path& runDir, const std::string& expectedStage);
 

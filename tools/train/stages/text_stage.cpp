@@ -132,20 +132,13 @@ TextStageConfig TextStageConfig::fromJson(const nlohmann::json& json, const std:
         json,
         {"stage", "base", "text", "train", "temperature", "min_word_count", "motion_head_width"},
         source);
-    if (json.contains("stage") && json["stage"] != "text")
-        throw std::runtime_error(source + ": stage: must be \"text\"");
-    const std::string base = json.contains("base") && json["base"].is_string()
-                                 ? json["base"].get<std::string>()
-                                 : std::string("embedded");
-    TextStageConfig c = byName(base);
+    TextStageConfig c = byName(stageBase(json, "text", source));
     nlohmann::json textJson =
         mergeOverrides(c.text.toJson(), json.value("text", nlohmann::json()), source + ": text");
     if (!textJson.contains("vocab_size") || textJson["vocab_size"] == 0)
         textJson["vocab_size"] = text::WordVocabulary::kNumSpecial + 1;  // set from the data later
     c.text = text::DefaultTextConfig::fromJson(textJson, source + ": text");
-    c.train = train::TrainConfig::fromJson(
-        mergeOverrides(c.train.toJson(), json.value("train", nlohmann::json()), source + ": train"),
-        source + ": train");
+    c.train = mergedTrainConfig(c.train, json, source);
     try {
         c.temperature = json.value("temperature", c.temperature);
         c.minWordCount = json.value("min_word_count", c.minWordCount);
