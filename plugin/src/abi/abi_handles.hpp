@@ -55,6 +55,10 @@ class HandleRegistry {
                            std::string(what) + " is not a live handle (freed twice?)");
         return *const_cast<T*>(handle);
     }
+    bool contains(const T* handle) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return handle && live_.count(const_cast<T*>(handle));
+    }
     // Unregisters and returns ownership; nullptr for NULL or unknown handles.
     std::unique_ptr<T> remove(T* handle) {
         std::lock_guard<std::mutex> lock(mutex_);

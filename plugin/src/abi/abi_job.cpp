@@ -141,6 +141,10 @@ COME_API void come_job_cancel(come_job* job) {
 COME_API come_status come_job_wait(come_job* job, int32_t timeout_ms) {
     return abiCall([&]() -> come_status {
         auto& j = live(job, "job");
+        if (j.job->onWorkerThread())
+            throw AbiError(COME_ERR_ARG,
+                           "come_job_wait: called from the job's own progress callback, where "
+                           "the job cannot finish");
         const auto state = j.job->wait(std::chrono::milliseconds(timeout_ms));
         switch (state) {
             case come::Job::State::kRunning:
@@ -177,7 +181,12 @@ COME_API come_status come_job_take_clip(come_job* job, come_clip** out) {
 
 COME_API void come_job_free(come_job* job) {
     abiCall([&]() -> come_status {
-        auto owned = HandleRegistry<come_job>::instance().remove(job);
+        auto& registry = HandleRegistry<come_job>::instance();
+        if (registry.contains(job) && job->job->onWorkerThread())
+            throw AbiError(COME_ERR_ARG,
+                           "come_job_free: called from the job's own progress callback (a job "
+                           "cannot join itself); return 0 there to cancel, free it elsewhere");
+        auto owned = registry.remove(job);
         if (owned) owned->job->cancel();  // the destructor joins
         return COME_OK;
     });

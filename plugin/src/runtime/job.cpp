@@ -12,6 +12,7 @@ Job::~Job() {
 }
 
 void Job::run(Work work) {
+    worker_.store(std::this_thread::get_id());
     State final = State::kDone;
     std::exception_ptr error;
     try {

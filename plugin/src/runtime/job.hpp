@@ -44,12 +44,16 @@ class Job {
     State state() const;
     // The failure's exception (kFailed only).
     std::exception_ptr error() const;
+    // True on the job's own thread (in its work, e.g. a progress callback), where waiting for the
+    // job or destroying it would join the thread from itself.
+    bool onWorkerThread() const { return worker_.load() == std::this_thread::get_id(); }
 
   private:
     void run(Work work);
 
     std::atomic<bool> cancel_{false};
     std::atomic<float> progress_{0.0f};
+    std::atomic<std::thread::id> worker_{};  // set by the thread itself before the work runs
     mutable std::mutex mutex_;
     std::condition_variable finished_;
     State state_ = State::kRunning;
