@@ -35,10 +35,21 @@ constexpr size_t kMaxPath = 4096;
 
 come::JointMap mapFor(const come::Skeleton& skeleton, const char* jointMapPath,
                       const std::string& what) {
-    if (jointMapPath)
-        return come::readJointMap(checkedString(jointMapPath, kMaxPath, "joint_map_json_path"),
-                                  skeleton);
-    return come::autoJointMap(skeleton, what);
+    // A map file that cannot be read or applied is an I/O error; a skeleton whose bones cannot
+    // be recognised is the caller's argument, not a failure inside the library.
+    if (jointMapPath) {
+        const std::string file = checkedString(jointMapPath, kMaxPath, "joint_map_json_path");
+        try {
+            return come::readJointMap(file, skeleton);
+        } catch (const std::exception& e) {
+            throw AbiError(COME_ERR_IO, e.what());
+        }
+    }
+    try {
+        return come::autoJointMap(skeleton, what);
+    } catch (const std::exception& e) {
+        throw AbiError(COME_ERR_ARG, e.what());
+    }
 }
 
 const come_character& defaultCharacter(bool glb) {
@@ -134,7 +145,11 @@ COME_API come_status come_character_create(int32_t bone_count, const char* const
                 require(std::isfinite(t[k]),
                         "rest_local_trs of bone " + std::to_string(i) + " is not finite");
             bone.translation = {t[0], t[1], t[2]};
-            bone.rotation = glm::normalize(glm::quat(t[6], t[3], t[4], t[5]));
+            // glm normalises a zero quaternion to the identity; it is the caller's mistake.
+            const glm::quat q(t[6], t[3], t[4], t[5]);
+            require(glm::length(q) > 1e-6f,
+                    "rest_local_trs of bone " + std::to_string(i) + ": zero rotation quaternion");
+            bone.rotation = glm::normalize(q);
             bone.scale = {t[7], t[8], t[9]};
             c->character.skeleton.bones.push_back(std::move(bone));
         }
