@@ -19,6 +19,14 @@ add_test(NAME abi.dlopen_host
     COMMAND abi_host $<TARGET_FILE:come_plugin> "${model_dir}" "${CMAKE_CURRENT_BINARY_DIR}")
 set_tests_properties(abi.dlopen_host PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit TIMEOUT 600)
 
+# Soak: four threads starting, polling, cancelling and freeing jobs on one shared model, RSS
+# bounded across rounds, clips identical to single runs; hostile use abi_host.c does not cover.
+add_executable(abi_soak abi_soak.cpp)
+target_link_libraries(abi_soak PRIVATE come_plugin Threads::Threads)
+come_target_warnings(abi_soak)
+add_test(NAME abi.soak COMMAND abi_soak "${model_dir}" "${CMAKE_CURRENT_BINARY_DIR}/soak")
+set_tests_properties(abi.soak PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit TIMEOUT 300)
+
 add_test(NAME abi.find_package_example
     COMMAND ${CMAKE_COMMAND}
         -DBUILD_DIR=${PROJECT_BINARY_DIR}
