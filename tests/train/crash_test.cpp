@@ -6,7 +6,7 @@
 
 #include <random>
 
-#include "child_process.hpp"
+#include "support/child_process.hpp"
 #include "support/shared_dir.hpp"
 #include "train/checkpoint.hpp"
 

@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "child_process.hpp"
+#include "support/child_process.hpp"
 #include "support/shared_dir.hpp"
 #include "tensor/safetensors_torch.hpp"
 #include "train/distributed.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Starting the train worker as a child process for the crash and distributed tests.
+// Child processes for crash tests (the train worker, `come export`) and the distributed test.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
