@@ -9,3 +9,9 @@ come_add_test(NAME test_export_data LABEL data
     LIBS come_skeleton)
 target_compile_definitions(test_export_data PRIVATE
     COME_GLTF_VALIDATOR_SCRIPT="${PROJECT_SOURCE_DIR}/tools/validate_gltf.js")
+# `come export` SIGKILLed mid-write never leaves a partial file under the target name.
+come_add_test(NAME test_export_kill LABEL data SOURCES export_kill_test.cpp LIBS come_skeleton
+    TIMEOUT 300)
+if(TARGET come_cli)
+    add_dependencies(test_export_kill come_cli)
+endif()
