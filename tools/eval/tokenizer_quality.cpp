@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "come/skeleton/features.hpp"
+#include "eval/clustering.hpp"
 #include "eval/fid.hpp"
 #include "eval/mpjpe.hpp"
 
@@ -127,6 +129,27 @@ TokenizerQuality measureTokenizer(const LoadedModel& model, TrainedEvaluator* ev
         q.reconstructionFid = fid(evaluator->embedMotions(a), evaluator->embedMotions(b));
     }
     return q;
+}
+
+std::optional<ContentClustering> clusterByContent(const TokenizerQuality& quality) {
+    std::map<std::string, int64_t> ids;
+    ContentClustering c;
+    std::vector<int64_t> rows;
+    for (size_t i = 0; i < quality.clips.size(); ++i) {
+        const std::string& content = quality.clips[i]->content;
+        if (content.empty()) continue;
+        const auto [it, added] = ids.emplace(content, static_cast<int64_t>(c.names.size()));
+        if (added) c.names.push_back(content);
+        rows.push_back(static_cast<int64_t>(i));
+        c.labels.push_back(it->second);
+    }
+    if (c.names.size() < 2 || rows.size() <= c.names.size() + 5) return std::nullopt;
+    c.latents = quality.pooledLatents.index_select(0, torch::tensor(rows, torch::kLong));
+    c.silhouette = silhouetteScore(c.latents, c.labels);
+    c.calinskiHarabasz = calinskiHarabasz(c.latents, c.labels);
+    c.daviesBouldin = daviesBouldin(c.latents, c.labels);
+    c.knn5 = knnAccuracy(c.latents, c.labels, 5);
+    return c;
 }
 
 }  // namespace come::eval

@@ -5,6 +5,7 @@
 // joints, and the clips' pooled latents (mean over valid latent tokens) for clustering.
 #include <torch/torch.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,16 @@ struct TokenizerQuality {
     torch::Tensor pooledLatents;            // (N, C) float64, one row per used clip
     std::vector<const DatasetItem*> clips;  // the clips used, in row order
 };
+
+// Table 7 over the clips' content labels (DatasetItem::content; unlabelled clips left out).
+struct ContentClustering {
+    double silhouette = 0.0, calinskiHarabasz = 0.0, daviesBouldin = 0.0, knn5 = 0.0;
+    torch::Tensor latents;               // (M, C) the labelled clips' pooled latents
+    std::vector<int64_t> labels;         // M indices into names
+    std::vector<std::string> names;      // content labels in order of first appearance
+};
+// Absent when fewer than two labels or too few labelled clips make the scores meaningless.
+std::optional<ContentClustering> clusterByContent(const TokenizerQuality& quality);
 
 // `evaluator` may be null (then reconstructionFid is NaN).
 TokenizerQuality measureTokenizer(const LoadedModel& model, TrainedEvaluator* evaluator,

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "come/skeleton/image.hpp"
+#include "come/skeleton/line_chart.hpp"
 #include "train/training_log.hpp"
 
 namespace come::train {

@@ -2,12 +2,10 @@
 // and MPJPE (Table 2), latent clustering over the clips' content labels (Table 7: silhouette,
 // Calinski-Harabasz, Davies-Bouldin, 5-NN accuracy) and a PCA scatter of the pooled latents.
 #include <cstdio>
-#include <map>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
-#include "eval/clustering.hpp"
 #include "eval/report_table.hpp"
 #include "eval/scatter_plot.hpp"
 #include "eval/tokenizer_quality.hpp"
@@ -39,30 +37,18 @@ int runEvalMocmae(const std::vector<std::string>& argv) {
     md += "## Reconstruction (Table 2)\n\n" + come::eval::toMarkdown(t2);
 
     // Content labels (from labels.tsv); clips without one are left out of the clustering.
-    std::map<std::string, int64_t> ids;
-    std::vector<int64_t> rows, labels;
-    for (size_t i = 0; i < q.clips.size(); ++i) {
-        const std::string& c = q.clips[i]->content;
-        if (c.empty()) continue;
-        const auto it = ids.emplace(c, static_cast<int64_t>(ids.size())).first;
-        rows.push_back(static_cast<int64_t>(i));
-        labels.push_back(it->second);
-    }
-    if (ids.size() >= 2 && rows.size() > ids.size() + 5) {
-        const torch::Tensor z = q.pooledLatents.index_select(0, torch::tensor(rows, torch::kLong));
+    if (const auto c = come::eval::clusterByContent(q)) {
         come::eval::MarkdownTable t7;
         t7.header = {"Methods", "Silhouette ↑", "Calinski-Harabasz ↑", "Davies-Bouldin ↓",
                      "5-NN accuracy ↑"};
-        t7.rows.push_back({name, come::eval::formatNumber(come::eval::silhouetteScore(z, labels)),
-                           come::eval::formatNumber(come::eval::calinskiHarabasz(z, labels), 2),
-                           come::eval::formatNumber(come::eval::daviesBouldin(z, labels)),
-                           come::eval::formatNumber(come::eval::knnAccuracy(z, labels, 5))});
-        md += "\n## Latent clustering over " + std::to_string(ids.size()) +
+        t7.rows.push_back({name, come::eval::formatNumber(c->silhouette),
+                           come::eval::formatNumber(c->calinskiHarabasz, 2),
+                           come::eval::formatNumber(c->daviesBouldin),
+                           come::eval::formatNumber(c->knn5)});
+        md += "\n## Latent clustering over " + std::to_string(c->names.size()) +
               " content labels (Table 7)\n\n" + come::eval::toMarkdown(t7);
-        std::vector<std::string> names(ids.size());
-        for (const auto& [label, id] : ids) names[static_cast<size_t>(id)] = label;
         const std::string png = args.str("png", outPath + ".png");
-        come::savePng(come::eval::scatterPlot(come::eval::pca2d(z), labels, names,
+        come::savePng(come::eval::scatterPlot(come::eval::pca2d(c->latents), c->labels, c->names,
                                               name + " latents (PCA), by content"),
                       png);
         md += "\nScatter: `" + png + "`\n";
