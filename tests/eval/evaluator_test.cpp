@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "come/skeleton/atomic_file.hpp"
 #include "eval/evaluator_training.hpp"
+#include "eval/t2m_protocol.hpp"
 #include "support/shared_dir.hpp"
 
 namespace ev = come::eval;
@@ -50,20 +52,27 @@ std::vector<const come::DatasetItem*> pointers(const std::vector<come::DatasetIt
     return out;
 }
 
-}  // namespace
-
-TEST(Evaluator, ContrastiveTrainingBeatsChanceAndReloads) {
-    torch::manual_seed(0);
-    torch::set_num_threads(1);
-    std::mt19937_64 rng(3);
+// 8 x 8 captions: 4 training clips each, one test clip each (no ties in a batch); the
+// evaluator trained on the training clips in dir/evaluator.
+struct SyntheticSplit {
     std::vector<come::DatasetItem> train, test;
+};
+
+SyntheticSplit makeSplit() {
+    std::mt19937_64 rng(3);
+    SyntheticSplit split;
     for (int v = 0; v < 8; ++v)
         for (int a = 0; a < 8; ++a) {
-            for (int c = 0; c < 4; ++c) train.push_back(makeItem(v, a, c, rng));
-            test.push_back(makeItem(v, a, 99, rng));  // one per caption: no ties in a batch
+            for (int c = 0; c < 4; ++c) split.train.push_back(makeItem(v, a, c, rng));
+            split.test.push_back(makeItem(v, a, 99, rng));
         }
-    std::shuffle(test.begin(), test.end(), rng);
+    std::shuffle(split.test.begin(), split.test.end(), rng);
+    return split;
+}
 
+int64_t trainSyntheticEvaluator(const SyntheticSplit& split, const std::filesystem::path& dir) {
+    torch::manual_seed(0);
+    torch::set_num_threads(1);
     ev::EvaluatorTrainingOptions options;
     options.model.wordDim = 32;
     options.model.posDim = 4;
@@ -80,10 +89,18 @@ TEST(Evaluator, ContrastiveTrainingBeatsChanceAndReloads) {
     options.train.checkpointEvery = 1000;
     options.train.progress = false;
     options.train.threads = 1;
+    return ev::trainEvaluator(pointers(split.train), {}, options, dir / "run", dir / "evaluator",
+                              {{"data", "synthetic"}})
+        .steps;
+}
+
+}  // namespace
+
+TEST(Evaluator, ContrastiveTrainingBeatsChanceAndReloads) {
+    const SyntheticSplit split = makeSplit();
+    const auto& test = split.test;
     const auto dir = come::test::scratchDir("eval_evaluator");
-    const auto result = ev::trainEvaluator(pointers(train), {}, options, dir / "run",
-                                           dir / "evaluator", {{"data", "synthetic"}});
-    EXPECT_EQ(result.steps, 200);
+    EXPECT_EQ(trainSyntheticEvaluator(split, dir), 200);
 
     ev::TrainedEvaluator loaded = ev::TrainedEvaluator::load(dir / "evaluator");
     const auto q = ev::evaluatorQuality(loaded, pointers(test));
@@ -112,4 +129,74 @@ TEST(Evaluator, RejectsBrokenDirectory) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("embed_dim"), std::string::npos) << e.what();
     }
+}
+
+// The T2M protocol judged against sources whose answers are known: the test clips themselves
+// score like real motion (MModality 0: every sample the same clip); real clips of the wrong
+// captions keep FID near real motion's but lose R-precision to chance; noise loses both.
+TEST(T2mProtocol, OracleWrongAndNoiseSources) {
+    const SyntheticSplit split = makeSplit();
+    const auto dir = come::test::scratchDir("eval_t2m_protocol");
+    trainSyntheticEvaluator(split, dir);
+    ev::TrainedEvaluator evaluator = ev::TrainedEvaluator::load(dir / "evaluator");
+    ev::T2mOptions options;
+    options.repeats = 3;
+    options.mmCaptions = 8;
+    options.mmSamples = 3;
+    options.mmPairs = 2;
+    options.diversityPairs = 30;
+    ev::T2mProtocol protocol(evaluator, pointers(split.test), options);
+    EXPECT_EQ(protocol.clips(), 64u);
+    EXPECT_EQ(protocol.generatedMotions(), 3 * (64 + 8 * 3));
+
+    std::map<std::string, size_t> byCaption;
+    for (size_t i = 0; i < split.test.size(); ++i) byCaption[split.test[i].texts[0].caption] = i;
+    auto clipOf = [&](size_t index, int frames) {
+        const come::FeatureClip& source = split.test[index].features;
+        const int f = std::min(frames, source.frames);
+        come::FeatureClip clip(f);
+        std::copy(source.values.begin(), source.values.begin() + f * come::kFeatureDim,
+                  clip.values.begin());
+        return clip;
+    };
+    auto source = [&](int shift) -> ev::MotionSource {
+        return [&, shift](const std::vector<std::string>& captions, const std::vector<int>& frames,
+                          uint64_t) {
+            std::vector<come::FeatureClip> out;
+            for (size_t i = 0; i < captions.size(); ++i) {
+                const size_t index = (byCaption.at(captions[i]) + static_cast<size_t>(shift)) %
+                                     split.test.size();
+                out.push_back(clipOf(index, frames[i]));
+            }
+            return out;
+        };
+    };
+    const ev::T2mRow gt = protocol.groundTruth("Real motion");
+    const ev::T2mRow oracle = protocol.model("oracle", source(0));
+    const ev::T2mRow wrong = protocol.model("wrong", source(1));
+    std::mt19937_64 rng(9);
+    const ev::T2mRow noise = protocol.model(
+        "noise", [&](const std::vector<std::string>& captions, const std::vector<int>& frames,
+                     uint64_t) {
+            std::normal_distribution<float> n(0.0f, 1.0f);
+            std::vector<come::FeatureClip> out;
+            for (size_t i = 0; i < captions.size(); ++i) {
+                come::FeatureClip c(frames[i]);
+                for (float& v : c.values) v = n(rng);
+                out.push_back(std::move(c));
+            }
+            return out;
+        });
+
+    EXPECT_GT(gt.top3.mean, 0.5);
+    EXPECT_NEAR(oracle.top3.mean, gt.top3.mean, 0.1);
+    EXPECT_LT(oracle.fid.mean, 0.5 * noise.fid.mean);
+    ASSERT_TRUE(oracle.mmodality.has_value());
+    EXPECT_NEAR(oracle.mmodality->mean, 0.0, 1e-5);  // float32 embeddings in different batches
+    EXPECT_FALSE(gt.mmodality.has_value());
+    EXPECT_GT(noise.mmodality->mean, 0.0);
+    EXPECT_LT(wrong.top3.mean, 0.3);  // chance is 3/32
+    EXPECT_LT(wrong.fid.mean, 0.5 * noise.fid.mean);
+    EXPECT_LT(noise.top3.mean, 0.3);
+    EXPECT_NEAR(oracle.diversity.mean, gt.diversity.mean, 0.25 * gt.diversity.mean);
 }
