@@ -2,7 +2,8 @@
 # Trains the embedded default model end to end on this machine, every stage resumable: re-run
 # the script after an interruption and each stage continues from its last checkpoint (finished
 # stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> default text encoder
-# -> ccDIT -> ControlNet -> evaluator -> evaluation -> package into assets/models/default.
+# -> ccDIT -> ControlNet -> evaluator -> evaluation -> package (INSTALL=1: into
+# assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
 # (default: all cores). Sizes and step counts: tools/train/configs/default_*.json.
 set -euo pipefail
@@ -73,3 +74,17 @@ for mode in dense sparse end; do
 done
 "$come" retrieval --model "$work/model" --data "$data" --out "$reports/retrieval.md"
 echo "train-default: reports in $reports"
+
+# INSTALL=1: ship the result (the model card is written by hand from the reports).
+if [ "${INSTALL:-0}" = 1 ]; then
+    card=$(mktemp)
+    [ -f assets/models/default/MODEL_CARD.md ] && cp assets/models/default/MODEL_CARD.md "$card"
+    rm -rf assets/models/default.new && cp -r "$work/model" assets/models/default.new
+    [ -s "$card" ] && cp "$card" assets/models/default.new/MODEL_CARD.md
+    rm -rf assets/models/default && mv assets/models/default.new assets/models/default
+    rm -rf assets/evaluator && mkdir -p assets/evaluator
+    cp "$work"/evaluator/{evaluator.json,evaluator.safetensors,vocabulary.json,Mean.npy,Std.npy} \
+        assets/evaluator/
+    rm -f "$card"
+    echo "train-default: installed assets/models/default and assets/evaluator"
+fi

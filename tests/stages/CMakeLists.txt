@@ -8,4 +8,4 @@ endif()
 
 # The shipped default model (assets/models/default): loads, generates, follows a trajectory.
 come_add_test(NAME test_default_model LABEL model SOURCES default_model_test.cpp
-    LIBS come_runtime come_skeleton TIMEOUT 600)
+    LIBS come_eval come_runtime come_skeleton TIMEOUT 600)

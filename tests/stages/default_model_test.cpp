@@ -5,8 +5,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/captions.hpp"
+#include "eval/evaluator.hpp"
 #include "runtime/generator.hpp"
 #include "support/shared_dir.hpp"
 
@@ -94,4 +97,42 @@ TEST_F(DefaultModel, ControlNetFollowsAStraightPath) {
     std::printf("pelvis error to a 3 m straight path: %.3f m without control, %.3f m with\n",
                 before, after);
     EXPECT_LT(after, before);
+}
+
+// The shipped evaluator (assets/evaluator, trained on the training split only) judges the shipped
+// model: a clip generated from a known prompt (fixed seed) lies nearer that prompt than the same
+// style's caption of every other content in the caption table. (Not every content passes this
+// for every seed: the model card's R-precision says how often.)
+TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirst) {
+    const fs::path evaluatorDir = test::sourceDir() / "assets/evaluator";
+    ASSERT_TRUE(fs::exists(evaluatorDir / "evaluator.json")) << evaluatorDir;
+    eval::TrainedEvaluator evaluator = eval::TrainedEvaluator::load(evaluatorDir);
+    const CaptionTable table = readCaptionTable(test::sourceDir() / "assets/captions/bandai.json");
+    const std::string promptContent = "wave-right-hand";
+    std::vector<DatasetText> candidates;  // [0]: the prompt
+    for (const auto& entry : table.contents) {
+        const std::string sentence = composeCaptions(table, entry.first, "normal")[0];
+        DatasetText text;
+        text.caption = sentence;
+        std::stringstream tags(posTags(table, sentence));
+        for (std::string t; tags >> t;) text.tokens.push_back(t);
+        candidates.insert(entry.first == promptContent ? candidates.begin() : candidates.end(),
+                          text);
+    }
+    ASSERT_EQ(candidates.size(), table.contents.size());
+    ASSERT_EQ(candidates[0].caption, "A person waves the right hand above the head in a normal way.");
+
+    GenerationRequest request;
+    request.prompts = {candidates[0].caption};
+    request.seconds = 6.0f;
+    request.seed = 11;
+    const GeneratedClip clip = generator_->generate(request).at(0);
+    std::vector<const DatasetText*> texts;
+    for (const auto& t : candidates) texts.push_back(&t);
+    const torch::Tensor distances =
+        (evaluator.embedTexts(texts) - evaluator.embedMotions({&clip.features})).norm(2, 1);
+    const int64_t nearest = distances.argmin().item<int64_t>();
+    EXPECT_EQ(nearest, 0) << "nearest caption: " << candidates[size_t(nearest)].caption;
+    std::printf("prompt distance %.4f, nearest other caption %.4f\n", distances[0].item<double>(),
+                distances.narrow(0, 1, distances.size(0) - 1).min().item<double>());
 }
