@@ -354,6 +354,11 @@ class BvhParser {
             fail(lineNumber_, "Frames: " + std::to_string(frames) + " exceeds the limit of " +
                                   std::to_string(limits_.maxFrames) + " frames");
         const std::int64_t channels = clip.channelCount();
+        // No byte count below bounds a motion without channels: its own, tighter limit does.
+        if (channels == 0 && frames > limits_.maxFramesWithoutChannels)
+            fail(lineNumber_, "Frames: " + std::to_string(frames) +
+                                  " without any channels exceeds the limit of " +
+                                  std::to_string(limits_.maxFramesWithoutChannels) + " frames");
         if (frames > std::numeric_limits<int>::max() ||
             (channels > 0 && frames > limits_.maxValues / channels))
             fail(lineNumber_, "Frames: " + std::to_string(frames) + " x " +

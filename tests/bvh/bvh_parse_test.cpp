@@ -236,6 +236,16 @@ TEST(BvhParse, SizeLimits) {
     expectError(
         "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\n}\nMOTION\nFrames: 2000000000\nFrame Time: 1\n", 7,
         "exceeds the limit of 16777216 frames");
+    // ... and a tighter one: 16 M frames of a 2.6 KB Bandai skeleton without channels made
+    // `come render` allocate 7 GB of joint positions.
+    const std::string still =
+        "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 16000000\n"
+        "Frame Time: 1\n";
+    expectError(still, 8, "without any channels exceeds the limit of 65536 frames");
+    EXPECT_EQ(come::parseBvh(replaced(still, "16000000", "65536"), "still").frames, 65536);
+    limits = {};
+    limits.maxFramesWithoutChannels = 3;
+    expectError(replaced(still, "16000000", "4"), 8, "limit of 3 frames", limits);
 }
 
 TEST(BvhParse, ReadFileNamesPathAndBoundsSize) {

@@ -81,6 +81,9 @@ struct BvhLimits {
     int maxFrames = 1 << 24;                          // 155 hours at 30 fps
     std::int64_t maxValues = std::int64_t{1} << 31;   // frames x channelCount
     std::size_t maxFileBytes = std::size_t{1} << 30;  // readBvh only (1 GiB)
+    // A motion without channels has no values backing its frame count, yet readers of the clip
+    // spend memory per frame (a joint clip is 264 bytes a frame): 36 minutes at 30 fps.
+    int maxFramesWithoutChannels = 1 << 16;
 };
 
 // Parses BVH text. `nameForErrors` prefixes every error: errors are std::runtime_error with the
