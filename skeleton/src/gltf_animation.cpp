@@ -60,6 +60,12 @@ void readAnimation(const Context& ctx, float fps, GltfAnimated& out) {
     }
     if (duration > 3600.0f) ctx.fail("animation 0", "longer than an hour");
     const int frames = static_cast<int>(std::floor(duration * fps + 1e-3f)) + 1;
+    const int64_t samples = int64_t{frames} * static_cast<int64_t>(sk.bones.size());
+    if (samples > ctx.limits.maxAnimationSamples)
+        ctx.fail("animation 0", std::to_string(frames) + " frames x " +
+                                    std::to_string(sk.bones.size()) +
+                                    " bones exceeds the limit of " +
+                                    std::to_string(ctx.limits.maxAnimationSamples) + " samples");
     out.animation = restAnimation(sk, frames, fps);
     for (const Track& t : tracks)
         for (int f = 0; f < frames; ++f) {

@@ -242,6 +242,26 @@ TEST(GltfLoader, BadHierarchyAndSkin) {
     }
 }
 
+TEST(GltfLoader, AnimationSamplesAreBounded) {
+    // Two keys 3000 s apart: sampling allocates frames x bones up front, so the product is
+    // checked before it (a 1024-bone skeleton would need gigabytes from a few KB).
+    const Character mannequin = makeMannequin();
+    const Animation slow = restAnimation(mannequin.skeleton, 2, 1.0f / 3000.0f);
+    const auto path = test::scratchDir("gltf_samples") / "slow.glb";
+    writeGlb(path, mannequin, &slow);
+    CharacterLimits limits;
+    limits.maxAnimationSamples = 1'000'000;
+    try {
+        loadAnimatedGltf(path.string(), 60.0f, limits);
+        ADD_FAILURE() << "sample limit ignored";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("exceeds the limit of 1000000 samples"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_GT(loadAnimatedGltf(path.string(), 20.0f).animation.frames, 59000);
+}
+
 TEST(GltfLoader, RandomDamageNeverCrashes) {
     const std::string& good = mannequinGlb();
     std::mt19937 rng(1234);

@@ -70,6 +70,9 @@ struct CharacterLimits {
     int64_t maxVertices = 4'000'000;  // all meshes together
     int64_t maxIndices = 24'000'000;
     int maxDepth = 256;
+    // Frames x bones of an animation sampled by loadAnimatedGltf (28 bytes each, about 1 GB): an
+    // hour-long key on a 1024-bone skeleton would need 6 GB from a file of a few KB.
+    int64_t maxAnimationSamples = int64_t{1} << 25;
 };
 
 // Checks internal consistency (parents before children, unique non-empty names, finite numbers,
