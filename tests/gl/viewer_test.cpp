@@ -231,3 +231,46 @@ TEST_F(ViewerTest, ScriptErrorsNameTheActionAndGenerateExplainsWhyItIsUnavailabl
     EXPECT_NE(runViewer("--headless --script " + q(dir / "deep.json"), out), 0);
     EXPECT_NE(out.find("nested"), std::string::npos) << out;
 }
+
+// `--prompt` generates with the shipped default model and shoots: the scene shows the same clip
+// `come generate` makes from that prompt and seed (drawn at the same frame, nearly the same
+// pixels), and not another frame of it.
+TEST_F(ViewerTest, PromptScreenshotShowsTheClipTheModelGenerates) {
+    const fs::path model = come::test::sourceDir() / "assets/models/default";
+    if (!fs::exists(model / "model.json")) GTEST_SKIP() << model << " not found (no shipped model)";
+    const fs::path come = viewerBinary().parent_path() / "come";
+    ASSERT_TRUE(fs::exists(come)) << come;
+    const fs::path dir = come::test::scratchDir("viewer_prompt");
+    const std::string prompt = "\"A person waves the right hand above the head in a normal way.\"";
+    std::string out;
+    ASSERT_EQ(runViewer("--headless --prompt " + prompt + " --frame 40 --screenshot " +
+                            q(dir / "prompt.png"),
+                        out),
+              0)
+        << out;
+    const std::string generate = q(come) + " generate --prompt " + prompt +
+                                 " --seconds 6 --seed 1 --out " + q(dir / "clip.npy") +
+                                 " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(generate.c_str()), 0) << generate;
+    for (const char* frame : {"40", "100"})
+        ASSERT_EQ(runViewer("--headless --clip " + q(dir / "clip.npy") + " --frame " + frame +
+                                " --screenshot " + q(dir / (std::string("clip") + frame + ".png")),
+                            out),
+                  0)
+            << out;
+    const Png shot = readPng(dir / "prompt.png"), same = readPng(dir / "clip40.png"),
+              other = readPng(dir / "clip100.png");
+    ASSERT_EQ(shot.width, kWidth);
+    // Fraction of scene pixels (between the panels) that differ visibly.
+    auto changed = [&](const Png& a, const Png& b) {
+        int n = 0, total = 0;
+        for (int y = 20; y < 590; y += 2)
+            for (int x = 400; x < 930; x += 2, ++total) n += difference(a.at(x, y), b.at(x, y)) > 30;
+        return double(n) / total;
+    };
+    const double sameFrame = changed(shot, same), otherFrame = changed(shot, other);
+    std::printf("changed pixels: same frame %.4f, frame 100 %.4f\n", sameFrame, otherFrame);
+    EXPECT_LT(sameFrame, 0.005);
+    EXPECT_GT(otherFrame, 0.01);
+    EXPECT_GT(otherFrame, 5 * sameFrame);
+}
