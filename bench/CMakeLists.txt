@@ -8,3 +8,5 @@ foreach(src IN LISTS COME_BENCH_SOURCES)
     come_target_warnings(bench_${name})
     come_use_torch_pch(bench_${name})
 endforeach()
+target_compile_definitions(bench_latency PRIVATE
+    COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")
