@@ -97,7 +97,8 @@ class App {
     std::vector<std::string> history_;
     std::vector<std::string> unknownWords_;
     float seconds_ = 6.0f, cfg_ = 2.5f;
-    int steps_ = 10, sampler_ = 0, samples_ = 1;
+    // sampler_ indexes the panel list, which is in SamplerChoice order.
+    int steps_ = 10, sampler_ = static_cast<int>(kDefaultSampler), samples_ = 1;
     unsigned long long seed_ = 1;
 
     TrajectoryTool trajectory_;

@@ -17,7 +17,7 @@
 namespace come::eval {
 
 struct StudyPoint {
-    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    SamplerChoice sampler = kDefaultSampler;
     int steps = 10;
     float cfgScale = 2.5f;
 };

@@ -14,7 +14,7 @@ struct ModelSourceOptions {
     int batch = 32;
     float cfgScale = 2.5f;
     int steps = 10;
-    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    SamplerChoice sampler = kDefaultSampler;
 };
 
 // `onGenerated(n)` is called with the number of motions after each batch.

@@ -59,8 +59,8 @@ typedef int32_t come_status;
 #define COME_ERR_UNSUPPORTED (-6)  /* the request needs something the model lacks (e.g. ControlNet) */
 
 /* Samplers (come_generate_params.sampler). */
-#define COME_SAMPLER_DPMPP_SDE 0 /* DPM-Solver++ 2nd order SDE, Karras sigmas: the default */
-#define COME_SAMPLER_DPMPP_ODE 1 /* DPM-Solver++ 2nd order (2M), Karras sigmas */
+#define COME_SAMPLER_DPMPP_SDE 0 /* DPM-Solver++ 2nd order SDE, Karras sigmas (the paper's) */
+#define COME_SAMPLER_DPMPP_ODE 1 /* DPM-Solver++ 2nd order (2M), Karras sigmas: the default */
 #define COME_SAMPLER_DDIM 2
 #define COME_SAMPLER_DDPM 3
 

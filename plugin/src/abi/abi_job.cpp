@@ -86,7 +86,7 @@ COME_API come_generate_params come_generate_default_params(void) {
     p.seconds = 6.0f;
     p.cfg_scale = 2.5f;
     p.steps = 10;
-    p.sampler = COME_SAMPLER_DPMPP_SDE;
+    p.sampler = COME_SAMPLER_DPMPP_ODE;
     p.seed = 0;
     p.control_scale = 1.0f;
     return p;

@@ -19,6 +19,10 @@ enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm };
 SamplerChoice parseSamplerChoice(
     const std::string& name);  // "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"
 std::string samplerChoiceName(SamplerChoice choice);
+// What generation uses unless told otherwise: DPM-Solver++ 2M (ODE). The paper's default is the
+// SDE variant; on the shipped model the sampler study measured ODE at 10 steps clearly ahead
+// (R-precision top-3 0.927 vs 0.838 on the test split, FID 0.080 vs 0.092).
+inline constexpr SamplerChoice kDefaultSampler = SamplerChoice::kDpmppOde;
 
 // A pelvis trajectory at 20 fps in the clip's global frame (metres). `mask[i] != 0` marks frame i
 // as constrained; the values of unconstrained frames are ignored (zero is a valid position).
@@ -32,7 +36,7 @@ struct GenerationRequest {
     float seconds = 6.0f;              // clip length, kMinFrames..kMaxFrames at 20 fps
     float cfgScale = 2.5f;
     int steps = 10;
-    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    SamplerChoice sampler = kDefaultSampler;
     uint64_t seed = 0;
     int samplesPerPrompt = 1;
     std::optional<PelvisTrajectory> trajectory;  // needs a model with a ControlNet

@@ -25,7 +25,7 @@ struct LatentBatchRequest {
     std::vector<int> frames;           // per clip, multiples of the latent rate
     float cfgScale = 2.5f;
     int steps = 10;
-    SamplerChoice sampler = SamplerChoice::kDpmppSde;
+    SamplerChoice sampler = kDefaultSampler;
     uint64_t seed = 0;
     // Optional control: (B, T, 3) pelvis positions and (B, T) constrained flags at the frame rate.
     torch::Tensor controlPositions, controlMask;

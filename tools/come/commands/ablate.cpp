@@ -82,7 +82,7 @@ come::eval::ModelSourceOptions generationOptions(const come::cli::Args& args) {
     g.batch = static_cast<int>(args.integer("batch", 32));
     g.cfgScale = static_cast<float>(args.number("cfg", 2.5));
     g.steps = static_cast<int>(args.integer("steps", 10));
-    g.sampler = come::parseSamplerChoice(args.str("sampler", "dpmpp-sde"));
+    g.sampler = come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     if (g.steps < 1 || g.steps > 1000) throw UsageError("--steps must be in 1..1000");
     if (!(g.cfgScale >= 0.0f && g.cfgScale <= 100.0f)) throw UsageError("--cfg must be in 0..100");
     return g;
@@ -279,7 +279,7 @@ COME_COMMAND("ablate",
              "DIR --data DATASET --evaluator DIR --out DIR [--samplers ddpm,ddim,dpmpp-ode,"
              "dpmpp-sde] [--steps-list 5,10,20,30] [--cfg-list 1,2,3,4,5,6,7] [--latency-runs 3]; "
              "all: [--clips N] [--repeats 1] [--mm-captions 0] [--seed 0] [--batch 32] [--cfg 2.5] "
-             "[--steps 10] [--sampler dpmpp-sde] [--threads N]",
+             "[--steps 10] [--sampler dpmpp-ode] [--threads N]",
              "ablation studies: Table 4 (MoCMAE), Table 5 (ccDIT), the sampler study with "
              "inference times (Figure 10, Table 20) and the CFG sweep (Figure 11)",
              runAblate);
