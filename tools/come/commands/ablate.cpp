@@ -218,8 +218,11 @@ int ablateSampling(const come::cli::Args& args, bool byCfg) {
           come::eval::formatMeanCi(gt.fid) + ", R-precision top-3 " +
           come::eval::formatMeanCi(gt.top3) + ". Seconds per clip: generation in batches of " +
           std::to_string(options.generation.batch) +
-          "; latency: one 196-frame clip alone (median of " + std::to_string(options.latencyRuns) +
-          "). Threads " + std::to_string(torch::get_num_threads()) + ". Time " +
+          (options.latencyRuns > 0
+               ? "; latency: one 196-frame clip alone (median of " +
+                     std::to_string(options.latencyRuns) + ")"
+               : std::string("; latency not measured")) +
+          ". Threads " + std::to_string(torch::get_num_threads()) + ". Time " +
           elapsedSince(start) + ".\n\n";
     md += come::eval::toMarkdown(come::eval::studyTable(results));
     nlohmann::json json = {{"study", stem}, {"ground_truth", come::eval::t2mRowJson(gt)}};
