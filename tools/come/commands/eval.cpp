@@ -8,6 +8,7 @@
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/progress.hpp"
+#include "come/threads_option.hpp"
 #include "eval/control_protocol.hpp"
 #include "eval/model_source.hpp"
 #include "eval/report_json.hpp"
@@ -86,11 +87,7 @@ int runEval(const std::vector<std::string>& argv) {
     gen.cfgScale = static_cast<float>(args.number("cfg", 2.5));
     gen.steps = static_cast<int>(args.integer("steps", 10));
     gen.sampler = come::parseSamplerChoice(args.str("sampler", "dpmpp-sde"));
-    if (args.has("threads")) {
-        const int64_t threads = args.integer("threads");
-        if (threads < 1 || threads > 256) throw come::cli::UsageError("--threads must be 1..256");
-        torch::set_num_threads(static_cast<int>(threads));
-    }
+    come::cli::applyThreadsOption(args);
     const std::string split = args.str("split", "test");
     const std::string outPath = args.str("out");
 

@@ -6,6 +6,7 @@
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
+#include "come/threads_option.hpp"
 #include "eval/report_table.hpp"
 #include "eval/scatter_plot.hpp"
 #include "eval/tokenizer_quality.hpp"
@@ -13,10 +14,11 @@
 namespace {
 
 int runEvalMocmae(const std::vector<std::string>& argv) {
-    const come::cli::Args args(argv, {"model", "data", "evaluator", "split", "out", "png", "name"},
-                               {});
+    const come::cli::Args args(
+        argv, {"model", "data", "evaluator", "split", "out", "png", "name", "threads"}, {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
+    come::cli::applyThreadsOption(args);
     const std::string split = args.str("split", "test");
     const std::string outPath = args.str("out");
     const come::MotionDataset data = come::loadMotionDataset(args.str("data"), split);
@@ -64,7 +66,7 @@ int runEvalMocmae(const std::vector<std::string>& argv) {
 
 COME_COMMAND("eval-mocmae",
              "--model DIR --data DATASET --out REPORT.md [--evaluator DIR] [--split test] "
-             "[--png SCATTER.png] [--name MoCMAE]",
+             "[--png SCATTER.png] [--name MoCMAE] [--threads N]",
              "motion autoencoder quality: reconstruction FID, MPJPE (Table 2), latent "
              "clustering (Table 7) and a PCA scatter",
              runEvalMocmae);

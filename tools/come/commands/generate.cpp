@@ -9,6 +9,7 @@
 #include "come/command.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/trajectory.hpp"
+#include "come/threads_option.hpp"
 #include "runtime/generator.hpp"
 
 #if __has_include("come/skeleton/export_clip.hpp")
@@ -41,7 +42,7 @@ int runGenerate(const std::vector<std::string>& argv) {
     }
     const come::cli::Args args(
         rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints",
-               "trajectory", "control-scale"});
+               "trajectory", "control-scale", "threads"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     if (prompts.empty()) throw come::cli::UsageError("at least one --prompt is needed");
@@ -66,6 +67,7 @@ int runGenerate(const std::vector<std::string>& argv) {
     const int64_t samples = args.integer("samples", 1);
     if (samples < 1 || samples > 64) throw come::cli::UsageError("--samples must be in 1..64");
     request.samplesPerPrompt = static_cast<int>(samples);
+    come::cli::applyThreadsOption(args);
 
     // Without --model: the embedded default model ($COME_MODEL_DIR overrides its place).
     std::string modelDir = args.str("model", "");
@@ -120,9 +122,10 @@ int runGenerate(const std::vector<std::string>& argv) {
 
 }  // namespace
 
-COME_COMMAND("generate",
-             "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
-             "[--sampler dpmpp-sde|dpmpp-ode|ddim|ddpm] [--seed 1] [--samples N] "
-             "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
-             "[--control-scale 1]]",
-             "generate motion clips from text prompts", runGenerate);
+COME_COMMAND(
+    "generate",
+    "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
+    "[--sampler dpmpp-sde|dpmpp-ode|ddim|ddpm] [--seed 1] [--samples N] "
+    "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
+    "[--control-scale 1]] [--threads N]",
+    "generate motion clips from text prompts", runGenerate);

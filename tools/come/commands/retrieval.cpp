@@ -7,6 +7,7 @@
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
+#include "come/threads_option.hpp"
 #include "eval/linear_alignment.hpp"
 #include "eval/matching.hpp"
 #include "eval/report_table.hpp"
@@ -53,7 +54,8 @@ std::vector<std::string> row(const std::string& name, const come::eval::Retrieva
 }
 
 int runRetrieval(const std::vector<std::string>& argv) {
-    const come::cli::Args args(argv, {"model", "data", "out", "max-train", "lambda"}, {});
+    const come::cli::Args args(argv, {"model", "data", "out", "max-train", "lambda", "threads"},
+                               {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     const int64_t maxTrain = args.integer("max-train", 20000);
@@ -62,6 +64,7 @@ int runRetrieval(const std::vector<std::string>& argv) {
     const double lambda = args.number("lambda", 1e-2);
     if (!(lambda >= 0.0 && lambda <= 1e6))
         throw come::cli::UsageError("--lambda must be in 0..1e6");
+    come::cli::applyThreadsOption(args);
     const come::LoadedModel model = come::loadModelDirectory(args.str("model"));
     const auto train = embedSplit(model, come::loadMotionDataset(args.str("data"), "train"),
                                   static_cast<size_t>(maxTrain));
@@ -91,6 +94,6 @@ int runRetrieval(const std::vector<std::string>& argv) {
 
 COME_COMMAND("retrieval",
              "--model DIR --data DATASET [--out REPORT.md] [--max-train 20000] "
-             "[--lambda 0.01]",
+             "[--lambda 0.01] [--threads N]",
              "text-to-motion / motion-to-text retrieval R@k and median rank (appendix A.2)",
              runRetrieval);
