@@ -60,6 +60,32 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view byt
     });
 }
 
+void replaceDirectoryAtomically(const std::filesystem::path& dir,
+                                const std::function<void(const std::filesystem::path&)>& fill) {
+    const auto parent = dir.parent_path().empty() ? std::filesystem::path(".") : dir.parent_path();
+    std::filesystem::create_directories(parent);
+    const auto tmp = temporaryNameFor(parent / dir.filename());
+    std::error_code ec;
+    try {
+        std::filesystem::create_directories(tmp);
+        fill(tmp);
+        // The previous folder is moved aside, not removed, until the new one is in its place.
+        const auto old = temporaryNameFor(parent / (dir.filename().string() + ".old"));
+        const bool hadPrevious = std::filesystem::exists(dir);
+        if (hadPrevious) std::filesystem::rename(dir, old);
+        try {
+            std::filesystem::rename(tmp, dir);
+        } catch (...) {
+            if (hadPrevious) std::filesystem::rename(old, dir, ec);
+            throw;
+        }
+        std::filesystem::remove_all(old, ec);
+    } catch (...) {
+        std::filesystem::remove_all(tmp, ec);
+        throw;
+    }
+}
+
 std::string readFileLimited(const std::filesystem::path& path, size_t maxBytes) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))

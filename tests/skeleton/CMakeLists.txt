@@ -1,4 +1,5 @@
 # HumanML3D representation: .npy, quaternions/6D, features <-> joints, normalization, mirror.
+come_add_test(NAME test_atomic_file LABEL unit SOURCES atomic_file_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_npy LABEL unit SOURCES npy_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_hml_math LABEL unit SOURCES hml_math_test.cpp LIBS come_skeleton)
 come_add_test(NAME test_hml_reference LABEL data

@@ -1,7 +1,5 @@
 #include "runtime/model_directory.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -251,13 +249,8 @@ void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {
     if (c.manifest.hasControlNet != !c.controlnet.empty())
         throw std::invalid_argument(
             "writeModelDirectory: has_controlnet disagrees with the weights given");
-    const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
-    fs::create_directories(parent);
-    const fs::path tmp =
-        parent / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()));
-    fs::remove_all(tmp);
-    fs::create_directories(tmp);
-    try {
+    // A previous model is replaced only once the new one is complete.
+    replaceDirectoryAtomically(dir, [&](const fs::path& tmp) {
         const std::map<std::string, std::string> meta = {{"format", "come-model"}};
         saveTensors(tmp / "mocmae.safetensors", c.mocmae, meta, c.storeHalf);
         saveTensors(tmp / "ccdit.safetensors", c.ccdit, meta, c.storeHalf);
@@ -273,18 +266,7 @@ void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {
         saveNormalizationStats(c.featureStats, tmp);
         writeFileAtomically(tmp / "MODEL_CARD.md", c.modelCard);
         writeFileAtomically(tmp / "model.json", manifestToJson(c.manifest).dump(2) + "\n");
-        // Replace a previous model only once the new one is complete.
-        const fs::path old =
-            parent / ("." + dir.filename().string() + ".old-" + std::to_string(::getpid()));
-        fs::remove_all(old);
-        if (fs::exists(dir)) fs::rename(dir, old);
-        fs::rename(tmp, dir);
-        fs::remove_all(old);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove_all(tmp, ec);
-        throw;
-    }
+    });
 }
 
 }  // namespace come

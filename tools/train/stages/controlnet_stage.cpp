@@ -1,7 +1,5 @@
 #include "train/stages/controlnet_stage.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <stdexcept>
 
@@ -308,34 +306,19 @@ void addControlNetToModel(const fs::path& modelDir, const fs::path& controlnetRu
     const auto weights = loadRunWeights(controlnetRun);
     loadModuleState(*check, weights, runWeightsPath(controlnetRun).string());
 
-    const fs::path parent = outDir.parent_path().empty() ? fs::path(".") : outDir.parent_path();
-    fs::create_directories(parent);
-    const fs::path tmp =
-        parent / ("." + outDir.filename().string() + ".tmp-" + std::to_string(::getpid()));
-    fs::remove_all(tmp);
-    fs::create_directories(tmp);
-    try {
+    replaceDirectoryAtomically(outDir, [&](const fs::path& tmp) {
         for (const auto& entry : fs::directory_iterator(modelDir))
             if (entry.is_regular_file() && entry.path().filename() != "controlnet.safetensors" &&
                 entry.path().filename() != "model.json")
                 fs::copy_file(entry.path(), tmp / entry.path().filename());
         // Stored like the ccDIT it extends (float16 when the model was packaged that way).
-        const bool half = loadTensors(modelDir / "ccdit.safetensors", false).begin()->second.scalar_type() ==
+        const bool half =
+            loadTensors(modelDir / "ccdit.safetensors", false).begin()->second.scalar_type() ==
             torch::kHalf;
         saveTensors(tmp / "controlnet.safetensors", moduleState(*check),
                     {{"format", "come-model"}}, half);
         writeFileAtomically(tmp / "model.json", manifestToJson(manifest).dump(2) + "\n");
-        const fs::path old =
-            parent / ("." + outDir.filename().string() + ".old-" + std::to_string(::getpid()));
-        fs::remove_all(old);
-        if (fs::exists(outDir)) fs::rename(outDir, old);
-        fs::rename(tmp, outDir);
-        fs::remove_all(old);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove_all(tmp, ec);
-        throw;
-    }
+    });
 }
 
 }  // namespace come::stages
