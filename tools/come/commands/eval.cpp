@@ -86,7 +86,8 @@ int runEval(const std::vector<std::string>& argv) {
     gen.batch = static_cast<int>(args.integer("batch", 32));
     gen.cfgScale = static_cast<float>(args.number("cfg", 2.5));
     gen.steps = static_cast<int>(args.integer("steps", 10));
-    gen.sampler = come::parseSamplerChoice(args.str("sampler", "dpmpp-sde"));
+    gen.sampler =
+        come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     come::cli::applyThreadsOption(args);
     const std::string split = args.str("split", "test");
     const std::string outPath = args.str("out");
@@ -149,7 +150,7 @@ int runEval(const std::vector<std::string>& argv) {
 COME_COMMAND("eval",
              "--model DIR --data DATASET --evaluator DIR --out REPORT.md [--json OUT.json] "
              "[--repeats 20] [--mm-samples 10] [--mm-captions 100] [--split test] [--seed 0] "
-             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-sde] [--threads N] "
+             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-ode] [--threads N] "
              "[--control dense|sparse|end]",
              "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1",
              runEval);

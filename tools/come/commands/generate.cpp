@@ -60,7 +60,8 @@ int runGenerate(const std::vector<std::string>& argv) {
     const int64_t steps = args.integer("steps", 10);
     if (steps < 1 || steps > 1000) throw come::cli::UsageError("--steps must be in 1..1000");
     request.steps = static_cast<int>(steps);
-    request.sampler = come::parseSamplerChoice(args.str("sampler", "dpmpp-sde"));
+    request.sampler =
+        come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     const int64_t seed = args.integer("seed", 1);
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
@@ -125,7 +126,7 @@ int runGenerate(const std::vector<std::string>& argv) {
 COME_COMMAND(
     "generate",
     "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
-    "[--sampler dpmpp-sde|dpmpp-ode|ddim|ddpm] [--seed 1] [--samples N] "
+    "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
     "[--control-scale 1]] [--threads N]",
     "generate motion clips from text prompts", runGenerate);
