@@ -378,6 +378,7 @@ TEST_F(Pipeline, GenerateCommandEndToEnd) {
     request.prompts = {"the original clip", "the mirrored cartwheel"};
     request.seconds = 2.4f;
     request.steps = 6;
+    request.sampler = SamplerChoice::kDpmppSde;  // as --sampler above, not the API's default
     request.seed = 3;
     const auto clips = Generator::load(model)->generate(request);
     EXPECT_LT(maxDifference(clips[0].features.values, clip0.values), 1e-4f);
