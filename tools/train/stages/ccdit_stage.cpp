@@ -10,6 +10,7 @@
 #include "diffusion/noise_schedule.hpp"
 #include "model/ccdit.hpp"
 #include "train/rng_state.hpp"
+#include "train/stages/diffusion_sample.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
@@ -52,32 +53,6 @@ diffusion::NoiseScheduleConfig scheduleFor(const model::CcditConfig& c) {
     s.numTrainTimesteps = c.numTrainTimesteps;
     s.zeroTerminalSnr = c.zeroTerminalSnr;
     return s;
-}
-
-// One diffusion training example set: per-clip timestep, noise and condition dropout drawn from
-// the clip's own generator.
-struct DiffusionDraws {
-    torch::Tensor timesteps;  // (B) long
-    torch::Tensor noise;      // (B, N, C)
-    std::vector<bool> drop;
-};
-
-DiffusionDraws drawDiffusion(const std::function<torch::Generator(int64_t)>& generatorOf,
-                             int64_t batch, int64_t tokens, int64_t maxTokens, int64_t channels,
-                             int64_t numTimesteps, double dropProbability) {
-    DiffusionDraws d;
-    std::vector<int64_t> ts;
-    std::vector<torch::Tensor> noise;
-    for (int64_t i = 0; i < batch; ++i) {
-        auto g = generatorOf(i);
-        d.drop.push_back(torch::rand({1}, g).item<double>() < dropProbability);
-        ts.push_back(torch::randint(0, numTimesteps, {1}, g).item<int64_t>());
-        // Always the full length, so a clip's noise does not depend on its batch's longest clip.
-        noise.push_back(torch::randn({maxTokens, channels}, g).narrow(0, 0, tokens));
-    }
-    d.timesteps = torch::tensor(ts, torch::kLong);
-    d.noise = torch::stack(noise);
-    return d;
 }
 
 }  // namespace
@@ -208,22 +183,14 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
             latentMask = enc.latentMask;
             z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
         }
-        const int64_t batch = z.size(0), tokens = z.size(1);
-        const DiffusionDraws d =
-            drawDiffusion(generatorOf, batch, tokens, config.model.maxLatentTokens, channels,
-                          config.model.numTrainTimesteps, dropProbability);
-        std::vector<std::string> prompts = b.captions;
-        for (int64_t i = 0; i < batch; ++i)
-            if (d.drop[size_t(i)]) prompts[size_t(i)].clear();
-        const text::TextEncoding cond = text.encoder->encode(prompts);
-        const auto xt = diffusion::qSample(schedule, z, d.noise, d.timesteps);
-        const auto target =
-            diffusion::trainingTarget(prediction, schedule, z, d.noise, d.timesteps);
+        const DiffusionSample d = drawDiffusion(generatorOf, z, b.captions, config.model, schedule,
+                                                prediction, dropProbability);
+        const text::TextEncoding cond = text.encoder->encode(d.prompts);
         const auto pred =
-            net->forward(xt.to(device), d.timesteps.to(device), cond.sentence.to(device),
+            net->forward(d.noisy.to(device), d.timesteps.to(device), cond.sentence.to(device),
                          cond.words.to(device), cond.wordMask.to(device), latentMask.to(device));
         const auto m = latentMask.unsqueeze(-1).to(torch::kFloat).to(device);
-        const auto perClip = ((pred - target.to(device)).pow(2) * m).sum({1, 2}) /
+        const auto perClip = ((pred - d.target.to(device)).pow(2) * m).sum({1, 2}) /
                              (m.sum({1, 2}) * double(channels));
         const auto w =
             diffusionLossWeights(config.model, snrTable.index_select(0, d.timesteps)).to(device);

@@ -12,6 +12,7 @@
 #include "tensor/module_state.hpp"
 #include "train/rng_state.hpp"
 #include "train/stages/ccdit_stage.hpp"
+#include "train/stages/diffusion_sample.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/stage_config.hpp"
 
@@ -196,44 +197,35 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
             z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
             pelvis = model::rootPositionsFromFeatures(b.x * featureStd + featureMean);
         }
-        const int64_t tokens = z.size(1);
-        std::vector<int64_t> ts;
-        std::vector<torch::Tensor> noise, masks;
-        std::vector<std::string> prompts = b.captions;
+        const DiffusionSample d = drawDiffusion(generatorOf, z, b.captions, ccditConfig, schedule,
+                                                prediction, dropProbability);
+        std::vector<torch::Tensor> masks;
         for (int64_t i = 0; i < batch; ++i) {
-            auto g = generatorOf(i);
-            if (torch::rand({1}, g).item<double>() < dropProbability) prompts[size_t(i)].clear();
-            ts.push_back(torch::randint(0, ccditConfig.numTrainTimesteps, {1}, g).item<int64_t>());
-            noise.push_back(torch::randn({ccditConfig.maxLatentTokens, channels}, g)
-                                .narrow(0, 0, tokens));
+            torch::Generator g = d.generators[size_t(i)];
             const MaskKind kind = kindOf(g);
             masks.push_back(drawConstraintMask(kind, b.lengths[size_t(i)], maxFrames, g)
                                 .narrow(0, 0, frames));
         }
-        const auto timesteps = torch::tensor(ts, torch::kLong);
-        const auto eps = torch::stack(noise);
         const auto constrained = torch::stack(masks);
-        const text::TextEncoding cond = frozen.textEncoder->encode(prompts);
-        const auto xt = diffusion::qSample(schedule, z, eps, timesteps);
-        const auto target = diffusion::trainingTarget(prediction, schedule, z, eps, timesteps);
+        const text::TextEncoding cond = frozen.textEncoder->encode(d.prompts);
         const auto signal = model::makeControlSignal(pelvis, constrained);
         const auto lm = latentMask.to(device);
         const model::ControlResiduals residuals =
-            net->forward(xt.to(device), timesteps.to(device), cond.sentence.to(device),
+            net->forward(d.noisy.to(device), d.timesteps.to(device), cond.sentence.to(device),
                          cond.words.to(device), cond.wordMask.to(device), lm, signal.to(device));
-        const auto pred = frozen.ccdit->forward(xt.to(device), timesteps.to(device),
+        const auto pred = frozen.ccdit->forward(d.noisy.to(device), d.timesteps.to(device),
                                                 cond.sentence.to(device), cond.words.to(device),
                                                 cond.wordMask.to(device), lm, &residuals);
         const auto m = lm.unsqueeze(-1).to(torch::kFloat);
-        const auto perClip =
-            ((pred - target.to(device)).pow(2) * m).sum({1, 2}) / (m.sum({1, 2}) * double(channels));
+        const auto perClip = ((pred - d.target.to(device)).pow(2) * m).sum({1, 2}) /
+                             (m.sum({1, 2}) * double(channels));
         const auto w =
-            diffusionLossWeights(ccditConfig, snrTable.index_select(0, timesteps)).to(device);
+            diffusionLossWeights(ccditConfig, snrTable.index_select(0, d.timesteps)).to(device);
         // The clean latent the prediction implies, decoded to motion: the pelvis error there is
         // what the user sees.
-        const auto coefficients = diffusion::alphaSigma(schedule, timesteps, xt);
+        const auto coefficients = diffusion::alphaSigma(schedule, d.timesteps, d.noisy);
         const auto x0 = diffusion::convertPrediction(prediction, diffusion::PredictionType::Sample,
-                                                     pred, xt.to(device), coefficients);
+                                                     pred, d.noisy.to(device), coefficients);
         const auto latent = (x0 * latentStd.to(device) + latentMean.to(device)) * m;
         const auto decoded = frozen.mocmae->decode(latent, lm, b.frameMask.to(device));
         const auto predPelvis = model::rootPositionsFromFeatures(
