@@ -14,6 +14,24 @@
 
 namespace come {
 
+std::optional<ExportFormat> exportFormatOf(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".glb") return ExportFormat::kGlb;
+    if (ext == ".bvh") return ExportFormat::kBvh;
+    return std::nullopt;
+}
+
+namespace {
+
+ExportFormat requireExportFormat(const std::string& path) {
+    const auto format = exportFormatOf(path);
+    if (!format) throw std::runtime_error(path + ": the output must end in .glb or .bvh");
+    return *format;
+}
+
+}  // namespace
+
 Character resolveCharacter(const std::string& name) {
     if (name == "builtin:mannequin") return makeMannequin();
     if (name == "builtin:smpl" || name == "builtin:bandai") {
@@ -28,20 +46,9 @@ Character resolveCharacter(const std::string& name) {
     return loadCharacter(name);
 }
 
-ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
-                           const ExportRequest& request) {
-    std::string ext = std::filesystem::path(request.output).extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".glb" && ext != ".bvh")
-        throw std::runtime_error(request.output + ": the output must end in .glb or .bvh");
-    const bool glb = ext == ".glb";
-    const std::string characterName = request.character.empty()
-                                          ? (glb ? "builtin:mannequin" : "builtin:smpl")
-                                          : request.character;
-    const Character character = resolveCharacter(characterName);
-    const JointMap map = request.jointMap.empty()
-                             ? autoJointMap(character.skeleton, characterName)
-                             : readJointMap(request.jointMap, character.skeleton);
+RetargetResult retargetForExport(const Skeleton& skeleton, const JointMap& map,
+                                 const JointClip& joints, const FeatureClip* features,
+                                 const ExportRequest& request) {
     RetargetInput input;
     input.joints = joints;
     input.fps = kFps;
@@ -52,29 +59,48 @@ ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
         if (!features) throw std::runtime_error("--twist clip needs 263-dim features as input");
         input.rotations = localRotationsFromFeatures(*features);
     }
-    RetargetResult result = retarget(character.skeleton, map, input, options);
-    ExportSummary summary;
+    RetargetResult result = retarget(skeleton, map, input, options);
     if (request.footLock) {
         if (!features)
             throw std::runtime_error("foot locking needs 263-dim features (foot contacts)");
         FootContacts contacts = footContactsFromFeatures(*features);
         contacts.resize(result.animation.frames,
                         contacts.empty() ? std::array<float, 4>{} : contacts.back());
-        applyFootLock(character.skeleton, map, result.animation, contacts);
-        summary.footLocked = true;
+        applyFootLock(skeleton, map, result.animation, contacts);
     }
-    Animation animation = request.fps == result.animation.fps
-                              ? std::move(result.animation)
-                              : resampleAnimation(result.animation, request.fps);
-    if (glb)
-        writeGlb(request.output, character, &animation);
+    if (request.fps != result.animation.fps)
+        result.animation = resampleAnimation(result.animation, request.fps);
+    return result;
+}
+
+void writeExportedAnimation(const std::string& path, const Character& character,
+                            const Animation& animation) {
+    if (requireExportFormat(path) == ExportFormat::kGlb)
+        writeGlb(path, character, &animation);
     else
-        writeAnimationBvh(request.output, character.skeleton, animation);
-    summary.frames = animation.frames;
-    summary.fps = animation.fps;
+        writeAnimationBvh(path, character.skeleton, animation);
+}
+
+ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
+                           const ExportRequest& request) {
+    const ExportFormat format = requireExportFormat(request.output);
+    std::string characterName = request.character;
+    if (characterName.empty())
+        characterName = format == ExportFormat::kGlb ? "builtin:mannequin" : "builtin:smpl";
+    const Character character = resolveCharacter(characterName);
+    const JointMap map = request.jointMap.empty()
+                             ? autoJointMap(character.skeleton, characterName)
+                             : readJointMap(request.jointMap, character.skeleton);
+    const RetargetResult result =
+        retargetForExport(character.skeleton, map, joints, features, request);
+    writeExportedAnimation(request.output, character, result.animation);
+    ExportSummary summary;
+    summary.frames = result.animation.frames;
+    summary.fps = result.animation.fps;
     summary.character = characterName;
     summary.bones = static_cast<int>(character.skeleton.bones.size());
     summary.scale = result.scale;
+    summary.footLocked = request.footLock;
     return summary;
 }
 

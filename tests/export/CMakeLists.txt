@@ -1,6 +1,7 @@
 # Characters, joint maps, retargeting, foot lock, resampling, GLB and BVH export.
 come_add_test(NAME test_export_unit LABEL unit
-    SOURCES joint_map_test.cpp gltf_malformed_test.cpp resample_test.cpp test_rigs.cpp
+    SOURCES joint_map_test.cpp gltf_malformed_test.cpp resample_test.cpp export_pipeline_test.cpp
+        test_rigs.cpp
     LIBS come_skeleton)
 # Assimp's own exporters write the COLLADA and FBX files these tests read back.
 come_add_test(NAME test_export_assimp LABEL unit SOURCES assimp_test.cpp LIBS come_skeleton assimp::assimp)

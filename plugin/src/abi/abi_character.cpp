@@ -1,22 +1,15 @@
 // Characters, retargeting and export.
-#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 
 #include "abi/abi_guard.hpp"
 #include "abi/abi_handles.hpp"
 #include "abi/abi_params.hpp"
 #include "abi/abi_strings.hpp"
-#include "come/skeleton/bvh_export.hpp"
 #include "come/skeleton/character.hpp"
 #include "come/skeleton/export_clip.hpp"
-#include "come/skeleton/foot_lock.hpp"
-#include "come/skeleton/glb_export.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
-#include "come/skeleton/resample.hpp"
-#include "come/skeleton/retarget.hpp"
 
 struct come_character {
     come::Character character;
@@ -79,21 +72,13 @@ come_retarget_params readRetargetParams(const come_retarget_params* given) {
 
 come::Animation retargetClip(const come_clip& clip, const come_character& target,
                              const come_retarget_params& p) {
-    come::RetargetInput input;
-    input.joints = clip.joints;
-    input.fps = clip.fps;
-    come::RetargetOptions options;
-    options.inPlace = p.in_place != 0;
-    come::RetargetResult result =
-        come::retarget(target.character.skeleton, target.map, input, options);
-    if (p.foot_lock) {
-        come::FootContacts contacts = come::footContactsFromFeatures(clip.features);
-        contacts.resize(static_cast<size_t>(result.animation.frames),
-                        contacts.empty() ? std::array<float, 4>{} : contacts.back());
-        come::applyFootLock(target.character.skeleton, target.map, result.animation, contacts);
-    }
-    if (static_cast<float>(p.fps) == result.animation.fps) return std::move(result.animation);
-    return come::resampleAnimation(result.animation, static_cast<float>(p.fps));
+    come::ExportRequest request;
+    request.fps = static_cast<float>(p.fps);
+    request.inPlace = p.in_place != 0;
+    request.footLock = p.foot_lock != 0;
+    return come::retargetForExport(target.character.skeleton, target.map, clip.joints,
+                                   &clip.features, request)
+        .animation;
 }
 
 }  // namespace
@@ -262,20 +247,14 @@ COME_API come_status come_clip_export(const come_clip* clip, const come_characte
     return abiCall([&]() -> come_status {
         const auto& c = live(clip, "clip");
         const std::string out = checkedString(path, kMaxPath, "path");
-        std::string ext = std::filesystem::path(out).extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(),
-                       [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-        if (ext != ".glb" && ext != ".bvh")
-            throw AbiError(COME_ERR_ARG, out + ": the path must end in .glb or .bvh");
-        const bool glb = ext == ".glb";
+        const auto format = come::exportFormatOf(out);
+        if (!format) throw AbiError(COME_ERR_ARG, out + ": the path must end in .glb or .bvh");
         const come_retarget_params p = readRetargetParams(params);
-        const auto& target = character ? live(character, "character") : defaultCharacter(glb);
+        const auto& target = character ? live(character, "character")
+                                       : defaultCharacter(*format == come::ExportFormat::kGlb);
         const come::Animation animation = retargetClip(c, target, p);
         try {
-            if (glb)
-                come::writeGlb(out, target.character, &animation);
-            else
-                come::writeAnimationBvh(out, target.character.skeleton, animation);
+            come::writeExportedAnimation(out, target.character, animation);
         } catch (const std::exception& e) {
             throw AbiError(COME_ERR_IO, e.what());
         }

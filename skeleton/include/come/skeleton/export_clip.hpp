@@ -1,10 +1,13 @@
 #pragma once
 // The whole export pipeline behind `come export` and the plugin's save: read a clip, choose the
 // character, map its joints, retarget, optionally lock the feet, resample, write GLB or BVH.
+#include <optional>
 #include <string>
 
+#include "come/skeleton/animation.hpp"
 #include "come/skeleton/character.hpp"
 #include "come/skeleton/humanml3d.hpp"
+#include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/retarget.hpp"
 
 namespace come {
@@ -30,12 +33,31 @@ struct ExportSummary {
     bool footLocked = false;
 };
 
+enum class ExportFormat { kGlb, kBvh };
+
+// By the extension of `path` (.glb or .bvh, any case); nullopt for any other.
+std::optional<ExportFormat> exportFormatOf(const std::string& path);
+
 // A built-in ("builtin:mannequin", "builtin:smpl", "builtin:bandai") or a loaded character.
 Character resolveCharacter(const std::string& name);
+
+// The motion half of an export: the 20 fps clip retargeted onto `skeleton` (in place when asked),
+// its feet locked on the features' contacts and resampled to the requested rate. Only the
+// request's fps, inPlace, footLock and twist are used; `features` may be null unless footLock
+// or TwistSource::kClipRotations need them.
+RetargetResult retargetForExport(const Skeleton& skeleton, const JointMap& map,
+                                 const JointClip& joints, const FeatureClip* features,
+                                 const ExportRequest& request);
+
+// The writing half: GLB (skin, meshes, animation) or BVH by the extension of `path`, written
+// atomically. Throws std::runtime_error for any other extension.
+void writeExportedAnimation(const std::string& path, const Character& character,
+                            const Animation& animation);
 
 // From a file (request.input).
 ExportSummary exportClip(const ExportRequest& request);
 // From clips in memory (request.input unused); `features` may be null when only joints exist.
+// Resolves the character and its joint map, then retargetForExport and writeExportedAnimation.
 ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
                            const ExportRequest& request);
 
