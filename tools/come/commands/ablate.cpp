@@ -15,6 +15,7 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/threads_option.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/line_chart.hpp"
 #include "come/skeleton/progress.hpp"
@@ -260,11 +261,7 @@ int runAblate(const std::vector<std::string>& argv) {
         {});
     if (args.positional().size() != 1)
         throw UsageError("expected one study: mocmae, ccdit, sampler or cfg");
-    if (args.has("threads")) {
-        const int64_t threads = args.integer("threads");
-        if (threads < 1 || threads > 256) throw UsageError("--threads must be 1..256");
-        torch::set_num_threads(static_cast<int>(threads));
-    }
+    come::cli::applyThreadsOption(args);
     const std::string study = args.positional()[0];
     if (study == "mocmae") return ablateMocmae(args);
     if (study == "ccdit") return ablateCcdit(args);
