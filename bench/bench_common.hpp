@@ -53,7 +53,8 @@ inline std::vector<int> threadCounts(int argc, char** argv) {
         const size_t end = std::min(list.find(',', start), list.size());
         const int v = std::atoi(list.substr(start, end - start).c_str());
         if (v < 1 || v > 256) {
-            std::fprintf(stderr, "--threads: '%s' is not a list of counts in 1..256\n", list.c_str());
+            std::fprintf(stderr, "--threads: '%s' is not a list of counts in 1..256\n",
+                         list.c_str());
             std::exit(2);
         }
         out.push_back(v);

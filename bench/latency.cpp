@@ -50,8 +50,9 @@ int main(int argc, char** argv) {
 
     const std::string prompt = "a person walks forward and waves the right hand";
     const int frames = 196, steps = 10;
-    std::printf("| model | ccDIT | threads | latency (s) | GFLOP / clip | achieved GFLOP/s | "
-                "matmul GFLOP/s | fraction |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    std::printf(
+        "| model | ccDIT | threads | latency (s) | GFLOP / clip | achieved GFLOP/s | "
+        "matmul GFLOP/s | fraction |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (int t : threads) {
         at::set_num_threads(t);
         const double peak = come::bench::matmulGflops();

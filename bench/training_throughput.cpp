@@ -57,8 +57,9 @@ int main(int argc, char** argv) {
     if (runs < 1 || runs > 1000) return std::fprintf(stderr, "--runs must be in 1..1000\n"), 2;
     const auto paper = come::model::modelConfigByName("paper");
     const auto embedded = come::model::modelConfigByName("embedded");
-    std::printf("| network | configuration | batch | threads | clips/s |\n"
-                "| --- | --- | --- | --- | --- |\n");
+    std::printf(
+        "| network | configuration | batch | threads | clips/s |\n"
+        "| --- | --- | --- | --- | --- |\n");
     for (int t : come::bench::threadCounts(argc, argv)) {
         at::set_num_threads(t);
         auto row = [&](const char* network, const char* config, int64_t batch, double rate) {

@@ -103,15 +103,16 @@ Image lineChart(const std::vector<ChartSeries>& input, const ChartOptions& optio
         const Rgb color = kPalette[s % paletteSize];
         const auto& p = curves[s];
         for (size_t i = 1; i < p.size(); ++i)
-            image.drawLine(px(p[i - 1].first), py(p[i - 1].second), px(p[i].first),
-                           py(p[i].second), color, input[s].markers ? 2.5f : 1.8f);
+            image.drawLine(px(p[i - 1].first), py(p[i - 1].second), px(p[i].first), py(p[i].second),
+                           color, input[s].markers ? 2.5f : 1.8f);
         if (input[s].markers || p.size() == 1)
             for (const auto& [x, y] : p) image.fillCircle(px(x), py(y), 3.5f, color);
     }
 
     // Legend, top right inside the plot.
     float legendWidth = 0;
-    for (const auto& s : input) legendWidth = std::max(legendWidth, Image::textWidth(s.label, 1.5f));
+    for (const auto& s : input)
+        legendWidth = std::max(legendWidth, Image::textWidth(s.label, 1.5f));
     const float lx = right - legendWidth - 48, ly = top + 10, lineH = 18;
     const float lb = ly + lineH * static_cast<float>(input.size()) + 2;
     image.fillRect(lx - 8, ly - 6, right - 8, lb, colors::kWhite);

@@ -28,7 +28,8 @@ void checkRows(const std::vector<ev::AblationRow>& rows, const nlohmann::json& b
     for (const auto& row : rows) {
         SCOPED_TRACE(row.id);
         const Config c = Config::fromJson(ev::rowConfig(base, row), "row " + row.id);
-        const auto changed = differingFields(c.toJson().at("model"), reference.toJson().at("model"));
+        const auto changed =
+            differingFields(c.toJson().at("model"), reference.toJson().at("model"));
         std::vector<std::string> patched;
         for (const auto& [key, value] : row.modelPatch.items()) patched.push_back(key);
         EXPECT_EQ(changed, patched);
@@ -120,7 +121,8 @@ TEST(LineChart, DrawsEachSeriesWhereItsValuesAre) {
         }
         return -1;
     };
-    const int blueLeft = rowOf(120, come::colors::kBlue), blueRight = rowOf(700, come::colors::kBlue);
+    const int blueLeft = rowOf(120, come::colors::kBlue),
+              blueRight = rowOf(700, come::colors::kBlue);
     const int redLeft = rowOf(120, come::colors::kRed), redRight = rowOf(700, come::colors::kRed);
     ASSERT_GT(blueLeft, 0);
     ASSERT_GT(blueRight, 0);

@@ -164,8 +164,8 @@ TEST(T2mProtocol, OracleWrongAndNoiseSources) {
                           uint64_t) {
             std::vector<come::FeatureClip> out;
             for (size_t i = 0; i < captions.size(); ++i) {
-                const size_t index = (byCaption.at(captions[i]) + static_cast<size_t>(shift)) %
-                                     split.test.size();
+                const size_t index =
+                    (byCaption.at(captions[i]) + static_cast<size_t>(shift)) % split.test.size();
                 out.push_back(clipOf(index, frames[i]));
             }
             return out;
@@ -175,18 +175,17 @@ TEST(T2mProtocol, OracleWrongAndNoiseSources) {
     const ev::T2mRow oracle = protocol.model("oracle", source(0));
     const ev::T2mRow wrong = protocol.model("wrong", source(1));
     std::mt19937_64 rng(9);
-    const ev::T2mRow noise = protocol.model(
-        "noise", [&](const std::vector<std::string>& captions, const std::vector<int>& frames,
-                     uint64_t) {
-            std::normal_distribution<float> n(0.0f, 1.0f);
-            std::vector<come::FeatureClip> out;
-            for (size_t i = 0; i < captions.size(); ++i) {
-                come::FeatureClip c(frames[i]);
-                for (float& v : c.values) v = n(rng);
-                out.push_back(std::move(c));
-            }
-            return out;
-        });
+    const ev::T2mRow noise = protocol.model("noise", [&](const std::vector<std::string>& captions,
+                                                         const std::vector<int>& frames, uint64_t) {
+        std::normal_distribution<float> n(0.0f, 1.0f);
+        std::vector<come::FeatureClip> out;
+        for (size_t i = 0; i < captions.size(); ++i) {
+            come::FeatureClip c(frames[i]);
+            for (float& v : c.values) v = n(rng);
+            out.push_back(std::move(c));
+        }
+        return out;
+    });
 
     EXPECT_GT(gt.top3.mean, 0.5);
     EXPECT_NEAR(oracle.top3.mean, gt.top3.mean, 0.1);

@@ -265,7 +265,8 @@ TEST_F(ViewerTest, PromptScreenshotShowsTheClipTheModelGenerates) {
     auto changed = [&](const Png& a, const Png& b) {
         int n = 0, total = 0;
         for (int y = 20; y < 590; y += 2)
-            for (int x = 400; x < 930; x += 2, ++total) n += difference(a.at(x, y), b.at(x, y)) > 30;
+            for (int x = 400; x < 930; x += 2, ++total)
+                n += difference(a.at(x, y), b.at(x, y)) > 30;
         return double(n) / total;
     };
     const double sameFrame = changed(shot, same), otherFrame = changed(shot, other);

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "come/skeleton/features.hpp"
 #include "come/skeleton/captions.hpp"
+#include "come/skeleton/features.hpp"
 #include "eval/evaluator.hpp"
 #include "runtime/generator.hpp"
 #include "support/shared_dir.hpp"
@@ -18,7 +18,9 @@ using namespace come;
 
 namespace {
 
-fs::path modelDir() { return test::sourceDir() / "assets/models/default"; }
+fs::path modelDir() {
+    return test::sourceDir() / "assets/models/default";
+}
 
 double pelvisError(const GeneratedClip& clip, const PelvisTrajectory& path) {
     double sum = 0.0;
@@ -120,7 +122,8 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirst) {
                           text);
     }
     ASSERT_EQ(candidates.size(), table.contents.size());
-    ASSERT_EQ(candidates[0].caption, "A person waves the right hand above the head in a normal way.");
+    ASSERT_EQ(candidates[0].caption,
+              "A person waves the right hand above the head in a normal way.");
 
     GenerationRequest request;
     request.prompts = {candidates[0].caption};

@@ -17,8 +17,7 @@ const std::vector<AblationRow>& mocmaeAblationRows() {
         {"mask_0.75", "mask ratio 0.75", {{"maskRatio", 0.75}}},
         {"cl_1", "CL weight 1", {{"contrastiveWeight", 1.0}}},
         {"cl_0.01", "CL weight 0.01", {{"contrastiveWeight", 0.01}}},
-        {"decoder_transformer", "MoCMAE* (decoder Transformer)",
-         {{"decoderTransformerLayers", 4}}},
+        {"decoder_transformer", "MoCMAE* (decoder Transformer)", {{"decoderTransformerLayers", 4}}},
     };
     return rows;
 }
@@ -47,7 +46,8 @@ std::vector<AblationRow> selectRows(const std::vector<AblationRow>& rows, const 
     for (std::string id; std::getline(in, id, ',');)
         if (!id.empty()) wanted.push_back(id);
     for (const auto& id : wanted)
-        if (std::none_of(rows.begin(), rows.end(), [&](const AblationRow& r) { return r.id == id; })) {
+        if (std::none_of(rows.begin(), rows.end(),
+                         [&](const AblationRow& r) { return r.id == id; })) {
             std::string known;
             for (const auto& r : rows) known += (known.empty() ? "" : ", ") + r.id;
             throw std::invalid_argument("unknown ablation row '" + id + "' (rows: " + known + ")");

@@ -40,7 +40,8 @@ LoadedModel mocmaeOnlyModel(const std::filesystem::path& runDir) {
 }  // namespace
 
 nlohmann::json rowConfig(const nlohmann::json& base, const AblationRow& row) {
-    if (!base.is_object()) throw std::invalid_argument("ablation base configuration must be an object");
+    if (!base.is_object())
+        throw std::invalid_argument("ablation base configuration must be an object");
     nlohmann::json j = base;
     j["model"] = stages::mergeOverrides(base.value("model", nlohmann::json::object()),
                                         row.modelPatch, "ablation row " + row.id);
@@ -53,8 +54,8 @@ std::vector<MocmaeAblationResult> runMocmaeAblation(const std::vector<AblationRo
                                                     const std::vector<const DatasetItem*>& items) {
     std::vector<MocmaeAblationResult> results;
     for (const AblationRow& row : rows) {
-        const auto config = stages::MocmaeStageConfig::fromJson(
-            rowConfig(options.baseConfig, row), rowSource(options, row));
+        const auto config = stages::MocmaeStageConfig::fromJson(rowConfig(options.baseConfig, row),
+                                                                rowSource(options, row));
         const auto so = stageOptions(options, row);
         MocmaeAblationResult r;
         r.row = row;
@@ -96,23 +97,22 @@ std::vector<CcditAblationResult> runCcditAblation(const std::vector<AblationRow>
 
 MarkdownTable mocmaeAblationTable(const std::vector<MocmaeAblationResult>& results) {
     MarkdownTable t;
-    t.header = {"Methods",          "Recon. FID ↓",     "MPJPE (mm) ↓",   "Silhouette ↑",
-                "Calinski-Harabasz ↑", "Davies-Bouldin ↓", "5-NN accuracy ↑"};
+    t.header = {"Methods",        "Recon. FID ↓",        "MPJPE (mm) ↓",
+                "Silhouette ↑",   "Calinski-Harabasz ↑", "Davies-Bouldin ↓",
+                "5-NN accuracy ↑"};
     for (const auto& r : results) {
         const auto& c = r.clustering;
-        t.rows.push_back({r.row.name, formatNumber(r.reconstructionFid),
-                          formatNumber(r.mpjpeMm, 1), c ? formatNumber(c->silhouette) : "-",
-                          c ? formatNumber(c->calinskiHarabasz, 2) : "-",
-                          c ? formatNumber(c->daviesBouldin) : "-",
-                          c ? formatNumber(c->knn5) : "-"});
+        t.rows.push_back(
+            {r.row.name, formatNumber(r.reconstructionFid), formatNumber(r.mpjpeMm, 1),
+             c ? formatNumber(c->silhouette) : "-", c ? formatNumber(c->calinskiHarabasz, 2) : "-",
+             c ? formatNumber(c->daviesBouldin) : "-", c ? formatNumber(c->knn5) : "-"});
     }
     return t;
 }
 
 MarkdownTable ccditAblationTable(const std::vector<CcditAblationResult>& results) {
     MarkdownTable t;
-    t.header = {"Methods", "FID ↓", "R-Precision top-1 ↑", "top-3 ↑", "MM-Dist ↓",
-                "Diversity →"};
+    t.header = {"Methods", "FID ↓", "R-Precision top-1 ↑", "top-3 ↑", "MM-Dist ↓", "Diversity →"};
     for (const auto& r : results)
         t.rows.push_back({r.row.name, formatMeanCi(r.t2m.fid), formatMeanCi(r.t2m.top1),
                           formatMeanCi(r.t2m.top3), formatMeanCi(r.t2m.mmDist),

@@ -77,8 +77,15 @@ std::vector<StudyResult> runGenerationStudy(const LoadedModel& model, T2mProtoco
 
 MarkdownTable studyTable(const std::vector<StudyResult>& results) {
     MarkdownTable t;
-    t.header = {"Sampler", "Steps", "CFG", "FID ↓", "R-Precision top-3 ↑", "MM-Dist ↓",
-                "Diversity →", "s / clip (batched) ↓", "latency 196 frames (s) ↓"};
+    t.header = {"Sampler",
+                "Steps",
+                "CFG",
+                "FID ↓",
+                "R-Precision top-3 ↑",
+                "MM-Dist ↓",
+                "Diversity →",
+                "s / clip (batched) ↓",
+                "latency 196 frames (s) ↓"};
     for (const auto& r : results)
         t.rows.push_back({samplerChoiceName(r.point.sampler), std::to_string(r.point.steps),
                           formatNumber(r.point.cfgScale, 1), formatMeanCi(r.row.fid),

@@ -25,9 +25,9 @@ struct TokenizerQuality {
 // Table 7 over the clips' content labels (DatasetItem::content; unlabelled clips left out).
 struct ContentClustering {
     double silhouette = 0.0, calinskiHarabasz = 0.0, daviesBouldin = 0.0, knn5 = 0.0;
-    torch::Tensor latents;               // (M, C) the labelled clips' pooled latents
-    std::vector<int64_t> labels;         // M indices into names
-    std::vector<std::string> names;      // content labels in order of first appearance
+    torch::Tensor latents;           // (M, C) the labelled clips' pooled latents
+    std::vector<int64_t> labels;     // M indices into names
+    std::vector<std::string> names;  // content labels in order of first appearance
 };
 // Absent when fewer than two labels or too few labelled clips make the scores meaningless.
 std::optional<ContentClustering> clusterByContent(const TokenizerQuality& quality);

@@ -15,10 +15,10 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
-#include "come/threads_option.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/line_chart.hpp"
 #include "come/skeleton/progress.hpp"
+#include "come/threads_option.hpp"
 #include "eval/ablation_study.hpp"
 #include "eval/generation_study.hpp"
 #include "eval/report_json.hpp"
@@ -34,7 +34,8 @@ std::vector<std::string> splitCsv(const std::string& csv, const std::string& opt
     std::stringstream in(csv);
     for (std::string item; std::getline(in, item, ',');)
         if (!item.empty()) out.push_back(item);
-    if (out.empty() || out.size() > 64) throw UsageError(option + ": 1 to 64 comma-separated values");
+    if (out.empty() || out.size() > 64)
+        throw UsageError(option + ": 1 to 64 comma-separated values");
     return out;
 }
 
@@ -83,7 +84,8 @@ come::eval::ModelSourceOptions generationOptions(const come::cli::Args& args) {
     g.batch = static_cast<int>(args.integer("batch", 32));
     g.cfgScale = static_cast<float>(args.number("cfg", 2.5));
     g.steps = static_cast<int>(args.integer("steps", 10));
-    g.sampler = come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
+    g.sampler = come::parseSamplerChoice(
+        args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     if (g.steps < 1 || g.steps > 1000) throw UsageError("--steps must be in 1..1000");
     if (!(g.cfgScale >= 0.0f && g.cfgScale <= 100.0f)) throw UsageError("--cfg must be in 0..100");
     return g;
@@ -125,7 +127,8 @@ std::string budgetLine(const come::eval::AblationOptions& o) {
 
 int ablateMocmae(const come::cli::Args& args) {
     const auto options = ablationOptions(args);
-    const auto rows = come::eval::selectRows(come::eval::mocmaeAblationRows(), args.str("rows", "all"));
+    const auto rows =
+        come::eval::selectRows(come::eval::mocmaeAblationRows(), args.str("rows", "all"));
     const come::MotionDataset data = come::loadMotionDataset(options.data, "test");
     std::optional<come::eval::TrainedEvaluator> evaluator;
     if (auto dir = args.optional("evaluator")) evaluator = come::eval::TrainedEvaluator::load(*dir);
@@ -154,9 +157,11 @@ int ablateMocmae(const come::cli::Args& args) {
 
 int ablateCcdit(const come::cli::Args& args) {
     const auto options = ablationOptions(args);
-    const auto rows = come::eval::selectRows(come::eval::ccditAblationRows(), args.str("rows", "all"));
+    const auto rows =
+        come::eval::selectRows(come::eval::ccditAblationRows(), args.str("rows", "all"));
     const come::MotionDataset data = come::loadMotionDataset(options.data, "test");
-    come::eval::TrainedEvaluator evaluator = come::eval::TrainedEvaluator::load(args.str("evaluator"));
+    come::eval::TrainedEvaluator evaluator =
+        come::eval::TrainedEvaluator::load(args.str("evaluator"));
     come::eval::T2mProtocol protocol(evaluator, studyClips(data, args), studyT2mOptions(args));
     const auto gen = generationOptions(args);
     const auto start = std::chrono::steady_clock::now();
@@ -180,7 +185,8 @@ int ablateCcdit(const come::cli::Args& args) {
 int ablateSampling(const come::cli::Args& args, bool byCfg) {
     const std::filesystem::path out = args.str("out");
     const come::MotionDataset data = come::loadMotionDataset(args.str("data"), "test");
-    come::eval::TrainedEvaluator evaluator = come::eval::TrainedEvaluator::load(args.str("evaluator"));
+    come::eval::TrainedEvaluator evaluator =
+        come::eval::TrainedEvaluator::load(args.str("evaluator"));
     const come::LoadedModel model = come::loadModelDirectory(args.str("model"));
     come::eval::T2mProtocol protocol(evaluator, studyClips(data, args), studyT2mOptions(args));
     come::eval::StudyOptions options;
@@ -205,24 +211,25 @@ int ablateSampling(const come::cli::Args& args, bool byCfg) {
     }
     const auto start = std::chrono::steady_clock::now();
     const come::eval::T2mRow gt = protocol.groundTruth("Real motion");
-    come::ProgressBar bar(byCfg ? "cfg sweep" : "sampler study", static_cast<int64_t>(points.size()));
+    come::ProgressBar bar(byCfg ? "cfg sweep" : "sampler study",
+                          static_cast<int64_t>(points.size()));
     const auto results = come::eval::runGenerationStudy(
         model, protocol, points, options,
         [&](size_t done, size_t) { bar.update(static_cast<int64_t>(done)); });
     bar.finish();
 
     const std::string stem = byCfg ? "cfg_sweep" : "sampler_study";
-    std::string md = byCfg ? "# CFG sweep (Figure 11)\n\n" : "# Sampler study (Figure 10, Table 20)\n\n";
+    std::string md =
+        byCfg ? "# CFG sweep (Figure 11)\n\n" : "# Sampler study (Figure 10, Table 20)\n\n";
     md += "Model `" + args.str("model") + "`; T2M protocol on " + std::to_string(protocol.clips()) +
           " test clips, " + std::to_string(options.t2m.repeats) +
           " repeat(s), the same clips and seeds for every point; real motion: FID " +
           come::eval::formatMeanCi(gt.fid) + ", R-precision top-3 " +
           come::eval::formatMeanCi(gt.top3) + ". Seconds per clip: generation in batches of " +
           std::to_string(options.generation.batch) +
-          (options.latencyRuns > 0
-               ? "; latency: one 196-frame clip alone (median of " +
-                     std::to_string(options.latencyRuns) + ")"
-               : std::string("; latency not measured")) +
+          (options.latencyRuns > 0 ? "; latency: one 196-frame clip alone (median of " +
+                                         std::to_string(options.latencyRuns) + ")"
+                                   : std::string("; latency not measured")) +
           ". Threads " + std::to_string(torch::get_num_threads()) + ". Time " +
           elapsedSince(start) + ".\n\n";
     md += come::eval::toMarkdown(come::eval::studyTable(results));
@@ -254,10 +261,10 @@ int ablateSampling(const come::cli::Args& args, bool byCfg) {
 
 int runAblate(const std::vector<std::string>& argv) {
     const come::cli::Args args(
-        argv,
-        {"data", "out", "config", "rows", "train-steps", "threads", "evaluator", "mocmae", "text",
-         "model", "clips", "repeats", "mm-captions", "seed", "batch", "cfg", "steps", "sampler",
-         "samplers", "steps-list", "cfg-list", "latency-runs"},
+        argv, {"data",        "out",        "config",   "rows",        "train-steps", "threads",
+               "evaluator",   "mocmae",     "text",     "model",       "clips",       "repeats",
+               "mm-captions", "seed",       "batch",    "cfg",         "steps",       "sampler",
+               "samplers",    "steps-list", "cfg-list", "latency-runs"},
         {});
     if (args.positional().size() != 1)
         throw UsageError("expected one study: mocmae, ccdit, sampler or cfg");
