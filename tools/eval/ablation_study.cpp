@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "come/skeleton/progress.hpp"
 #include "eval/report_json.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/mocmae_stage.hpp"
@@ -60,6 +61,7 @@ std::vector<MocmaeAblationResult> runMocmaeAblation(const std::vector<AblationRo
         MocmaeAblationResult r;
         r.row = row;
         std::printf("ablate: MoCMAE row %s -> %s\n", row.id.c_str(), so.out.string().c_str());
+        std::fflush(stdout);  // before the trainer's progress on stderr
         r.trainSeconds = stages::trainMocmae(config, so).run.seconds;
         const LoadedModel model = mocmaeOnlyModel(so.out);
         const TokenizerQuality q = measureTokenizer(model, evaluator, items);
@@ -85,11 +87,18 @@ std::vector<CcditAblationResult> runCcditAblation(const std::vector<AblationRow>
         CcditAblationResult r;
         r.row = row;
         std::printf("ablate: ccDIT row %s -> %s\n", row.id.c_str(), so.out.string().c_str());
+        std::fflush(stdout);  // before the trainer's progress on stderr
         r.trainSeconds = stages::trainCcdit(config, {mocmaeRun, textRun}, so).run.seconds;
         const LoadedModel model = loadModelDirectory(so.out / "model");
         ModelSourceOptions gen = generation;
         if (row.guidanceScale >= 0.0f) gen.cfgScale = row.guidanceScale;
-        r.t2m = protocol.model(row.name, modelMotionSource(model, gen));
+        ProgressBar bar("generate " + row.id, protocol.generatedMotions());
+        int64_t generated = 0;
+        r.t2m = protocol.model(row.name, modelMotionSource(model, gen, [&](int64_t n) {
+                                   generated += n;
+                                   bar.update(generated);
+                               }));
+        bar.finish();
         results.push_back(std::move(r));
     }
     return results;

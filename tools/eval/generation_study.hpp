@@ -31,8 +31,7 @@ struct StudyResult {
 
 struct StudyOptions {
     ModelSourceOptions generation;  // batch size; sampler, steps and CFG come from each point
-    T2mOptions t2m;
-    int latencyRuns = 3;  // 0 skips the latency measurement
+    int latencyRuns = 3;            // 0 skips the latency measurement
 };
 
 // Called with (points done, points in all) after each point.

@@ -188,10 +188,10 @@ int ablateSampling(const come::cli::Args& args, bool byCfg) {
     come::eval::TrainedEvaluator evaluator =
         come::eval::TrainedEvaluator::load(args.str("evaluator"));
     const come::LoadedModel model = come::loadModelDirectory(args.str("model"));
-    come::eval::T2mProtocol protocol(evaluator, studyClips(data, args), studyT2mOptions(args));
     come::eval::StudyOptions options;
     options.generation = generationOptions(args);
-    options.t2m = studyT2mOptions(args);
+    const come::eval::T2mOptions t2m = studyT2mOptions(args);
+    come::eval::T2mProtocol protocol(evaluator, studyClips(data, args), t2m);
     options.latencyRuns = static_cast<int>(args.integer("latency-runs", byCfg ? 0 : 3));
     if (options.latencyRuns < 0 || options.latencyRuns > 100)
         throw UsageError("--latency-runs must be in 0..100");
@@ -222,7 +222,7 @@ int ablateSampling(const come::cli::Args& args, bool byCfg) {
     std::string md =
         byCfg ? "# CFG sweep (Figure 11)\n\n" : "# Sampler study (Figure 10, Table 20)\n\n";
     md += "Model `" + args.str("model") + "`; T2M protocol on " + std::to_string(protocol.clips()) +
-          " test clips, " + std::to_string(options.t2m.repeats) +
+          " test clips, " + std::to_string(t2m.repeats) +
           " repeat(s), the same clips and seeds for every point; real motion: FID " +
           come::eval::formatMeanCi(gt.fid) + ", R-precision top-3 " +
           come::eval::formatMeanCi(gt.top3) + ". Seconds per clip: generation in batches of " +
