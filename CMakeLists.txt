@@ -15,6 +15,12 @@ option(COME_BUILD_VIEWER "Build the OpenGL viewer (GLFW, Dear ImGui)" ON)
 option(COME_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COME_BUILD_BENCH "Build the benchmarks" ON)
 option(COME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Unity builds: every LibTorch translation unit spends ~6 s loading the precompiled torch header
+# before it compiles a line of its own, so batching a target's sources into a few files saves
+# about a third of a clean build. OFF gives one object per source (faster incremental edits).
+option(COME_UNITY_BUILD "Compile each target's sources in batches (faster clean builds)" ON)
+set(CMAKE_UNITY_BUILD ${COME_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 set(COME_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "The read-only shared material (data, goldens); tests skip what needs it when it is absent")
 

@@ -18,6 +18,9 @@ function(come_add_test)
         set(ARG_TIMEOUT 600)
     endif()
     add_executable(${ARG_NAME} ${ARG_SOURCES})
+    # Tests are one or a few files, and GoogleTest fixtures in anonymous namespaces warn
+    # (-Wsubobject-linkage) once a unity file includes them: no batching here.
+    set_target_properties(${ARG_NAME} PROPERTIES UNITY_BUILD OFF)
     target_link_libraries(${ARG_NAME} PRIVATE come_test_support GTest::gtest_main ${ARG_LIBS})
     come_target_warnings(${ARG_NAME})
     foreach(lib IN LISTS ARG_LIBS)

@@ -164,7 +164,7 @@ TEST(BvhParse, ErrorsNameFileAndLine) {
     expectError(replaced(kSmall, "Frames: 2", "Frames: -2"), 17, "negative frame count");
     expectError(replaced(kSmall, "Frames: 2", "Frames: 99999999999999999999"), 17, "out of range");
     expectError(replaced(kSmall, "Frames: 2", "Frames: 99999999"), 17,
-                "exceeds the limit of 16777216");
+                "exceeds the limit of 1048576");
     expectError(replaced(kSmall, "Frames: 2", "Frames: 1000000"), 17, "follow (truncated file?)");
     expectError(replaced(kSmall, "Frames: 2", "Frame: 2"), 17, "expected 'Frames: N'");
     expectError(replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: 0"), 18, "must be positive");
@@ -235,17 +235,22 @@ TEST(BvhParse, SizeLimits) {
     // Without channels no byte count bounds the frames; the frame limit still does.
     expectError(
         "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\n}\nMOTION\nFrames: 2000000000\nFrame Time: 1\n", 7,
-        "exceeds the limit of 16777216 frames");
+        "exceeds the limit of 1048576 frames");
+    // One channel: 2 bytes a frame would let a 32 MB file become a 4.4 GB joint clip.
+    expectError(
+        "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\n"
+        "Frames: 2000000\nFrame Time: 1\n",
+        8, "exceeds the limit of 1048576 frames");
     // ... and a tighter one: 16 M frames of a 2.6 KB Bandai skeleton without channels made
     // `come render` allocate 7 GB of joint positions.
     const std::string still =
-        "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 16000000\n"
+        "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 1000000\n"
         "Frame Time: 1\n";
     expectError(still, 8, "without any channels exceeds the limit of 65536 frames");
-    EXPECT_EQ(come::parseBvh(replaced(still, "16000000", "65536"), "still").frames, 65536);
+    EXPECT_EQ(come::parseBvh(replaced(still, "1000000", "65536"), "still").frames, 65536);
     limits = {};
     limits.maxFramesWithoutChannels = 3;
-    expectError(replaced(still, "16000000", "4"), 8, "limit of 3 frames", limits);
+    expectError(replaced(still, "1000000", "4"), 8, "limit of 3 frames", limits);
 }
 
 TEST(BvhParse, ReadFileNamesPathAndBoundsSize) {

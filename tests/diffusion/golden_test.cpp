@@ -40,9 +40,11 @@ TEST(GoldenDiffusion, Schedule) {
     expectWithinTolerance(report, 13);
     // The float32 tables are the reference's own numbers: they must agree exactly, except the
     // log-sigma table whose float32 log may differ by an ulp between math libraries.
-    for (const auto& e : report.entries)
-        if (e.name != "karras_train_log_sigmas_float32")
+    for (const auto& e : report.entries) {
+        if (e.name != "karras_train_log_sigmas_float32") {
             EXPECT_EQ(e.deviation.value, 0.0) << e.name;
+        }
+    }
 }
 
 TEST(GoldenDiffusion, DpmSolverSdeKarras) {

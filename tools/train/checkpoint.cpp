@@ -18,7 +18,7 @@ namespace {
 
 constexpr const char* kFormat = "come-checkpoint";
 constexpr int kVersion = 1;
-constexpr size_t kMaxStateBytes = size_t(64) << 20;
+constexpr size_t kMaxCheckpointStateBytes = size_t(64) << 20;
 constexpr size_t kMaxPointerBytes = 4096;
 constexpr size_t kMaxFiles = 64;
 
@@ -122,7 +122,7 @@ LoadedCheckpoint CheckpointStore::load(const fs::path& folder) {
     const std::string where = statePath.string();
     nlohmann::json doc;
     try {
-        doc = nlohmann::json::parse(readFileLimited(statePath, kMaxStateBytes));
+        doc = nlohmann::json::parse(readFileLimited(statePath, kMaxCheckpointStateBytes));
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(where + ": not valid JSON: " + e.what());
     }

@@ -8,7 +8,7 @@
 namespace come::train {
 
 namespace {
-constexpr size_t kMaxStateBytes = 1 << 20;  // the CPU generator state is ~5 KB
+constexpr size_t kMaxGeneratorStateBytes = 1 << 20;  // the CPU generator state is ~5 KB
 }
 
 std::string torchCpuRngState() {
@@ -31,7 +31,7 @@ std::string torchCpuRngState() {
 }
 
 void setTorchCpuRngState(const std::string& hex, const std::string& source) {
-    if (hex.empty() || hex.size() % 2 != 0 || hex.size() / 2 > kMaxStateBytes)
+    if (hex.empty() || hex.size() % 2 != 0 || hex.size() / 2 > kMaxGeneratorStateBytes)
         throw std::runtime_error(source + ": torch_rng has a bad length (" +
                                  std::to_string(hex.size()) + " hex digits)");
     auto nibble = [&](char c) -> int {

@@ -11,6 +11,9 @@
 
 namespace come {
 
+// A named container for child modules, so that weights get names such as "attn.q_proj.weight".
+struct ModuleGroup : torch::nn::Module {};
+
 NamedTensors moduleState(const torch::nn::Module& module, const std::string& prefix = "");
 void loadModuleState(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
                      const std::string& source, const std::string& prefix = "");

@@ -6,10 +6,6 @@
 
 namespace come::text {
 
-namespace {
-constexpr size_t kMaxBatch = 4096;
-}
-
 ClipTextEncoder::ClipTextEncoder(ClipTokenizer tokenizer, ClipTextTransformer model)
     : tokenizer_(std::move(tokenizer)), model_(std::move(model)) {
     if (tokenizer_.vocabSize() != model_->config().vocabSize)
@@ -29,9 +25,10 @@ std::unique_ptr<ClipTextEncoder> ClipTextEncoder::load(const std::filesystem::pa
 }
 
 torch::Tensor ClipTextEncoder::tokenize(const std::vector<std::string>& prompts) const {
-    if (prompts.empty() || prompts.size() > kMaxBatch)
+    if (prompts.empty() || prompts.size() > kMaxPromptsPerBatch)
         throw std::runtime_error("CLIP: batch of " + std::to_string(prompts.size()) +
-                                 " prompts (1.." + std::to_string(kMaxBatch) + " allowed)");
+                                 " prompts (1.." + std::to_string(kMaxPromptsPerBatch) +
+                                 " allowed)");
     const int64_t context = model_->config().contextLength;
     auto tokens = torch::zeros({int64_t(prompts.size()), context}, torch::kInt64);
     auto acc = tokens.accessor<int64_t, 2>();

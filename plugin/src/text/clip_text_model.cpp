@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "tensor/module_state.hpp"
+
 namespace come::text {
 
 void ClipTextConfig::validate() const {
@@ -27,7 +29,6 @@ namespace {
 
 // A sub-module that only groups children, so parameter names follow OpenAI's nesting
 // ("transformer.resblocks.N...", "attn.out_proj", "mlp.c_fc").
-struct Group : torch::nn::Module {};
 
 torch::nn::LayerNorm makeLayerNorm(int64_t width, double eps) {
     return torch::nn::LayerNorm(torch::nn::LayerNormOptions({width}).eps(eps));
@@ -39,11 +40,11 @@ ClipResidualBlockImpl::ClipResidualBlockImpl(int64_t width, int64_t heads, doubl
     : width_(width), heads_(heads) {
     ln1_ = register_module("ln_1", makeLayerNorm(width, eps));
     ln2_ = register_module("ln_2", makeLayerNorm(width, eps));
-    auto attn = register_module("attn", std::make_shared<Group>());
+    auto attn = register_module("attn", std::make_shared<ModuleGroup>());
     inProjWeight_ = attn->register_parameter("in_proj_weight", torch::empty({3 * width, width}));
     inProjBias_ = attn->register_parameter("in_proj_bias", torch::zeros({3 * width}));
     outProj_ = attn->register_module("out_proj", torch::nn::Linear(width, width));
-    auto mlp = register_module("mlp", std::make_shared<Group>());
+    auto mlp = register_module("mlp", std::make_shared<ModuleGroup>());
     fc_ = mlp->register_module("c_fc", torch::nn::Linear(width, 4 * width));
     proj_ = mlp->register_module("c_proj", torch::nn::Linear(4 * width, width));
     torch::nn::init::xavier_uniform_(inProjWeight_);
@@ -75,7 +76,7 @@ ClipTextTransformerImpl::ClipTextTransformerImpl(const ClipTextConfig& config) :
         register_module("token_embedding", torch::nn::Embedding(config_.vocabSize, config_.width));
     positionalEmbedding_ = register_parameter(
         "positional_embedding", torch::randn({config_.contextLength, config_.width}) * 0.01);
-    auto transformer = register_module("transformer", std::make_shared<Group>());
+    auto transformer = register_module("transformer", std::make_shared<ModuleGroup>());
     blocks_ = transformer->register_module("resblocks", torch::nn::ModuleList());
     for (int64_t i = 0; i < config_.layers; ++i)
         blocks_->push_back(ClipResidualBlock(config_.width, config_.heads, config_.layerNormEps));

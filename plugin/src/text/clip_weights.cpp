@@ -12,14 +12,6 @@ namespace {
 
 const std::string kHfPrefix = "text_model.";
 
-std::string shapeText(at::IntArrayRef shape) {
-    std::ostringstream out;
-    out << "[";
-    for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
-    out << "]";
-    return out.str();
-}
-
 bool startsWith(const std::string& s, std::string_view prefix) {
     return s.compare(0, prefix.size(), prefix) == 0;
 }
@@ -31,14 +23,14 @@ bool isOpenAITextName(const std::string& name) {
            name == "text_projection";
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
+[[noreturn]] void failClipWeights(const std::string& source, const std::string& what) {
     throw std::runtime_error(source + ": CLIP text weights: " + what);
 }
 
 const torch::Tensor& need(const std::map<std::string, torch::Tensor>& tensors,
                           const std::string& name, const std::string& source) {
     const auto it = tensors.find(name);
-    if (it == tensors.end()) fail(source, "missing tensor '" + name + "'");
+    if (it == tensors.end()) failClipWeights(source, "missing tensor '" + name + "'");
     return it->second;
 }
 
@@ -49,9 +41,10 @@ ClipNaming detectClipNaming(const std::map<std::string, torch::Tensor>& tensors,
     if (tensors.count("text_model.embeddings.token_embedding.weight"))
         return ClipNaming::HuggingFace;
     if (tensors.count("token_embedding.weight")) return ClipNaming::OpenAI;
-    fail(source,
-         "neither 'token_embedding.weight' (OpenAI naming) nor "
-         "'text_model.embeddings.token_embedding.weight' (Hugging Face naming) is present");
+    failClipWeights(
+        source,
+        "neither 'token_embedding.weight' (OpenAI naming) nor "
+        "'text_model.embeddings.token_embedding.weight' (Hugging Face naming) is present");
 }
 
 std::map<std::string, torch::Tensor> toOpenAINames(
@@ -80,7 +73,8 @@ std::map<std::string, torch::Tensor> toOpenAINames(
             const auto& k = take(hf + "self_attn.k_proj." + p);
             const auto& v = take(hf + "self_attn.v_proj." + p);
             if (q.sizes() != k.sizes() || q.sizes() != v.sizes() || q.dim() < 1)
-                fail(source, "'" + hf + "self_attn.{q,k,v}_proj." + p + "' differ in shape");
+                failClipWeights(source,
+                                "'" + hf + "self_attn.{q,k,v}_proj." + p + "' differ in shape");
             out[oa + "attn.in_proj_" + p] = torch::cat({q, k, v}, 0);
             copy(hf + "self_attn.out_proj." + p, oa + "attn.out_proj." + p);
             copy(hf + "layer_norm1." + p, oa + "ln_1." + p);
@@ -93,14 +87,14 @@ std::map<std::string, torch::Tensor> toOpenAINames(
     copy(kHfPrefix + "final_layer_norm.bias", "ln_final.bias");
     const auto& projection = take("text_projection.weight");  // [embed, width]: y = x W^T
     if (projection.dim() != 2)
-        fail(source, "'text_projection.weight' has shape " + shapeText(projection.sizes()) +
-                         ", expected 2 dimensions");
+        failClipWeights(source, "'text_projection.weight' has shape " +
+                                    c10::str(projection.sizes()) + ", expected 2 dimensions");
     out["text_projection"] = projection.t().contiguous();
     for (const auto& [name, tensor] : tensors) {
         if (used.count(name) || name == kHfPrefix + "embeddings.position_ids") continue;
         if (startsWith(name, kHfPrefix))
-            fail(source, "unexpected tensor '" + name + "' for a " + std::to_string(config.layers) +
-                             "-layer text tower");
+            failClipWeights(source, "unexpected tensor '" + name + "' for a " +
+                                        std::to_string(config.layers) + "-layer text tower");
     }
     return out;
 }
@@ -143,15 +137,17 @@ void loadClipTextState(ClipTextTransformer& model,
     for (const auto& item : params) {
         const auto& tensor = need(tensors, item.key(), source);
         if (tensor.sizes() != item.value().sizes())
-            fail(source, "tensor '" + item.key() + "' has shape " + shapeText(tensor.sizes()) +
-                             ", the configuration needs " + shapeText(item.value().sizes()));
+            failClipWeights(source, "tensor '" + item.key() + "' has shape " +
+                                        c10::str(tensor.sizes()) + ", the configuration needs " +
+                                        c10::str(item.value().sizes()));
         if (!tensor.is_floating_point())
-            fail(source, "tensor '" + item.key() + "' is not floating point");
+            failClipWeights(source, "tensor '" + item.key() + "' is not floating point");
     }
     for (const auto& [name, tensor] : tensors)
         if (isOpenAITextName(name) && !params.contains(name))
-            fail(source, "unexpected tensor '" + name + "' for a " +
-                             std::to_string(model->config().layers) + "-layer text tower");
+            failClipWeights(source, "unexpected tensor '" + name + "' for a " +
+                                        std::to_string(model->config().layers) +
+                                        "-layer text tower");
     for (const auto& item : params) item.value().copy_(tensors.at(item.key()));
 }
 

@@ -4,10 +4,6 @@
 
 namespace come::text {
 
-namespace {
-constexpr size_t kMaxBatch = 4096;
-}
-
 DefaultTextEncoder::DefaultTextEncoder(WordVocabulary vocabulary, DefaultTextModel model)
     : vocabulary_(std::move(vocabulary)), model_(std::move(model)) {
     if (model_->config().vocabSize != vocabulary_.size())
@@ -18,10 +14,10 @@ DefaultTextEncoder::DefaultTextEncoder(WordVocabulary vocabulary, DefaultTextMod
 }
 
 DefaultTextBatch DefaultTextEncoder::prepare(const std::vector<std::string>& prompts) const {
-    if (prompts.empty() || prompts.size() > kMaxBatch)
+    if (prompts.empty() || prompts.size() > kMaxPromptsPerBatch)
         throw std::runtime_error("default text encoder: batch of " +
                                  std::to_string(prompts.size()) + " prompts (1.." +
-                                 std::to_string(kMaxBatch) + " allowed)");
+                                 std::to_string(kMaxPromptsPerBatch) + " allowed)");
     const size_t maxWords = size_t(model_->config().maxWords) - 1;  // <bos> takes one position
     std::vector<WordVocabulary::Encoded> encoded;
     DefaultTextBatch batch;

@@ -6,21 +6,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tensor/module_state.hpp"
+
 namespace come::text {
 
 namespace {
 
-struct Group : torch::nn::Module {};  // groups children under a name ("attn", "mlp")
-
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
+[[noreturn]] void failDefaultWeights(const std::string& source, const std::string& what) {
     throw std::runtime_error(source + ": " + what);
-}
-
-std::string shapeText(at::IntArrayRef shape) {
-    std::ostringstream out;
-    out << "[";
-    for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
-    return out.str() + "]";
 }
 
 }  // namespace
@@ -56,13 +49,14 @@ nlohmann::json DefaultTextConfig::toJson() const {
 
 DefaultTextConfig DefaultTextConfig::fromJson(const nlohmann::json& json,
                                               const std::string& source) {
-    if (!json.is_object()) fail(source, "default text encoder config: expected a JSON object");
+    if (!json.is_object())
+        failDefaultWeights(source, "default text encoder config: expected a JSON object");
     DefaultTextConfig c;
     auto integer = [&](const char* field, int64_t& out) {
         const auto it = json.find(field);
         if (it == json.end() || !it->is_number_integer())
-            fail(source, std::string("default text encoder config: field '") + field +
-                             "': expected an integer");
+            failDefaultWeights(source, std::string("default text encoder config: field '") + field +
+                                           "': expected an integer");
         out = it->get<int64_t>();
     };
     integer("vocab_size", c.vocabSize);
@@ -74,18 +68,20 @@ DefaultTextConfig DefaultTextConfig::fromJson(const nlohmann::json& json,
     integer("sentence_dim", c.sentenceDim);
     const auto dropout = json.find("dropout");
     if (dropout == json.end() || !dropout->is_number())
-        fail(source, "default text encoder config: field 'dropout': expected a number");
+        failDefaultWeights(source,
+                           "default text encoder config: field 'dropout': expected a number");
     c.dropout = dropout->get<double>();
     const auto pooling = json.find("pooling");
     if (pooling == json.end() || !pooling->is_string() ||
         (*pooling != "bos" && *pooling != "masked_mean"))
-        fail(source,
-             "default text encoder config: field 'pooling': expected \"masked_mean\" or \"bos\"");
+        failDefaultWeights(
+            source,
+            "default text encoder config: field 'pooling': expected \"masked_mean\" or \"bos\"");
     c.pooling = *pooling == "bos" ? SentencePooling::Bos : SentencePooling::MaskedMean;
     try {
         c.validate();
     } catch (const std::runtime_error& e) {
-        fail(source, e.what());
+        failDefaultWeights(source, e.what());
     }
     return c;
 }
@@ -94,12 +90,12 @@ DefaultTextLayerImpl::DefaultTextLayerImpl(int64_t width, int64_t heads, int64_t
                                            double dropout)
     : width_(width), heads_(heads) {
     ln1_ = register_module("ln_1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
-    auto attn = register_module("attn", std::make_shared<Group>());
+    auto attn = register_module("attn", std::make_shared<ModuleGroup>());
     inProjWeight_ = attn->register_parameter("in_proj_weight", torch::empty({3 * width, width}));
     inProjBias_ = attn->register_parameter("in_proj_bias", torch::zeros({3 * width}));
     outProj_ = attn->register_module("out_proj", torch::nn::Linear(width, width));
     ln2_ = register_module("ln_2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
-    auto mlp = register_module("mlp", std::make_shared<Group>());
+    auto mlp = register_module("mlp", std::make_shared<ModuleGroup>());
     fc1_ = mlp->register_module("fc1", torch::nn::Linear(width, mlpWidth));
     fc2_ = mlp->register_module("fc2", torch::nn::Linear(mlpWidth, width));
     dropout_ = register_module("dropout", torch::nn::Dropout(dropout));
@@ -179,15 +175,16 @@ void loadDefaultTextState(DefaultTextModel& model,
     const auto params = model->named_parameters(true);
     for (const auto& item : params) {
         const auto it = tensors.find(item.key());
-        if (it == tensors.end()) fail(source, "missing tensor '" + item.key() + "'");
+        if (it == tensors.end()) failDefaultWeights(source, "missing tensor '" + item.key() + "'");
         if (it->second.sizes() != item.value().sizes())
-            fail(source, "tensor '" + item.key() + "' has shape " + shapeText(it->second.sizes()) +
-                             ", the configuration needs " + shapeText(item.value().sizes()));
+            failDefaultWeights(
+                source, "tensor '" + item.key() + "' has shape " + c10::str(it->second.sizes()) +
+                            ", the configuration needs " + c10::str(item.value().sizes()));
         if (!it->second.is_floating_point())
-            fail(source, "tensor '" + item.key() + "' is not floating point");
+            failDefaultWeights(source, "tensor '" + item.key() + "' is not floating point");
     }
     for (const auto& [name, tensor] : tensors)
-        if (!params.contains(name)) fail(source, "unexpected tensor '" + name + "'");
+        if (!params.contains(name)) failDefaultWeights(source, "unexpected tensor '" + name + "'");
     for (const auto& item : params) item.value().copy_(tensors.at(item.key()));
 }
 

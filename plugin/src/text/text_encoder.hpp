@@ -3,11 +3,15 @@
 // prompts in, a sentence vector and masked per-word vectors out.
 #include <torch/torch.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace come::text {
+
+// The most prompts one encode() call takes: bounds the memory of a batch.
+inline constexpr size_t kMaxPromptsPerBatch = 4096;
 
 struct TextEncoding {
     torch::Tensor sentence;  // (B, sentenceDim) float32, on the encoder's device

@@ -164,7 +164,7 @@ bool expandContraction(const std::string& word, std::vector<std::string>& out) {
     return false;
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
+[[noreturn]] void failVocabulary(const std::string& source, const std::string& what) {
     throw std::runtime_error(source + ": " + what);
 }
 
@@ -254,28 +254,30 @@ WordVocabulary WordVocabulary::build(const std::vector<std::string>& captions, i
 WordVocabulary WordVocabulary::fromKeys(const std::vector<std::string>& keys,
                                         const std::string& source) {
     if (keys.size() > kMaxSize - kNumSpecial)
-        fail(source, std::to_string(keys.size()) + " words exceed the limit of " +
-                         std::to_string(kMaxSize - kNumSpecial));
+        failVocabulary(source, std::to_string(keys.size()) + " words exceed the limit of " +
+                                   std::to_string(kMaxSize - kNumSpecial));
     WordVocabulary v;
     for (const char* special : kSpecialTokens) v.tokens_.emplace_back(special);
     for (size_t i = 0; i < keys.size(); ++i) {
         const auto& key = keys[i];
         const std::string where = "word " + std::to_string(i + kNumSpecial);
         if (key.empty() || key.size() > kMaxWordBytes)
-            fail(source,
-                 where + ": empty or longer than " + std::to_string(kMaxWordBytes) + " bytes");
-        if (!io::isValidUtf8(key)) fail(source, where + ": not valid UTF-8");
+            failVocabulary(source, where + ": empty or longer than " +
+                                       std::to_string(kMaxWordBytes) + " bytes");
+        if (!io::isValidUtf8(key)) failVocabulary(source, where + ": not valid UTF-8");
         const auto split = splitWords(key);
         if (split.size() != 1 || normalizeWord(split[0]) != key)
-            fail(source, where + " '" + key + "': not a normalised word (expected '" +
-                             (split.size() == 1 ? normalizeWord(split[0]) : std::string("?")) +
-                             "')");
+            failVocabulary(source,
+                           where + " '" + key + "': not a normalised word (expected '" +
+                               (split.size() == 1 ? normalizeWord(split[0]) : std::string("?")) +
+                               "')");
         v.tokens_.push_back(key);
     }
     v.counts_.assign(v.tokens_.size(), 0);
     for (size_t i = 0; i < v.tokens_.size(); ++i)
         if (!v.index_.emplace(v.tokens_[i], int32_t(i)).second)
-            fail(source, "word " + std::to_string(i) + " '" + v.tokens_[i] + "' is listed twice");
+            failVocabulary(source,
+                           "word " + std::to_string(i) + " '" + v.tokens_[i] + "' is listed twice");
     return v;
 }
 
@@ -311,37 +313,38 @@ nlohmann::json WordVocabulary::toJson() const {
 }
 
 WordVocabulary WordVocabulary::fromJson(const nlohmann::json& json, const std::string& source) {
-    if (!json.is_object()) fail(source, "expected a JSON object");
+    if (!json.is_object()) failVocabulary(source, "expected a JSON object");
     const auto format = json.find("format");
     if (format == json.end() || !format->is_string() || format->get<std::string>() != kFormat)
-        fail(source, "field 'format': expected \"" + std::string(kFormat) + "\"");
+        failVocabulary(source, "field 'format': expected \"" + std::string(kFormat) + "\"");
     const auto version = json.find("version");
     if (version == json.end() || !version->is_number_integer() || version->get<int64_t>() != 1)
-        fail(source, "field 'version': expected 1");
+        failVocabulary(source, "field 'version': expected 1");
     const auto specials = json.find("specials");
     if (specials == json.end() || !specials->is_array() || specials->size() != kNumSpecial)
-        fail(source, "field 'specials': expected [\"<pad>\", \"<unk>\", \"<bos>\"]");
+        failVocabulary(source, "field 'specials': expected [\"<pad>\", \"<unk>\", \"<bos>\"]");
     for (size_t i = 0; i < kNumSpecial; ++i)
         if (!(*specials)[i].is_string() || (*specials)[i].get<std::string>() != kSpecialTokens[i])
-            fail(source, "field 'specials': entry " + std::to_string(i) + " must be \"" +
-                             kSpecialTokens[i] + "\"");
+            failVocabulary(source, "field 'specials': entry " + std::to_string(i) + " must be \"" +
+                                       kSpecialTokens[i] + "\"");
     const auto words = json.find("words");
-    if (words == json.end() || !words->is_array()) fail(source, "field 'words': expected an array");
+    if (words == json.end() || !words->is_array())
+        failVocabulary(source, "field 'words': expected an array");
     if (words->size() > kMaxSize - kNumSpecial)
-        fail(source,
-             "field 'words': " + std::to_string(words->size()) + " entries exceed the limit");
+        failVocabulary(source, "field 'words': " + std::to_string(words->size()) +
+                                   " entries exceed the limit");
     std::vector<std::string> keys;
     std::vector<int64_t> counts;
     for (size_t i = 0; i < words->size(); ++i) {
         const auto& entry = (*words)[i];
         const std::string where = "field 'words' entry " + std::to_string(i);
-        if (!entry.is_object()) fail(source, where + ": expected an object");
+        if (!entry.is_object()) failVocabulary(source, where + ": expected an object");
         const auto word = entry.find("word");
         if (word == entry.end() || !word->is_string())
-            fail(source, where + ": field 'word': expected a string");
+            failVocabulary(source, where + ": field 'word': expected a string");
         const auto count = entry.find("count");
         if (count == entry.end() || !count->is_number_integer() || count->get<int64_t>() < 0)
-            fail(source, where + ": field 'count': expected a non-negative integer");
+            failVocabulary(source, where + ": field 'count': expected a non-negative integer");
         keys.push_back(word->get<std::string>());
         counts.push_back(count->get<int64_t>());
     }
@@ -359,13 +362,13 @@ WordVocabulary WordVocabulary::load(const std::filesystem::path& path) {
     nlohmann::json json;
     // Depth is bounded (a valid file nests three levels) so hostile input cannot recurse deeply.
     auto limitDepth = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-        if (depth > 4) fail(path.string(), "JSON nests too deeply");
+        if (depth > 4) failVocabulary(path.string(), "JSON nests too deeply");
         return true;
     };
     try {
         json = nlohmann::json::parse(text, limitDepth);
     } catch (const nlohmann::json::exception& e) {
-        fail(path.string(), std::string("not valid JSON: ") + e.what());
+        failVocabulary(path.string(), std::string("not valid JSON: ") + e.what());
     }
     return fromJson(json, path.string());
 }

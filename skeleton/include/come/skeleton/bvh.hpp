@@ -78,7 +78,9 @@ struct BvhLimits {
     int maxJoints = 4096;
     int maxDepth = 256;
     int maxChannelsPerJoint = 6;
-    int maxFrames = 1 << 24;                          // 155 hours at 30 fps
+    // 9.7 hours at 30 fps. Also bounds what a reader builds from a clip whose frames cost almost
+    // no bytes (one channel: 2 bytes a frame): its 22-joint clip is at most 277 MB.
+    int maxFrames = 1 << 20;
     std::int64_t maxValues = std::int64_t{1} << 31;   // frames x channelCount
     std::size_t maxFileBytes = std::size_t{1} << 30;  // readBvh only (1 GiB)
     // A motion without channels has no values backing its frame count, yet readers of the clip
