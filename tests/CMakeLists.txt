@@ -11,11 +11,16 @@ target_compile_definitions(come_test_support PRIVATE
     COME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     COME_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# come_add_test(NAME name LABEL label SOURCES ... LIBS ... [TIMEOUT s])
+# come_add_test(NAME name LABEL label SOURCES ... LIBS ... [TIMEOUT s] [SANITIZED_ENV VAR=value])
+# SANITIZED_ENV: an environment entry for the tests in the sanitizer build only.
 function(come_add_test)
-    cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT;SANITIZED_ENV" "SOURCES;LIBS" ${ARGN})
     if(NOT ARG_TIMEOUT)
         set(ARG_TIMEOUT 600)
+    endif()
+    set(extra_properties)
+    if(COME_SANITIZE AND ARG_SANITIZED_ENV)
+        set(extra_properties ENVIRONMENT "${ARG_SANITIZED_ENV}")
     endif()
     add_executable(${ARG_NAME} ${ARG_SOURCES})
     # Tests are one or a few files, and GoogleTest fixtures in anonymous namespaces warn
@@ -33,7 +38,7 @@ function(come_add_test)
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
         # No ENVIRONMENT: the support library falls back to the configured ../shared and this
         # build's bin/ (COME_SHARED_DIR / COME_BIN_DIR in the caller's environment still win).
-        PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+        PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} ${extra_properties}
         DISCOVERY_TIMEOUT 60)
 endfunction()
 

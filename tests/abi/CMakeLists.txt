@@ -18,6 +18,12 @@ add_dependencies(abi_host come_plugin)
 add_test(NAME abi.dlopen_host
     COMMAND abi_host $<TARGET_FILE:come_plugin> "${model_dir}" "${CMAKE_CURRENT_BINARY_DIR}")
 set_tests_properties(abi.dlopen_host PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit TIMEOUT 600)
+if(COME_SANITIZE)
+    # LeakSanitizer's tracer crashes scanning a process that has dlclosed libcome (its OpenMP
+    # threads outlive the library); abi.soak, which links libcome, checks the same code for leaks.
+    set_tests_properties(abi.dlopen_host PROPERTIES
+        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
 
 # Soak: four threads starting, polling, cancelling and freeing jobs on one shared model, RSS
 # bounded across rounds, clips identical to single runs; hostile use abi_host.c does not cover.
@@ -33,6 +39,8 @@ add_test(NAME abi.find_package_example
         -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/plugin/examples/minimal_host
         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find-package
         -DMODEL_DIR=${model_dir}
+        # A sanitized libcome needs the ASan runtime first in the host's library list.
+        "-DHOST_LINK_FLAGS=$<$<BOOL:${COME_SANITIZE}>:-fsanitize=address,undefined>"
         -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package_example.cmake)
 set_tests_properties(abi.find_package_example PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit
     TIMEOUT 600)

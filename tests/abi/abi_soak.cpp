@@ -720,8 +720,14 @@ int main(int argc, char** argv) {
         soak.round(static_cast<uint32_t>(kWarmUpRounds + r + 1));
         peak = std::max(peak, rssMb());
     }
+#if defined(__SANITIZE_ADDRESS__)
+    // ASan keeps freed blocks in quarantine (256 MB by default), so RSS grows by design there;
+    // LeakSanitizer checks for leaks when the process exits instead.
+    std::printf("[ soak     ] RSS bound not checked under AddressSanitizer (LeakSanitizer is)\n");
+#else
     CHECK(peak - base < kMaxRssGrowthMb, "RSS grew by %.1f MB over %d rounds (limit %.1f MB)",
           peak - base, kMeasuredRounds, kMaxRssGrowthMb);
+#endif
 
     // Freeing the model while its jobs run: they keep it alive and finish with the same clips.
     watchdog.phase("model freed under running jobs");
