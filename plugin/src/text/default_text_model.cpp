@@ -12,7 +12,7 @@ namespace come::text {
 
 namespace {
 
-[[noreturn]] void failDefaultWeights(const std::string& source, const std::string& what) {
+[[noreturn]] void failDefaultText(const std::string& source, const std::string& what) {
     throw std::runtime_error(source + ": " + what);
 }
 
@@ -50,13 +50,13 @@ nlohmann::json DefaultTextConfig::toJson() const {
 DefaultTextConfig DefaultTextConfig::fromJson(const nlohmann::json& json,
                                               const std::string& source) {
     if (!json.is_object())
-        failDefaultWeights(source, "default text encoder config: expected a JSON object");
+        failDefaultText(source, "default text encoder config: expected a JSON object");
     DefaultTextConfig c;
     auto integer = [&](const char* field, int64_t& out) {
         const auto it = json.find(field);
         if (it == json.end() || !it->is_number_integer())
-            failDefaultWeights(source, std::string("default text encoder config: field '") + field +
-                                           "': expected an integer");
+            failDefaultText(source, std::string("default text encoder config: field '") + field +
+                                        "': expected an integer");
         out = it->get<int64_t>();
     };
     integer("vocab_size", c.vocabSize);
@@ -68,20 +68,19 @@ DefaultTextConfig DefaultTextConfig::fromJson(const nlohmann::json& json,
     integer("sentence_dim", c.sentenceDim);
     const auto dropout = json.find("dropout");
     if (dropout == json.end() || !dropout->is_number())
-        failDefaultWeights(source,
-                           "default text encoder config: field 'dropout': expected a number");
+        failDefaultText(source, "default text encoder config: field 'dropout': expected a number");
     c.dropout = dropout->get<double>();
     const auto pooling = json.find("pooling");
     if (pooling == json.end() || !pooling->is_string() ||
         (*pooling != "bos" && *pooling != "masked_mean"))
-        failDefaultWeights(
+        failDefaultText(
             source,
             "default text encoder config: field 'pooling': expected \"masked_mean\" or \"bos\"");
     c.pooling = *pooling == "bos" ? SentencePooling::Bos : SentencePooling::MaskedMean;
     try {
         c.validate();
     } catch (const std::runtime_error& e) {
-        failDefaultWeights(source, e.what());
+        failDefaultText(source, e.what());
     }
     return c;
 }
@@ -175,16 +174,16 @@ void loadDefaultTextState(DefaultTextModel& model,
     const auto params = model->named_parameters(true);
     for (const auto& item : params) {
         const auto it = tensors.find(item.key());
-        if (it == tensors.end()) failDefaultWeights(source, "missing tensor '" + item.key() + "'");
+        if (it == tensors.end()) failDefaultText(source, "missing tensor '" + item.key() + "'");
         if (it->second.sizes() != item.value().sizes())
-            failDefaultWeights(
+            failDefaultText(
                 source, "tensor '" + item.key() + "' has shape " + c10::str(it->second.sizes()) +
                             ", the configuration needs " + c10::str(item.value().sizes()));
         if (!it->second.is_floating_point())
-            failDefaultWeights(source, "tensor '" + item.key() + "' is not floating point");
+            failDefaultText(source, "tensor '" + item.key() + "' is not floating point");
     }
     for (const auto& [name, tensor] : tensors)
-        if (!params.contains(name)) failDefaultWeights(source, "unexpected tensor '" + name + "'");
+        if (!params.contains(name)) failDefaultText(source, "unexpected tensor '" + name + "'");
     for (const auto& item : params) item.value().copy_(tensors.at(item.key()));
 }
 
