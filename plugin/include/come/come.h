@@ -14,7 +14,9 @@
  * Threads: a come_model is immutable after loading and may be shared by any number of concurrent
  * jobs. A come_job is driven from any thread; come_job_cancel and come_job_progress never block.
  * From a job's own progress callback, come_job_wait and come_job_free on that job are refused
- * (COME_ERR_ARG, come_last_error): the job cannot wait for or join itself.
+ * (COME_ERR_ARG, come_last_error): the job cannot wait for or join itself. Two jobs whose
+ * callbacks wait for or free each other deadlock, as two threads joining each other would: wait
+ * for and free other jobs outside progress callbacks.
  *
  * Units: metres, seconds, Y up, HumanML3D's 22-joint skeleton at 20 frames per second unless a
  * function says otherwise.
