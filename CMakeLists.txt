@@ -26,8 +26,9 @@ set(COME_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
 
 include(ComeWarnings)
 if(COME_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-    add_link_options(-fsanitize=address,undefined)
+    set(COME_SANITIZE_FLAGS -fsanitize=address,undefined)  # also what a sanitized libcome's host links
+    add_compile_options(${COME_SANITIZE_FLAGS} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(${COME_SANITIZE_FLAGS})
 endif()
 
 find_package(Threads REQUIRED)

@@ -11,16 +11,20 @@ target_compile_definitions(come_test_support PRIVATE
     COME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     COME_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# come_add_test(NAME name LABEL label SOURCES ... LIBS ... [TIMEOUT s] [SANITIZED_ENV VAR=value])
-# SANITIZED_ENV: an environment entry for the tests in the sanitizer build only.
+# Sanitizer build: for the few processes whose leak report LeakSanitizer cannot make (see the
+# callers); address and undefined-behaviour errors still abort them.
+set(COME_ASAN_WITHOUT_LEAK_CHECK "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+
+# come_add_test(NAME name LABEL label SOURCES ... LIBS ... [TIMEOUT s] [NO_LEAK_CHECK])
+# NO_LEAK_CHECK: COME_ASAN_WITHOUT_LEAK_CHECK for these tests in the sanitizer build.
 function(come_add_test)
-    cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT;SANITIZED_ENV" "SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(ARG "NO_LEAK_CHECK" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
     if(NOT ARG_TIMEOUT)
         set(ARG_TIMEOUT 600)
     endif()
     set(extra_properties)
-    if(COME_SANITIZE AND ARG_SANITIZED_ENV)
-        set(extra_properties ENVIRONMENT "${ARG_SANITIZED_ENV}")
+    if(COME_SANITIZE AND ARG_NO_LEAK_CHECK)
+        set(extra_properties ENVIRONMENT "${COME_ASAN_WITHOUT_LEAK_CHECK}")
     endif()
     add_executable(${ARG_NAME} ${ARG_SOURCES})
     # Tests are one or a few files, and GoogleTest fixtures in anonymous namespaces warn

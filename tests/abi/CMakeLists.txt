@@ -21,8 +21,7 @@ set_tests_properties(abi.dlopen_host PROPERTIES FIXTURES_REQUIRED abi_model LABE
 if(COME_SANITIZE)
     # LeakSanitizer's tracer crashes scanning a process that has dlclosed libcome (its OpenMP
     # threads outlive the library); abi.soak, which links libcome, checks the same code for leaks.
-    set_tests_properties(abi.dlopen_host PROPERTIES
-        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    set_tests_properties(abi.dlopen_host PROPERTIES ENVIRONMENT "${COME_ASAN_WITHOUT_LEAK_CHECK}")
 endif()
 
 # Soak: four threads starting, polling, cancelling and freeing jobs on one shared model, RSS
@@ -40,7 +39,7 @@ add_test(NAME abi.find_package_example
         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find-package
         -DMODEL_DIR=${model_dir}
         # A sanitized libcome needs the ASan runtime first in the host's library list.
-        "-DHOST_LINK_FLAGS=$<$<BOOL:${COME_SANITIZE}>:-fsanitize=address,undefined>"
+        "-DHOST_LINK_FLAGS=${COME_SANITIZE_FLAGS}"
         -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package_example.cmake)
 set_tests_properties(abi.find_package_example PROPERTIES FIXTURES_REQUIRED abi_model LABELS unit
     TIMEOUT 600)

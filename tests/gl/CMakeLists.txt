@@ -7,7 +7,7 @@ come_add_test(NAME test_viewer LABEL gl
     LIBS come_skeleton
     # Mesa leaks 112 bytes in its DRI driver and unloads it before LeakSanitizer runs, so the
     # report names no module that a suppression could match: leak checks are off for the
-    # viewer under ASan (address and undefined-behaviour errors still abort it).
-    SANITIZED_ENV "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    # viewer under ASan.
+    NO_LEAK_CHECK)
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer)
 add_dependencies(test_viewer come_viewer)

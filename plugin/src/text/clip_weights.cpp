@@ -1,7 +1,6 @@
 #include "text/clip_weights.hpp"
 
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "tensor/safetensors_torch.hpp"
