@@ -6,13 +6,16 @@
 # Usage: tools/fuzz.sh [seconds-per-target] [target...]
 # Environment: BUILD_DIR (default build-fuzz), JOBS (parallel runs, default 2), BUILD_JOBS
 # (default JOBS),
-# COME_SHARED_DIR (default ../shared: real files cut into seeds, never committed).
+# COME_SHARED_DIR (default ../shared: real files cut into seeds, never committed), FUZZ_SEED
+# (libFuzzer's -seed; unset draws a new one each run, tools/test.sh fixes it so CI repeats).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 build=${BUILD_DIR:-build-fuzz}
 jobs=${JOBS:-2}
+seed_flag=()
+[ -n "${FUZZ_SEED:-}" ] && seed_flag=(-seed="$FUZZ_SEED")
 shared=${COME_SHARED_DIR:-../shared}
 
 cmake -S fuzz -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
@@ -59,7 +62,7 @@ run_one() {
     local t=$1
     local log="$build/logs/$t.log" artifacts="$build/artifacts/$t/"
     mkdir -p "$build/corpus/$t" "$artifacts" "$build/logs"
-    if "$build/fuzz_$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
+    if "$build/fuzz_$t" -max_total_time="$seconds" "${seed_flag[@]}" -timeout=30 -rss_limit_mb=2048 \
         -print_final_stats=1 -artifact_prefix="$artifacts" \
         "$build/corpus/$t" "fuzz/corpus/$t" "fuzz/regressions/$t" "$seeds/$t" >"$log" 2>&1; then
         local execs cov

@@ -190,14 +190,21 @@ NpyArray parseNpy(std::string_view bytes, const std::string& nameForErrors) {
     if (!little) fail(name, "big-endian hosts are not supported");
     if (h.fortranOrder) fail(name, "'fortran_order' True is not supported (C order expected)");
 
-    size_t count = 1;
+    // The product of the non-zero dimensions must fit int64_t too: an empty array such as
+    // (2^62, 3, 0) holds no data, but a caller multiplying its dimensions in order would overflow.
+    int64_t nonZeroProduct = 1;
+    bool empty = false;
     for (int64_t d : h.shape) {
         if (d < 0) fail(name, "'shape' has a negative dimension");
-        const auto ud = static_cast<size_t>(d);
-        if (ud != 0 && count > std::numeric_limits<size_t>::max() / ud)
+        if (d == 0) {
+            empty = true;
+            continue;
+        }
+        if (nonZeroProduct > std::numeric_limits<int64_t>::max() / d)
             fail(name, "'shape' element count overflows");
-        count *= ud;
+        nonZeroProduct *= d;
     }
+    const size_t count = empty ? 0 : static_cast<size_t>(nonZeroProduct);
     const size_t dataStart = headerStart + headerLength;
     const size_t available = bytes.size() - dataStart;
     if (count > available / itemSize || count * itemSize != available) {

@@ -167,6 +167,15 @@ TEST(Npy, RejectsSizeMismatchTruncationAndAbsurdShapes) {
     expectError(
         makeNpy("{'descr': '<f4', 'fortran_order': False, 'shape': (1000000000000,), }", ""),
         "shape");
+    // Empty, yet its other dimensions multiply past int64_t (found by fuzzing).
+    expectError(makeNpy("{'descr': '<f4', 'fortran_order': False, 'shape': "
+                        "(3, 4611686018427387904, 0), }",
+                        ""),
+                "overflow");
+    const come::NpyArray empty = come::parseNpy(
+        makeNpy("{'descr': '<f4', 'fortran_order': False, 'shape': (5, 0, 262), }", ""), "e.npy");
+    EXPECT_EQ(empty.shape, (std::vector<int64_t>{5, 0, 262}));
+    EXPECT_TRUE(empty.data.empty());
 }
 
 TEST(Npy, ClipLayoutsAreChecked) {
