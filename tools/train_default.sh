@@ -2,8 +2,8 @@
 # Trains the embedded default model end to end on this machine, every stage resumable: re-run
 # the script after an interruption and each stage continues from its last checkpoint (finished
 # stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> default text encoder
-# -> ccDIT -> ControlNet -> evaluator -> evaluation -> package (INSTALL=1: into
-# assets/models/default and assets/evaluator).
+# -> ccDIT -> MoCMAE decoder fine-tune -> ControlNet -> evaluator -> package -> evaluation
+# (INSTALL=1: into assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
 # (default: all cores). Sizes and step counts: tools/train/configs/default_*.json.
 set -euo pipefail
@@ -48,15 +48,22 @@ stage mocmae "$work/mocmae" --config $configs/default_mocmae.json
 stage text "$work/text" --mocmae "$work/mocmae" --config $configs/default_text.json
 stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$work/text" \
     --config $configs/default_ccdit.json
-stage controlnet "$work/controlnet" --model "$work/ccdit/model" \
+# The stages without the ControlNet, stored as shipped (float16): Tables 1, 2 and 7 use it.
+[ -f "$work/model-noctl/model.json" ] ||
+    "$come" package --mocmae "$work/mocmae" --text "$work/text" --ccdit "$work/ccdit" \
+        --data "$data" --out "$work/model-noctl" --half
+# The MoCMAE decoder fine-tuned with its encoder frozen: the latent space the ccDIT learned
+# stays, the reconstruction improves.
+stage decoder "$work/decoder" --model "$work/model-noctl" --config $configs/default_decoder.json
+stage controlnet "$work/controlnet" --model "$work/decoder/model" \
     --config $configs/default_controlnet.json
 # The evaluator judges the generator: its own networks, trained on the training split only.
 if [ ! -f "$work/evaluator/evaluator.json" ]; then
     "$come" train evaluator --data "$data" --out "$work/evaluator" --run "$work/evaluator.run" \
         --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
 fi
-"$come" package --mocmae "$work/mocmae" --text "$work/text" --ccdit "$work/ccdit" \
-    --controlnet "$work/controlnet" --data "$data" --out "$work/model" --half --int8-controlnet
+"$come" package --base-model "$work/decoder/model" --controlnet "$work/controlnet" \
+    --out "$work/model" --int8-controlnet
 echo "train-default: model directory $work/model"
 
 # The tables of the model card, on the test split.

@@ -217,18 +217,27 @@ std::vector<BandaiSource> findBandaiSources(const fs::path& input,
                                             std::vector<std::string>& problems) {
     std::error_code ec;
     if (!fs::is_directory(input, ec)) throw std::runtime_error(input.string() + ": not a folder");
+    // Two levels cover the archives as unpacked (dataset/Bandai-Namco-Research-Motiondataset-N/)
+    // as well as a folder holding the parts or one part itself.
     std::vector<fs::path> roots;
-    if (isDatasetRoot(input)) {
-        roots.push_back(input);
-    } else {
-        for (fs::directory_iterator it(input, ec), end; !ec && it != end; it.increment(ec))
-            if (it->is_directory(ec) && isDatasetRoot(it->path())) roots.push_back(it->path());
-        std::sort(roots.begin(), roots.end());
+    std::vector<fs::path> level{input};
+    for (int depth = 0; depth <= 2 && roots.empty(); ++depth) {
+        std::vector<fs::path> next;
+        for (const fs::path& dir : level) {
+            if (isDatasetRoot(dir)) {
+                roots.push_back(dir);
+                continue;
+            }
+            for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+                if (it->is_directory(ec)) next.push_back(it->path());
+        }
+        level = std::move(next);
     }
+    std::sort(roots.begin(), roots.end());
     if (roots.empty())
         throw std::runtime_error(input.string() +
                                  ": no Bandai Namco dataset here (expected cfg/content_label.txt "
-                                 "and data/, in this folder or one level below)");
+                                 "and data/, in this folder or up to two levels below)");
     std::vector<BandaiSource> sources;
     for (const fs::path& root : roots) addDatasetSources(root, sources, problems);
     std::sort(sources.begin(), sources.end(),

@@ -282,4 +282,29 @@ TEST(BandaiImport, RefusesToOverwriteAFolderThatIsNotAnImport) {
     EXPECT_TRUE(fs::exists(out / "precious.txt"));
 }
 
+// The folder the archives were unpacked into holds dataset/Bandai-Namco-Research-Motiondataset-N/:
+// the sources are found from there, from dataset/ and from one part alone.
+TEST(BandaiImport, FindsThePartsWhereTheArchivesWereUnpacked) {
+    REQUIRE_SUBSET();
+    const fs::path parts = extractedSubset();
+    std::vector<std::string> problems;
+    const auto fromParts = come::findBandaiSources(parts, problems);
+    const auto fromUnpacked = come::findBandaiSources(parts.parent_path(), problems);
+    ASSERT_EQ(fromUnpacked.size(), fromParts.size());
+    for (size_t i = 0; i < fromParts.size(); ++i) EXPECT_EQ(fromUnpacked[i].id, fromParts[i].id);
+    EXPECT_EQ(fromParts.size(), std::size(kDataset2Files) + 1);
+    const auto one =
+        come::findBandaiSources(parts / "Bandai-Namco-Research-Motiondataset-1", problems);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_NE(one[0].id.find("bye_old_001"), std::string::npos) << one[0].id;
+    const fs::path empty = come::test::scratchDir("no-bandai");
+    fs::create_directories(empty / "a/b/c");
+    try {
+        come::findBandaiSources(empty, problems);
+        ADD_FAILURE() << "a folder without the dataset was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(empty.string()), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace

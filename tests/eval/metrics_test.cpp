@@ -163,6 +163,18 @@ TEST(Retrieval, RanksAndMedian) {
 TEST(Mpjpe, Millimetres) {
     come::JointClip a(2), b(2);
     for (auto& p : b.positions) p = glm::vec3(0.003f, 0.004f, 0.0f);  // 5 mm everywhere
-    EXPECT_NEAR(ev::mpjpeMillimetres(a, b), 5.0, 1e-4);
+    // A uniform offset is root motion only: all global error, no pose error.
+    EXPECT_NEAR(ev::globalMpjpeMillimetres(a, b), 5.0, 1e-4);
+    EXPECT_NEAR(ev::mpjpeMillimetres(a, b), 0.0, 1e-6);
+    // One joint 22 mm off in frame 1 of 2 (the pelvis stays): pose error 22 / 44 joint positions.
+    come::JointClip c = a;
+    c.at(1, 15) = glm::vec3(0.0f, 0.022f, 0.0f);
+    EXPECT_NEAR(ev::mpjpeMillimetres(a, c), 0.5, 1e-4);
+    EXPECT_NEAR(ev::globalMpjpeMillimetres(a, c), 0.5, 1e-4);
+    // Moving the pelvis alone moves every other joint relative to it.
+    come::JointClip d = a;
+    d.at(0, 0) = glm::vec3(0.044f, 0.0f, 0.0f);
+    EXPECT_NEAR(ev::globalMpjpeMillimetres(a, d), 1.0, 1e-4);
+    EXPECT_NEAR(ev::mpjpeMillimetres(a, d), 21.0, 1e-3);
     EXPECT_THROW(ev::mpjpeMillimetres(a, come::JointClip(3)), std::invalid_argument);
 }

@@ -9,15 +9,17 @@
 #include <fstream>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/features.hpp"
 #include "come/skeleton/mirror.hpp"
 #include "come/skeleton/normalization.hpp"
 #include "come/skeleton/npy.hpp"
-#include "runtime/generator.hpp"
-#include "support/shared_dir.hpp"
-#include "come/skeleton/features.hpp"
 #include "come/skeleton/trajectory.hpp"
+#include "runtime/generator.hpp"
+#include "runtime/model_directory.hpp"
+#include "support/shared_dir.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
+#include "train/stages/decoder_stage.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
@@ -355,6 +357,78 @@ TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
     EXPECT_NE(generator->generate(request)[0].features.values, one[0].features.values);
 }
 
+// Mean squared reconstruction error (normalised features) of a model directory's MoCMAE.
+double modelReconstructionMse(const fs::path& modelDir, const fs::path& data) {
+    const LoadedModel model = loadModelDirectory(modelDir);
+    const auto clips = stages::loadMotionClips(data, "train");
+    std::vector<int64_t> idx;
+    for (int64_t i = 0; i < clips.size(); ++i) idx.push_back(i);
+    const auto b = stages::evaluationBatch(clips, idx, 64, 4);
+    torch::NoGradGuard g;
+    const auto enc = model.mocmae->encode(b.x, b.frameMask);
+    const auto rec = model.mocmae->decode(enc.mean, enc.latentMask, b.frameMask);
+    const auto m = b.frameMask.unsqueeze(-1).to(torch::kFloat);
+    return ((rec - b.x).pow(2) * m).sum().item<double>() / (m.sum().item<double>() * kFeatureDim);
+}
+
+TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
+    const fs::path base = *dir_ / "ccdit" / "model";
+    auto config = stages::DecoderStageConfig::byName("tiny");
+    config.train.progress = false;
+    config.train.threads = 1;  // ctest runs two test processes at once on 2 cores
+    config.train.steps = 150;
+    config.train.lr = 3e-3;
+    config.train.emaDecay = 0.0;
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "decoder";
+    stages::trainDecoder(config, base, o);
+    const fs::path tuned = o.out / "model";
+
+    const double before = modelReconstructionMse(base, o.data);
+    const double after = modelReconstructionMse(tuned, o.data);
+    std::printf("decoder fine-tune: reconstruction MSE %.4f -> %.4f\n", before, after);
+    EXPECT_LT(after, 0.8 * before);
+    // The encoder (and so every latent the ccDIT was trained on) is untouched; the decoder moved.
+    const auto a = loadTensors(base / "mocmae.safetensors", false);
+    const auto b = loadTensors(tuned / "mocmae.safetensors", false);
+    ASSERT_EQ(a.size(), b.size());
+    int decoderChanged = 0;
+    for (const auto& [name, t] : a) {
+        ASSERT_TRUE(b.count(name)) << name;
+        if (name.rfind("encoder.", 0) == 0)
+            EXPECT_TRUE(torch::equal(t, b.at(name))) << name;
+        else if (!torch::equal(t, b.at(name)))
+            ++decoderChanged;
+    }
+    EXPECT_GT(decoderChanged, 0);
+    // The other stages are copied as they were.
+    for (const char* f : {"ccdit.safetensors", "text_encoder.safetensors", "model.json"})
+        EXPECT_EQ(readFileLimited(base / f, 1 << 26), readFileLimited(tuned / f, 1 << 26)) << f;
+    GenerationRequest request;
+    request.prompts = {kOriginal};
+    request.seconds = 2.4f;
+    request.seed = 11;
+    request.steps = 6;
+    EXPECT_EQ(Generator::load(tuned)->generate(request)[0].features.frames, 48);
+
+    // Data normalised differently from the model's is refused, naming both folders.
+    const fs::path other = *dir_ / "other_stats";
+    fs::create_directories(other);
+    fs::copy(o.data, other, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    NormalizationStats shifted = loadNormalizationStats(other / "Mean.npy", other / "Std.npy");
+    for (float& v : shifted.mean) v += 0.5f;
+    saveNormalizationStats(shifted, other / "Mean.npy", other / "Std.npy");
+    o.data = other;
+    o.out = *dir_ / "decoder_other";
+    try {
+        stages::trainDecoder(config, base, o);
+        ADD_FAILURE() << "a dataset with other Mean/Std was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("Mean.npy/Std.npy"), std::string::npos) << e.what();
+    }
+}
+
 TEST_F(Pipeline, GenerateCommandEndToEnd) {
     const std::string come = comeBinary();
     if (!fs::exists(come)) FAIL() << come << " not found";
@@ -465,9 +539,10 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     // prediction under dense control, on fixed draws (the validation pass of each run).
     const double before = lastValidation(*dir_ / "controlnet0", "pelvis_err_m");
     const double after = lastValidation(o.out, "pelvis_err_m");
-    std::printf("ControlNet validation pelvis error: %.3f m -> %.3f m; sampled clip: %.3f m -> "
-                "%.3f m\n",
-                before, after, pelvisError(atInit[0], path), pelvisError(trained[0], path));
+    std::printf(
+        "ControlNet validation pelvis error: %.3f m -> %.3f m; sampled clip: %.3f m -> "
+        "%.3f m\n",
+        before, after, pelvisError(atInit[0], path), pelvisError(trained[0], path));
     EXPECT_LT(after, 0.8 * before);
 
     // `come generate --trajectory`: the same path as a keyframe file gives the same clip as the
@@ -491,9 +566,8 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     ASSERT_EQ(std::system(ok.c_str()), 0) << readFileLimited(out / "log.txt", 1 << 20);
     EXPECT_LT(maxDifference(readFeatureClip(out / "clip.npy").values, trained[0].features.values),
               1e-4f);
-    writeText(out / "bad.json",
-              R"({"fps": 20, "keyframes": [{"t": 1.0, "x": 0, "y": 0.9, "z": 0},)"
-              R"( {"t": 0.5, "x": 0, "y": 0.9, "z": 1}]})");
+    writeText(out / "bad.json", R"({"fps": 20, "keyframes": [{"t": 1.0, "x": 0, "y": 0.9, "z": 0},)"
+                                R"( {"t": 0.5, "x": 0, "y": 0.9, "z": 1}]})");
     const std::string bad = base + " --trajectory " + (out / "bad.json").string() + " --out " +
                             (out / "bad.npy").string() + " > " + (out / "bad.txt").string() +
                             " 2>&1";

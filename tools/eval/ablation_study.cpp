@@ -67,6 +67,7 @@ std::vector<MocmaeAblationResult> runMocmaeAblation(const std::vector<AblationRo
         const TokenizerQuality q = measureTokenizer(model, evaluator, items);
         r.reconstructionFid = q.reconstructionFid;
         r.mpjpeMm = q.mpjpeMm;
+        r.globalMpjpeMm = q.globalMpjpeMm;
         r.clustering = clusterByContent(q);
         results.push_back(std::move(r));
     }
@@ -106,15 +107,15 @@ std::vector<CcditAblationResult> runCcditAblation(const std::vector<AblationRow>
 
 MarkdownTable mocmaeAblationTable(const std::vector<MocmaeAblationResult>& results) {
     MarkdownTable t;
-    t.header = {"Methods",        "Recon. FID ↓",        "MPJPE (mm) ↓",
-                "Silhouette ↑",   "Calinski-Harabasz ↑", "Davies-Bouldin ↓",
-                "5-NN accuracy ↑"};
+    t.header = {"Methods",      "Recon. FID ↓",        "MPJPE (mm) ↓",     "global MPJPE (mm)",
+                "Silhouette ↑", "Calinski-Harabasz ↑", "Davies-Bouldin ↓", "5-NN accuracy ↑"};
     for (const auto& r : results) {
         const auto& c = r.clustering;
-        t.rows.push_back(
-            {r.row.name, formatNumber(r.reconstructionFid), formatNumber(r.mpjpeMm, 1),
-             c ? formatNumber(c->silhouette) : "-", c ? formatNumber(c->calinskiHarabasz, 2) : "-",
-             c ? formatNumber(c->daviesBouldin) : "-", c ? formatNumber(c->knn5) : "-"});
+        t.rows.push_back({r.row.name, formatNumber(r.reconstructionFid), formatNumber(r.mpjpeMm, 1),
+                          formatNumber(r.globalMpjpeMm, 1), c ? formatNumber(c->silhouette) : "-",
+                          c ? formatNumber(c->calinskiHarabasz, 2) : "-",
+                          c ? formatNumber(c->daviesBouldin) : "-",
+                          c ? formatNumber(c->knn5) : "-"});
     }
     return t;
 }
@@ -137,6 +138,7 @@ nlohmann::json mocmaeAblationJson(const std::vector<MocmaeAblationResult>& resul
                             {"name", r.row.name},
                             {"reconstruction_fid", number(r.reconstructionFid)},
                             {"mpjpe_mm", number(r.mpjpeMm)},
+                            {"global_mpjpe_mm", number(r.globalMpjpeMm)},
                             {"train_seconds", r.trainSeconds}};
         if (const auto& c = r.clustering) {
             j["silhouette"] = c->silhouette;

@@ -29,7 +29,7 @@ struct AblationOptions {
 
 struct MocmaeAblationResult {
     AblationRow row;
-    double reconstructionFid = 0.0, mpjpeMm = 0.0;
+    double reconstructionFid = 0.0, mpjpeMm = 0.0, globalMpjpeMm = 0.0;
     std::optional<ContentClustering> clustering;
     double trainSeconds = 0.0;  // this invocation's training time (0 when already trained)
 };

@@ -5,29 +5,50 @@
 #include <string>
 
 namespace come::eval {
+namespace {
+
+double millimetres(const glm::vec3& d) {
+    return 1000.0 * std::sqrt(static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y +
+                              static_cast<double>(d.z) * d.z);
+}
+
+}  // namespace
 
 void MpjpeAccumulator::add(const JointClip& a, const JointClip& b) {
-    if (a.frames != b.frames || a.positions.size() != b.positions.size())
+    if (a.frames != b.frames || a.positions.size() != b.positions.size() ||
+        a.positions.size() != static_cast<size_t>(a.frames) * kNumJoints)
         throw std::invalid_argument("mpjpe: clips of " + std::to_string(a.frames) + " and " +
                                     std::to_string(b.frames) + " frames");
-    for (size_t i = 0; i < a.positions.size(); ++i) {
-        const glm::vec3 d = a.positions[i] - b.positions[i];
-        sumMm +=
-            1000.0 * std::sqrt(static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y +
-                               static_cast<double>(d.z) * d.z);
+    for (int f = 0; f < a.frames; ++f) {
+        const glm::vec3 rootA = a.at(f, 0), rootB = b.at(f, 0);
+        for (int j = 0; j < kNumJoints; ++j) {
+            sumGlobalMm += millimetres(a.at(f, j) - b.at(f, j));
+            sumRootAlignedMm += millimetres((a.at(f, j) - rootA) - (b.at(f, j) - rootB));
+        }
     }
     count += static_cast<long long>(a.positions.size());
 }
 
-double MpjpeAccumulator::mean() const {
+double MpjpeAccumulator::rootAlignedMean() const {
     if (count == 0) throw std::invalid_argument("mpjpe: no joint positions");
-    return sumMm / static_cast<double>(count);
+    return sumRootAlignedMm / static_cast<double>(count);
+}
+
+double MpjpeAccumulator::globalMean() const {
+    if (count == 0) throw std::invalid_argument("mpjpe: no joint positions");
+    return sumGlobalMm / static_cast<double>(count);
 }
 
 double mpjpeMillimetres(const JointClip& a, const JointClip& b) {
     MpjpeAccumulator acc;
     acc.add(a, b);
-    return acc.mean();
+    return acc.rootAlignedMean();
+}
+
+double globalMpjpeMillimetres(const JointClip& a, const JointClip& b) {
+    MpjpeAccumulator acc;
+    acc.add(a, b);
+    return acc.globalMean();
 }
 
 }  // namespace come::eval

@@ -1,20 +1,27 @@
 #pragma once
 // Mean per-joint position error between two joint sequences of the same shape, in millimetres
-// (inputs in metres): the mean Euclidean distance over frames and joints.
+// (inputs in metres): the mean Euclidean distance over frames and joints. Two variants:
+// - root-aligned (the tokenizer protocol of MoMask and its successors, which the paper's 8.8 mm
+//   follows): each frame's joints are taken relative to that frame's pelvis (joint 0), so it
+//   measures the pose;
+// - global: raw world positions, so the drift of the integrated root trajectory adds in.
 #include <vector>
 
 #include "come/skeleton/humanml3d.hpp"
 
 namespace come::eval {
 
-double mpjpeMillimetres(const JointClip& a, const JointClip& b);
+double mpjpeMillimetres(const JointClip& a, const JointClip& b);        // root-aligned
+double globalMpjpeMillimetres(const JointClip& a, const JointClip& b);  // world positions
 
-// Sums for averaging over many clips: total distance (mm) and the number of joint positions.
+// Sums for averaging over many clips: total distances (mm) and the number of joint positions.
 struct MpjpeAccumulator {
-    double sumMm = 0.0;
+    double sumRootAlignedMm = 0.0;
+    double sumGlobalMm = 0.0;
     long long count = 0;
     void add(const JointClip& a, const JointClip& b);
-    double mean() const;
+    double rootAlignedMean() const;
+    double globalMean() const;
 };
 
 }  // namespace come::eval

@@ -119,7 +119,8 @@ TokenizerQuality measureTokenizer(const LoadedModel& model, TrainedEvaluator* ev
             recon.push_back(std::move(r));
         }
     }
-    q.mpjpeMm = mpjpe.mean();
+    q.mpjpeMm = mpjpe.rootAlignedMean();
+    q.globalMpjpeMm = mpjpe.globalMean();
     q.pooledLatents = torch::cat(pooled, 0);
     q.reconstructionFid = std::numeric_limits<double>::quiet_NaN();
     if (evaluator) {

@@ -2,7 +2,7 @@
 // Motion-autoencoder quality (the paper's Table 2 and Table 7): each test clip (centred
 // evaluation window, cut to the latent rate) is encoded and decoded by the model's MoCMAE;
 // reconstruction FID in evaluator space against the originals, MPJPE (mm) of the recovered
-// joints, and the clips' pooled latents (mean over valid latent tokens) for clustering.
+// joints (root-aligned and global), and the clips' pooled latents (mean over valid latent tokens) for clustering.
 #include <torch/torch.h>
 
 #include <optional>
@@ -17,7 +17,8 @@ namespace come::eval {
 
 struct TokenizerQuality {
     double reconstructionFid = 0.0;
-    double mpjpeMm = 0.0;
+    double mpjpeMm = 0.0;        // root-aligned (the paper's protocol)
+    double globalMpjpeMm = 0.0;  // world positions: adds the root trajectory's drift
     torch::Tensor pooledLatents;            // (N, C) float64, one row per used clip
     std::vector<const DatasetItem*> clips;  // the clips used, in row order
 };

@@ -1,39 +1,90 @@
-// `come package`: finished stage runs -> a model directory that `come generate` loads.
+// `come package`: finished stage runs -> a model directory that `come generate` loads; or a
+// packaged model directory with some of its parts replaced by later runs (a fine-tuned
+// decoder, a ControlNet).
 #include <cstdio>
 #include <filesystem>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/skeleton/atomic_file.hpp"
 #include "tensor/row_quantization.hpp"
+#include "train/stages/controlnet_stage.hpp"
+#include "train/stages/decoder_stage.hpp"
 #include "train/stages/packaging.hpp"
 
 namespace {
 
+namespace fs = std::filesystem;
+
+// The ControlNet's matrices as int8 + row scales (the loader widens them back).
+void quantizeControlNet(const fs::path& modelDir) {
+    const fs::path file = modelDir / "controlnet.safetensors";
+    const auto loaded = come::loadTensorsWithMetadata(file);
+    come::NamedTensors tensors(loaded.tensors.begin(), loaded.tensors.end());
+    come::saveTensors(file, come::quantizeRows(tensors), loaded.metadata);
+}
+
+// --base-model DIR [--decoder RUN] [--controlnet RUN]: each part replaced in turn, every write
+// atomic, so `out` is either the old folder or the finished one.
+void repackage(const come::cli::Args& args, const fs::path& out) {
+    for (const char* runOnly : {"mocmae", "text", "ccdit", "data"})
+        if (args.optional(runOnly))
+            throw come::cli::UsageError(std::string("--") + runOnly +
+                                        " packages runs; with --base-model give --decoder and/or "
+                                        "--controlnet");
+    if (args.has("half"))
+        throw come::cli::UsageError("--half applies to runs; --base-model keeps the storage "
+                                    "of the model it starts from");
+    fs::path from = args.str("base-model");
+    if (!args.optional("decoder") && !args.optional("controlnet") && !args.has("int8-controlnet"))
+        throw come::cli::UsageError("--base-model needs --decoder, --controlnet or "
+                                    "--int8-controlnet");
+    if (auto run = args.optional("decoder")) {
+        come::stages::replaceMocmaeInModel(from, *run, out);
+        from = out;
+    }
+    if (auto run = args.optional("controlnet")) {
+        come::stages::addControlNetToModel(from, *run, out);
+        from = out;
+    }
+    if (from != out)  // only --int8-controlnet: work on a copy
+        come::replaceDirectoryAtomically(out, [&](const fs::path& tmp) {
+            for (const auto& entry : fs::directory_iterator(from))
+                if (entry.is_regular_file())
+                    fs::copy_file(entry.path(), tmp / entry.path().filename());
+        });
+}
+
 int runPackage(const std::vector<std::string>& argv) {
-    const come::cli::Args args(argv, {"mocmae", "text", "ccdit", "controlnet", "data", "out"},
-                               {"half", "int8-controlnet"});
+    const come::cli::Args args(
+        argv, {"mocmae", "text", "ccdit", "controlnet", "data", "out", "base-model", "decoder"},
+        {"half", "int8-controlnet"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
-    come::stages::PackageInputs inputs;
-    inputs.mocmaeRun = args.str("mocmae");
-    inputs.textRun = args.str("text");
-    inputs.ccditRun = args.str("ccdit");
-    if (auto c = args.optional("controlnet")) inputs.controlnetRun = *c;
-    inputs.data = args.str("data");
-    inputs.storeHalf = args.has("half");
-    if (args.has("int8-controlnet") && !inputs.controlnetRun)
-        throw come::cli::UsageError("--int8-controlnet needs --controlnet");
-    come::stages::packageModel(inputs, args.str("out"));
-    if (args.has("int8-controlnet")) {
-        // The ControlNet's matrices as int8 + row scales (the loader widens them back).
-        const std::filesystem::path file =
-            std::filesystem::path(args.str("out")) / "controlnet.safetensors";
-        const auto loaded = come::loadTensorsWithMetadata(file);
-        come::NamedTensors tensors(loaded.tensors.begin(), loaded.tensors.end());
-        come::saveTensors(file, come::quantizeRows(tensors), loaded.metadata);
+    const fs::path out = args.str("out");
+    if (args.optional("base-model")) {
+        repackage(args, out);
+    } else {
+        if (args.optional("decoder"))
+            throw come::cli::UsageError("--decoder replaces the decoder of a --base-model");
+        come::stages::PackageInputs inputs;
+        inputs.mocmaeRun = args.str("mocmae");
+        inputs.textRun = args.str("text");
+        inputs.ccditRun = args.str("ccdit");
+        if (auto c = args.optional("controlnet")) inputs.controlnetRun = *c;
+        inputs.data = args.str("data");
+        inputs.storeHalf = args.has("half");
+        if (args.has("int8-controlnet") && !inputs.controlnetRun)
+            throw come::cli::UsageError("--int8-controlnet needs --controlnet");
+        come::stages::packageModel(inputs, out);
     }
-    std::printf("wrote model directory %s%s\n", args.str("out").c_str(),
-                inputs.storeHalf ? " (float16 storage)" : "");
+    if (args.has("int8-controlnet")) {
+        if (!fs::exists(out / "controlnet.safetensors"))
+            throw come::cli::UsageError("--int8-controlnet: the model has no ControlNet");
+        quantizeControlNet(out);
+    }
+    std::printf("wrote model directory %s%s\n", out.c_str(),
+                args.has("half") ? " (float16 storage)" : "");
     return 0;
 }
 
@@ -41,5 +92,7 @@ int runPackage(const std::vector<std::string>& argv) {
 
 COME_COMMAND("package",
              "--mocmae RUN --text RUN --ccdit RUN [--controlnet RUN] --data DATASET --out DIR "
-             "[--half] [--int8-controlnet]",
-             "package trained stages into a model directory", runPackage);
+             "[--half] [--int8-controlnet] | --base-model DIR [--decoder RUN] [--controlnet RUN] "
+             "--out DIR [--int8-controlnet]",
+             "package trained stages into a model directory, or replace parts of a packaged one",
+             runPackage);

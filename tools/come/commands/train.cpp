@@ -1,11 +1,12 @@
-// `come train mocmae|text|ccdit|controlnet`: the stage trainers (tools/train/stages). Ctrl-C writes a
-// checkpoint; --resume continues exactly.
+// `come train mocmae|text|ccdit|controlnet`: the stage trainers (tools/train/stages). Ctrl-C writes
+// a checkpoint; --resume continues exactly.
 #include <cstdio>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
+#include "train/stages/decoder_stage.hpp"
 #include "train/stages/stage_config.hpp"
 #include "train/stages/text_stage.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 
 using come::stages::StageOptions;
 
-const char* const kStages = "mocmae, text, ccdit, controlnet, evaluator";
+const char* const kStages = "mocmae, text, ccdit, controlnet, decoder, evaluator";
 
 // {"base": NAME} from --config-name, overridden by --config FILE.
 nlohmann::json stageJson(const come::cli::Args& args) {
@@ -63,6 +64,8 @@ int runTrain(const std::vector<std::string>& argv) {
             full = come::stages::CcditStageConfig::fromJson(j, configSource(args)).toJson();
         else if (stage == "controlnet")
             full = come::stages::ControlNetStageConfig::fromJson(j, configSource(args)).toJson();
+        else if (stage == "decoder")
+            full = come::stages::DecoderStageConfig::fromJson(j, configSource(args)).toJson();
         else
             throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
         std::printf("%s\n", full.dump(2).c_str());
@@ -102,6 +105,13 @@ int runTrain(const std::vector<std::string>& argv) {
         if (!result.run.stoppedEarly)
             std::printf("controlnet: model directory with the ControlNet %s\n",
                         (options.out / "model").string().c_str());
+    } else if (stage == "decoder") {
+        const auto config = come::stages::DecoderStageConfig::fromJson(j, configSource(args));
+        const auto result = come::stages::trainDecoder(config, args.str("model"), options);
+        report("decoder", result, options.out.string());
+        if (!result.run.stoppedEarly)
+            std::printf("decoder: model directory with the fine-tuned MoCMAE decoder %s\n",
+                        (options.out / "model").string().c_str());
     } else {
         throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
     }
@@ -110,9 +120,12 @@ int runTrain(const std::vector<std::string>& argv) {
 
 }  // namespace
 
-COME_COMMAND("train",
-             "mocmae|text|ccdit|controlnet|evaluator --data DATASET --out RUN [--mocmae RUN] [--text RUN] "
-             "[--model DIR (controlnet)] "
-             "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
-             "[--threads N] [--resume] [--print-config]",
-             "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet)", runTrain);
+COME_COMMAND(
+    "train",
+    "mocmae|text|ccdit|controlnet|decoder|evaluator --data DATASET --out RUN [--mocmae RUN] "
+    "[--text RUN] [--model DIR (controlnet, decoder)] "
+    "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
+    "[--threads N] [--resume] [--print-config]",
+    "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet; decoder: fine-tune a "
+    "model's MoCMAE decoder, encoder frozen)",
+    runTrain);

@@ -80,20 +80,6 @@ MaskKind drawMaskKind(const ControlNetStageConfig& c, torch::Generator& g) {
     return MaskKind::End;
 }
 
-void requireSameStats(const NormalizationStats& model, const NormalizationStats& data,
-                      const fs::path& modelDir, const fs::path& dataDir) {
-    const auto differs = [](const std::vector<float>& a, const std::vector<float>& b) {
-        if (a.size() != b.size()) return true;
-        for (size_t i = 0; i < a.size(); ++i)
-            if (std::abs(a[i] - b[i]) > 1e-5f * (1.0f + std::abs(a[i]))) return true;
-        return false;
-    };
-    if (differs(model.mean, data.mean) || differs(model.std, data.std))
-        throw std::runtime_error(dataDir.string() + ": Mean.npy/Std.npy differ from the model's (" +
-                                 modelDir.string() +
-                                 "); train the ControlNet on the data the model was trained on");
-}
-
 }  // namespace
 
 nlohmann::json ControlNetStageConfig::toJson() const {
@@ -129,7 +115,8 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
     c.train = mergedTrainConfig(c.train, json, source);
     const auto number = [&](const char* key, double fallback, double lo, double hi) {
         if (!json.contains(key)) return fallback;
-        if (!json[key].is_number()) throw std::runtime_error(source + ": " + key + ": not a number");
+        if (!json[key].is_number())
+            throw std::runtime_error(source + ": " + key + ": not a number");
         const double v = json[key].get<double>();
         if (!(v >= lo && v <= hi))
             throw std::runtime_error(source + ": " + key + ": must be in [" + std::to_string(lo) +
@@ -150,7 +137,7 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
     applyOverrides(config.train, options);
     LoadedModel frozen = loadModelDirectory(modelDir);
     const MotionClips data = loadMotionClips(options.data, "train");
-    requireSameStats(frozen.featureStats, data.stats, modelDir, options.data);
+    requireModelStats(frozen.featureStats, data.stats, modelDir, options.data);
     std::optional<MotionClips> val;
     if (hasSplit(options.data, "val")) val = loadMotionClips(options.data, "val");
 
@@ -186,7 +173,8 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
     // `generatorOf(i)` is clip i's random stream; `kindOf` picks its mask kind.
     auto controlLoss = [&](const MotionBatch& b,
                            const std::function<torch::Generator(int64_t)>& generatorOf,
-                           double dropProbability, const std::function<MaskKind(torch::Generator&)>& kindOf,
+                           double dropProbability,
+                           const std::function<MaskKind(torch::Generator&)>& kindOf,
                            torch::Device device) {
         const int64_t batch = b.x.size(0), frames = b.x.size(1);
         torch::Tensor z, latentMask, pelvis;
@@ -203,8 +191,8 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
         for (int64_t i = 0; i < batch; ++i) {
             torch::Generator g = d.generators[size_t(i)];
             const MaskKind kind = kindOf(g);
-            masks.push_back(drawConstraintMask(kind, b.lengths[size_t(i)], maxFrames, g)
-                                .narrow(0, 0, frames));
+            masks.push_back(
+                drawConstraintMask(kind, b.lengths[size_t(i)], maxFrames, g).narrow(0, 0, frames));
         }
         const auto constrained = torch::stack(masks);
         const text::TextEncoding cond = frozen.textEncoder->encode(d.prompts);
@@ -228,8 +216,8 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
                                                      pred, d.noisy.to(device), coefficients);
         const auto latent = (x0 * latentStd.to(device) + latentMean.to(device)) * m;
         const auto decoded = frozen.mocmae->decode(latent, lm, b.frameMask.to(device));
-        const auto predPelvis = model::rootPositionsFromFeatures(
-            decoded * featureStd.to(device) + featureMean.to(device));
+        const auto predPelvis = model::rootPositionsFromFeatures(decoded * featureStd.to(device) +
+                                                                 featureMean.to(device));
         const auto cm = constrained.to(device).to(torch::kFloat);
         const auto sq = (predPelvis - pelvis.to(device)).pow(2).sum(-1);
         const auto controlTerm = (sq * cm).sum() / cm.sum().clamp_min(1.0);
@@ -307,8 +295,8 @@ void addControlNetToModel(const fs::path& modelDir, const fs::path& controlnetRu
         const bool half =
             loadTensors(modelDir / "ccdit.safetensors", false).begin()->second.scalar_type() ==
             torch::kHalf;
-        saveTensors(tmp / "controlnet.safetensors", moduleState(*check),
-                    {{"format", "come-model"}}, half);
+        saveTensors(tmp / "controlnet.safetensors", moduleState(*check), {{"format", "come-model"}},
+                    half);
         writeFileAtomically(tmp / "model.json", manifestToJson(manifest).dump(2) + "\n");
     });
 }

@@ -1,6 +1,7 @@
 #include "train/stages/motion_batches.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <random>
@@ -11,6 +12,20 @@
 namespace come::stages {
 
 namespace fs = std::filesystem;
+
+void requireModelStats(const NormalizationStats& model, const NormalizationStats& data,
+                       const fs::path& modelDir, const fs::path& dataDir) {
+    const auto differs = [](const std::vector<float>& a, const std::vector<float>& b) {
+        if (a.size() != b.size()) return true;
+        for (size_t i = 0; i < a.size(); ++i)
+            if (std::abs(a[i] - b[i]) > 1e-5f * (1.0f + std::abs(a[i]))) return true;
+        return false;
+    };
+    if (differs(model.mean, data.mean) || differs(model.std, data.std))
+        throw std::runtime_error(dataDir.string() + ": Mean.npy/Std.npy differ from the model's (" +
+                                 modelDir.string() +
+                                 "); train on the data the model was trained on");
+}
 
 bool hasSplit(const fs::path& dir, const std::string& split) {
     return fs::exists(dir / (split + ".txt"));

@@ -46,6 +46,11 @@ MotionBatch trainingBatch(const MotionClips& data, const std::vector<int64_t>& i
 MotionBatch evaluationBatch(const MotionClips& data, const std::vector<int64_t>& indices,
                             int maxFrames, int frameMultiple);
 
+// Throws unless the dataset's Mean/Std are the model's (a stage fine-tuning a packaged model
+// must see its data normalised as the model was).
+void requireModelStats(const NormalizationStats& model, const NormalizationStats& data,
+                       const std::filesystem::path& modelDir, const std::filesystem::path& dataDir);
+
 // Distinct captions, most frequent first (ties alphabetically), at most `count`.
 std::vector<std::string> frequentCaptions(const MotionClips& data, size_t count);
 

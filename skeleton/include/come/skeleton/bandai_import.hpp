@@ -35,8 +35,9 @@ struct BandaiSource {
 };
 
 // Finds every data/*.bvh under `input`: `input` is an extracted dataset folder (holding cfg/ and
-// data/) or a folder holding several. Labels come from each clip's JSON ({"content": i,
-// "style": j}, indices into cfg/content_label.txt and cfg/style_label.txt) and must agree with
+// data/) or a folder up to two levels above such folders (the archives unpack to
+// dataset/Bandai-Namco-Research-Motiondataset-N/). Labels come from each clip's JSON ({"content":
+// i, "style": j}, indices into cfg/content_label.txt and cfg/style_label.txt) and must agree with
 // the file name. Sorted by id. Problems with single clips (missing or bad JSON, label/name
 // mismatch) are appended to `problems` and the clip is left out; a folder without labels
 // throws.
