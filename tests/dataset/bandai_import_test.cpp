@@ -286,6 +286,7 @@ TEST(BandaiImport, RefusesToOverwriteAFolderThatIsNotAnImport) {
 // the sources are found from there, from dataset/ and from one part alone.
 TEST(BandaiImport, FindsThePartsWhereTheArchivesWereUnpacked) {
     REQUIRE_SUBSET();
+    (void)data;  // the import itself is not needed here, only the extracted subset
     const fs::path parts = extractedSubset();
     std::vector<std::string> problems;
     const auto fromParts = come::findBandaiSources(parts, problems);

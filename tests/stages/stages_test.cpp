@@ -359,14 +359,14 @@ TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
 
 // Mean squared reconstruction error (normalised features) of a model directory's MoCMAE.
 double modelReconstructionMse(const fs::path& modelDir, const fs::path& data) {
-    const LoadedModel model = loadModelDirectory(modelDir);
+    model::MoCmae mocmae = loadModelDirectory(modelDir).mocmae;
     const auto clips = stages::loadMotionClips(data, "train");
     std::vector<int64_t> idx;
     for (int64_t i = 0; i < clips.size(); ++i) idx.push_back(i);
     const auto b = stages::evaluationBatch(clips, idx, 64, 4);
     torch::NoGradGuard g;
-    const auto enc = model.mocmae->encode(b.x, b.frameMask);
-    const auto rec = model.mocmae->decode(enc.mean, enc.latentMask, b.frameMask);
+    const auto enc = mocmae->encode(b.x, b.frameMask);
+    const auto rec = mocmae->decode(enc.mean, enc.latentMask, b.frameMask);
     const auto m = b.frameMask.unsqueeze(-1).to(torch::kFloat);
     return ((rec - b.x).pow(2) * m).sum().item<double>() / (m.sum().item<double>() * kFeatureDim);
 }
@@ -376,7 +376,7 @@ TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     auto config = stages::DecoderStageConfig::byName("tiny");
     config.train.progress = false;
     config.train.threads = 1;  // ctest runs two test processes at once on 2 cores
-    config.train.steps = 150;
+    config.train.steps = 500;
     config.train.lr = 3e-3;
     config.train.emaDecay = 0.0;
     stages::StageOptions o;

@@ -182,6 +182,10 @@ std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluat
     }
     if (cases.size() < static_cast<size_t>(kRPrecisionBatch))
         throw std::invalid_argument("the control evaluation needs at least 32 captioned clips");
+    // R-precision ranks each caption within batches of 32: in dataset order a batch holds the
+    // takes of one content, so the clips are shuffled first (as T2M's loader shuffles).
+    for (size_t i = cases.size(); i > 1; --i)
+        std::swap(cases[i - 1], cases[size_t(uniformBelow(rng, uint64_t(i)))]);
 
     std::vector<const DatasetText*> texts;
     std::vector<FeatureClip> real;
