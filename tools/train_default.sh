@@ -54,15 +54,18 @@ stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$work/text" \
         --data "$data" --out "$work/model-noctl" --half
 # The MoCMAE decoder fine-tuned with its encoder frozen: the latent space the ccDIT learned
 # stays, the reconstruction improves.
+# Two runs, the second a warm restart of the learning rate (as the shipped model was trained).
 stage decoder "$work/decoder" --model "$work/model-noctl" --config $configs/default_decoder.json
-stage controlnet "$work/controlnet" --model "$work/decoder/model" \
+stage decoder "$work/decoder2" --model "$work/decoder/model" \
+    --config $configs/default_decoder_2.json
+stage controlnet "$work/controlnet" --model "$work/decoder2/model" \
     --config $configs/default_controlnet.json
 # The evaluator judges the generator: its own networks, trained on the training split only.
 if [ ! -f "$work/evaluator/evaluator.json" ]; then
     "$come" train evaluator --data "$data" --out "$work/evaluator" --run "$work/evaluator.run" \
         --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
 fi
-"$come" package --base-model "$work/decoder/model" --controlnet "$work/controlnet" \
+"$come" package --base-model "$work/decoder2/model" --controlnet "$work/controlnet" \
     --out "$work/model" --int8-controlnet
 echo "train-default: model directory $work/model"
 
