@@ -89,17 +89,20 @@ stages::MocmaeStageConfig tinyMocmae(int64_t steps) {
 }
 
 // Mean squared reconstruction error (normalised features) of every clip's centred window.
-double reconstructionMse(const fs::path& run, const fs::path& data) {
-    auto frozen = stages::loadMocmaeRun(run);
+double reconstructionMse(model::MoCmae mocmae, const fs::path& data) {
     const auto clips = stages::loadMotionClips(data, "train");
     std::vector<int64_t> idx;
     for (int64_t i = 0; i < clips.size(); ++i) idx.push_back(i);
     const auto b = stages::evaluationBatch(clips, idx, 64, 4);
     torch::NoGradGuard g;
-    const auto enc = frozen.net->encode(b.x, b.frameMask);
-    const auto rec = frozen.net->decode(enc.mean, enc.latentMask, b.frameMask);
+    const auto enc = mocmae->encode(b.x, b.frameMask);
+    const auto rec = mocmae->decode(enc.mean, enc.latentMask, b.frameMask);
     const auto m = b.frameMask.unsqueeze(-1).to(torch::kFloat);
     return ((rec - b.x).pow(2) * m).sum().item<double>() / (m.sum().item<double>() * kFeatureDim);
+}
+// Of a MoCMAE run.
+double reconstructionMse(const fs::path& run, const fs::path& data) {
+    return reconstructionMse(stages::loadMocmaeRun(run).net, data);
 }
 
 std::string comeBinary() {
@@ -357,20 +360,6 @@ TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
     EXPECT_NE(generator->generate(request)[0].features.values, one[0].features.values);
 }
 
-// Mean squared reconstruction error (normalised features) of a model directory's MoCMAE.
-double modelReconstructionMse(const fs::path& modelDir, const fs::path& data) {
-    model::MoCmae mocmae = loadModelDirectory(modelDir).mocmae;
-    const auto clips = stages::loadMotionClips(data, "train");
-    std::vector<int64_t> idx;
-    for (int64_t i = 0; i < clips.size(); ++i) idx.push_back(i);
-    const auto b = stages::evaluationBatch(clips, idx, 64, 4);
-    torch::NoGradGuard g;
-    const auto enc = mocmae->encode(b.x, b.frameMask);
-    const auto rec = mocmae->decode(enc.mean, enc.latentMask, b.frameMask);
-    const auto m = b.frameMask.unsqueeze(-1).to(torch::kFloat);
-    return ((rec - b.x).pow(2) * m).sum().item<double>() / (m.sum().item<double>() * kFeatureDim);
-}
-
 TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     const fs::path base = *dir_ / "ccdit" / "model";
     auto config = stages::DecoderStageConfig::byName("tiny");
@@ -385,8 +374,8 @@ TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     stages::trainDecoder(config, base, o);
     const fs::path tuned = o.out / "model";
 
-    const double before = modelReconstructionMse(base, o.data);
-    const double after = modelReconstructionMse(tuned, o.data);
+    const double before = reconstructionMse(loadModelDirectory(base).mocmae, o.data);
+    const double after = reconstructionMse(loadModelDirectory(tuned).mocmae, o.data);
     std::printf("decoder fine-tune: reconstruction MSE %.4f -> %.4f\n", before, after);
     EXPECT_LT(after, 0.8 * before);
     // The encoder (and so every latent the ccDIT was trained on) is untouched; the decoder moved.

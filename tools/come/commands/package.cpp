@@ -6,10 +6,10 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
-#include "come/skeleton/atomic_file.hpp"
 #include "tensor/row_quantization.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
+#include "train/stages/model_patch.hpp"
 #include "train/stages/packaging.hpp"
 
 namespace {
@@ -33,12 +33,14 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
                                         " packages runs; with --base-model give --decoder and/or "
                                         "--controlnet");
     if (args.has("half"))
-        throw come::cli::UsageError("--half applies to runs; --base-model keeps the storage "
-                                    "of the model it starts from");
+        throw come::cli::UsageError(
+            "--half applies to runs; --base-model keeps the storage "
+            "of the model it starts from");
     fs::path from = args.str("base-model");
     if (!args.optional("decoder") && !args.optional("controlnet") && !args.has("int8-controlnet"))
-        throw come::cli::UsageError("--base-model needs --decoder, --controlnet or "
-                                    "--int8-controlnet");
+        throw come::cli::UsageError(
+            "--base-model needs --decoder, --controlnet or "
+            "--int8-controlnet");
     if (auto run = args.optional("decoder")) {
         come::stages::replaceMocmaeInModel(from, *run, out);
         from = out;
@@ -47,12 +49,7 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
         come::stages::addControlNetToModel(from, *run, out);
         from = out;
     }
-    if (from != out)  // only --int8-controlnet: work on a copy
-        come::replaceDirectoryAtomically(out, [&](const fs::path& tmp) {
-            for (const auto& entry : fs::directory_iterator(from))
-                if (entry.is_regular_file())
-                    fs::copy_file(entry.path(), tmp / entry.path().filename());
-        });
+    if (from != out) come::stages::writePatchedModel(from, out, {}, {});  // --int8 only: a copy
 }
 
 int runPackage(const std::vector<std::string>& argv) {

@@ -37,6 +37,14 @@ void report(const char* stage, const come::stages::StageResult& r, const std::st
     if (!r.run.stoppedEarly) std::printf("%s: weights in %s\n", stage, out.c_str());
 }
 
+// The stages that write RUN/model say where it is once they finish.
+void reportModel(const char* stage, const come::stages::StageResult& r, const StageOptions& options,
+                 const char* what) {
+    if (!r.run.stoppedEarly)
+        std::printf("%s: model directory%s %s\n", stage, what,
+                    (options.out / "model").string().c_str());
+}
+
 int runTrain(const std::vector<std::string>& argv) {
     // `come train evaluator ...` is `come train-evaluator ...` (its own options).
     if (!argv.empty() && argv[0] == "evaluator") {
@@ -96,22 +104,17 @@ int runTrain(const std::vector<std::string>& argv) {
         const auto result =
             come::stages::trainCcdit(config, {args.str("mocmae"), args.str("text")}, options);
         report("ccdit", result, options.out.string());
-        if (!result.run.stoppedEarly)
-            std::printf("ccdit: model directory %s\n", (options.out / "model").string().c_str());
+        reportModel("ccdit", result, options, "");
     } else if (stage == "controlnet") {
         const auto config = come::stages::ControlNetStageConfig::fromJson(j, configSource(args));
         const auto result = come::stages::trainControlNet(config, args.str("model"), options);
         report("controlnet", result, options.out.string());
-        if (!result.run.stoppedEarly)
-            std::printf("controlnet: model directory with the ControlNet %s\n",
-                        (options.out / "model").string().c_str());
+        reportModel("controlnet", result, options, " with the ControlNet");
     } else if (stage == "decoder") {
         const auto config = come::stages::DecoderStageConfig::fromJson(j, configSource(args));
         const auto result = come::stages::trainDecoder(config, args.str("model"), options);
         report("decoder", result, options.out.string());
-        if (!result.run.stoppedEarly)
-            std::printf("decoder: model directory with the fine-tuned MoCMAE decoder %s\n",
-                        (options.out / "model").string().c_str());
+        reportModel("decoder", result, options, " with the fine-tuned MoCMAE decoder");
     } else {
         throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
     }

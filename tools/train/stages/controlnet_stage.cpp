@@ -13,6 +13,7 @@
 #include "train/rng_state.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/diffusion_sample.hpp"
+#include "train/stages/model_patch.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/stage_config.hpp"
 
@@ -275,8 +276,7 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
 void addControlNetToModel(const fs::path& modelDir, const fs::path& controlnetRun,
                           const fs::path& outDir) {
     const nlohmann::json stage = readRunStage(controlnetRun, "controlnet");
-    LoadedModel base = loadModelDirectory(modelDir);
-    ModelManifest manifest = base.manifest;
+    ModelManifest manifest = readModelManifest(modelDir);
     manifest.config.controlnet = model::controlNetConfigFromJson(
         stage.at("model"), (controlnetRun / "config.json").string() + ": stage.model");
     manifest.hasControlNet = true;
@@ -285,20 +285,14 @@ void addControlNetToModel(const fs::path& modelDir, const fs::path& controlnetRu
     model::ControlNet check(manifest.config.ccdit, manifest.config.controlnet);
     const auto weights = loadRunWeights(controlnetRun);
     loadModuleState(*check, weights, runWeightsPath(controlnetRun).string());
-
-    replaceDirectoryAtomically(outDir, [&](const fs::path& tmp) {
-        for (const auto& entry : fs::directory_iterator(modelDir))
-            if (entry.is_regular_file() && entry.path().filename() != "controlnet.safetensors" &&
-                entry.path().filename() != "model.json")
-                fs::copy_file(entry.path(), tmp / entry.path().filename());
-        // Stored like the ccDIT it extends (float16 when the model was packaged that way).
-        const bool half =
-            loadTensors(modelDir / "ccdit.safetensors", false).begin()->second.scalar_type() ==
-            torch::kHalf;
-        saveTensors(tmp / "controlnet.safetensors", moduleState(*check), {{"format", "come-model"}},
-                    half);
-        writeFileAtomically(tmp / "model.json", manifestToJson(manifest).dump(2) + "\n");
-    });
+    // Stored like the ccDIT it extends (float16 when the model was packaged that way).
+    const bool half = storedAsHalf(modelDir / "ccdit.safetensors");
+    writePatchedModel(
+        modelDir, outDir, {"controlnet.safetensors", "model.json"}, [&](const fs::path& tmp) {
+            saveTensors(tmp / "controlnet.safetensors", moduleState(*check),
+                        {{"format", "come-model"}}, half);
+            writeFileAtomically(tmp / "model.json", manifestToJson(manifest).dump(2) + "\n");
+        });
 }
 
 }  // namespace come::stages

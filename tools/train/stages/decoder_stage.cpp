@@ -2,10 +2,10 @@
 
 #include <stdexcept>
 
-#include "come/skeleton/atomic_file.hpp"
 #include "model/mocmae_loss.hpp"
 #include "runtime/model_directory.hpp"
 #include "tensor/module_state.hpp"
+#include "train/stages/model_patch.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/stage_config.hpp"
 
@@ -147,17 +147,11 @@ StageResult trainDecoder(const DecoderStageConfig& configIn, const fs::path& mod
 void replaceMocmaeInModel(const fs::path& modelDir, const fs::path& decoderRun,
                           const fs::path& outDir) {
     (void)readRunStage(decoderRun, "decoder");
-    const LoadedModel base = loadModelDirectory(modelDir);
     // Checks the weights fit the model's MoCMAE before anything is written.
-    model::MoCmae check(base.manifest.config.mocmae);
+    model::MoCmae check(readModelManifest(modelDir).config.mocmae);
     loadModuleState(*check, loadRunWeights(decoderRun), runWeightsPath(decoderRun).string());
-    const bool half =
-        loadTensors(modelDir / "mocmae.safetensors", false).begin()->second.scalar_type() ==
-        torch::kHalf;
-    replaceDirectoryAtomically(outDir, [&](const fs::path& tmp) {
-        for (const auto& entry : fs::directory_iterator(modelDir))
-            if (entry.is_regular_file() && entry.path().filename() != "mocmae.safetensors")
-                fs::copy_file(entry.path(), tmp / entry.path().filename());
+    const bool half = storedAsHalf(modelDir / "mocmae.safetensors");
+    writePatchedModel(modelDir, outDir, {"mocmae.safetensors"}, [&](const fs::path& tmp) {
         saveTensors(tmp / "mocmae.safetensors", moduleState(*check), {{"format", "come-model"}},
                     half);
     });
