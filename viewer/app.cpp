@@ -118,6 +118,7 @@ GenerationRequest App::buildRequest() const {
     request.samplesPerPrompt = samples_;
     if (useTrajectory_ && generation_.hasModel() && generation_.generator()->hasControlNet())
         request.trajectory = trajectory_.constraint(int(std::lround(seconds_ * kFps)));
+    request.fitTrajectory = fitTrajectory_;
     return request;
 }
 

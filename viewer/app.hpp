@@ -102,7 +102,7 @@ class App {
     unsigned long long seed_ = 1;
 
     TrajectoryTool trajectory_;
-    bool drawingTrajectory_ = false, useTrajectory_ = true;
+    bool drawingTrajectory_ = false, useTrajectory_ = true, fitTrajectory_ = true;
 
     std::string exportPath_ = "motion.glb";
     ExportOptions exportOptions_;

@@ -112,6 +112,11 @@ void App::promptPanel(int, int height) {
     {
         Disabled off(!control);
         ImGui::Checkbox("use trajectory in Generate", &useTrajectory_);
+        ImGui::Checkbox("fit the path exactly", &fitTrajectory_);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip(
+                "warp the generated root onto the path after decoding;\n"
+                "off: the ControlNet's own path (drifts by decimetres)");
     }
     if (!control)
         reasonText(generation_.hasModel() ? "the loaded model has no ControlNet"

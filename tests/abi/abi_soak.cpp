@@ -7,10 +7,12 @@
 // Usage: abi_soak MODEL_DIR SCRATCH_DIR   (exit 0 when every check passes)
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -151,6 +153,23 @@ std::vector<float> generateOnce(come_model* model, const Spec& s) {
     come_job_free(job);
     if (!clip) return {};
     std::vector<float> out = features(clip);
+    come_clip_free(clip);
+    return out;
+}
+
+// The joints (frames x 22 x 3) of one job's clip.
+std::vector<float> jointsOf(come_model* model, const come_generate_params& p) {
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+    if (!job) return {};
+    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+    come_clip* clip = nullptr;
+    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
+    come_job_free(job);
+    if (!clip) return {};
+    const int64_t n = come_clip_copy_joints(clip, nullptr, 0);
+    std::vector<float> out(static_cast<size_t>(std::max<int64_t>(n, 0)));
+    CHECK(n > 0 && come_clip_copy_joints(clip, out.data(), n) == n, "copy_joints");
     come_clip_free(clip);
     return out;
 }
@@ -472,6 +491,44 @@ void hostileJobs(come_model* model) {
     come_job_free(job);
 }
 
+// Trajectory mask values: COME_TRAJECTORY_EXACT (and any other non-zero value but GUIDE) puts
+// the pelvis on every constrained point; COME_TRAJECTORY_GUIDE only steers, and the random
+// model's own path misses.
+void trajectoryFit(come_model* model) {
+    const int frames = 40;  // 2 s
+    std::vector<float> xyz;
+    for (int f = 0; f < frames; ++f) {
+        xyz.push_back(f == 0 ? 0.0f : 0.4f * std::sin(0.1f * float(f)));
+        xyz.push_back(0.9f);
+        xyz.push_back(0.03f * float(f));
+    }
+    std::vector<uint8_t> mask(frames, COME_TRAJECTORY_EXACT);
+    come_generate_params p = come_generate_default_params();
+    p.prompt = "a person walks forward";
+    p.seconds = 2.0f;
+    p.steps = 3;
+    p.seed = 17;
+    p.trajectory_xyz = xyz.data();
+    p.trajectory_mask = mask.data();
+    p.trajectory_frames = frames;
+    const auto pelvisError = [&](const std::vector<float>& joints) {
+        if (joints.size() != size_t(frames) * 66) return 1e9f;
+        float worst = 0.0f;
+        for (int f = 0; f < frames; ++f)
+            for (int k = 0; k < 3; ++k)
+                worst =
+                    std::max(worst, std::abs(joints[size_t(f) * 66 + k] - xyz[size_t(3 * f + k)]));
+        return worst;
+    };
+    const auto exact = jointsOf(model, p);
+    CHECK(pelvisError(exact) < 1e-3f, "exact: pelvis off the path by %.4f m", pelvisError(exact));
+    std::fill(mask.begin(), mask.end(), uint8_t{255});
+    CHECK(sameBytes(jointsOf(model, p), exact), "mask value 255 is not treated as exact");
+    std::fill(mask.begin(), mask.end(), uint8_t{COME_TRAJECTORY_GUIDE});
+    const float guided = pelvisError(jointsOf(model, p));
+    CHECK(guided > 0.01f, "guide only: the pelvis is off by only %.4f m", guided);
+}
+
 void hostileClips(come_model* model, const std::filesystem::path& scratch) {
     come_clip* clip = reinterpret_cast<come_clip*>(1);
     expectError(come_clip_load_features(nullptr, &clip), COME_ERR_ARG, "load: NULL path");
@@ -710,6 +767,7 @@ int main(int argc, char** argv) {
     hostileJobs(model);
     hostileClips(model, scratch);
     hostileCharacters(scratch);
+    trajectoryFit(model);
 
     watchdog.phase("soak");
     Soak soak(model, reference);

@@ -8,6 +8,7 @@
 #include "eval/clustering.hpp"
 #include "eval/diversity.hpp"
 #include "eval/fid.hpp"
+#include "eval/foot_skating.hpp"
 #include "eval/matching.hpp"
 #include "eval/mpjpe.hpp"
 #include "eval/retrieval_metrics.hpp"
@@ -176,5 +177,30 @@ TEST(Mpjpe, Millimetres) {
     d.at(0, 0) = glm::vec3(0.044f, 0.0f, 0.0f);
     EXPECT_NEAR(ev::globalMpjpeMillimetres(a, d), 1.0, 1e-4);
     EXPECT_NEAR(ev::mpjpeMillimetres(a, d), 21.0, 1e-3);
+    // The pelvis path error counts frames, not joints: 44 mm in frame 0 of 2.
+    ev::MpjpeAccumulator acc;
+    acc.add(a, d);
+    acc.add(a, c);
+    EXPECT_NEAR(acc.pelvisMean(), 44.0 / 4.0, 1e-4);
     EXPECT_THROW(ev::mpjpeMillimetres(a, come::JointClip(3)), std::invalid_argument);
+    EXPECT_THROW(ev::MpjpeAccumulator().pelvisMean(), std::invalid_argument);
+}
+
+TEST(FootSkating, CountsPlantedFeetThatSlide) {
+    // 4 frames, 3 frame pairs. The left toe is planted (2 cm high) and slides 3 cm in the second
+    // pair only; the right toe slides 10 cm every pair but is lifted (20 cm) in the third.
+    come::JointClip clip(4);
+    const float leftX[] = {0.0f, 0.01f, 0.04f, 0.05f};
+    for (int f = 0; f < 4; ++f) {
+        clip.at(f, come::kLeftFoot) = glm::vec3(leftX[f], 0.02f, 0.0f);
+        clip.at(f, come::kRightFoot) = glm::vec3(0.0f, f >= 2 ? 0.2f : 0.01f, 0.1f * float(f));
+    }
+    // Pair 0: right toe slides 10 cm on the floor. Pair 1: left slides 3 cm; the right toe
+    // lifts off in frame 2 (not both frames on the floor). Pair 2: neither.
+    const ev::SkateCount count = ev::footSkating(clip);
+    EXPECT_EQ(count.pairs, 3);
+    EXPECT_EQ(count.skating, 2);
+    EXPECT_NEAR(count.ratio(), 2.0 / 3.0, 1e-12);
+    EXPECT_EQ(ev::footSkating(come::JointClip(1)).pairs, 0);
+    EXPECT_EQ(ev::SkateCount{}.ratio(), 0.0);
 }

@@ -80,11 +80,12 @@ TEST_F(DefaultModel, ReportsUnknownWords) {
     EXPECT_EQ(unknown.back(), "xylophone");
 }
 
-// The shipped ControlNet acts on the clip, deterministically by seed. It does not yet pull the
-// pelvis onto the path (at this training budget the sampled error is larger with it than
-// without: the model card's Table 6), so the error is printed, not asserted; the stage test
-// (tests/stages/stages_test.cpp) checks that ControlNet training lowers the pelvis error.
-TEST_F(DefaultModel, ControlNetActsOnTheClipDeterministically) {
+// The shipped ControlNet acts on the clip, deterministically by seed, and with the root path fit
+// (the default) the pelvis follows the path exactly. The ControlNet's own path does not (at this
+// training budget its sampled error is larger than without control: the model card's Table 6),
+// so that error is printed, not asserted; the stage test (tests/stages/stages_test.cpp) checks
+// that ControlNet training lowers the pelvis error.
+TEST_F(DefaultModel, ControlNetActsOnTheClipAndTheFitFollowsThePath) {
     ASSERT_TRUE(generator_->hasControlNet());
     // Walk 3 m forward (+Z) in 6 s at pelvis height 0.95 m.
     PelvisTrajectory path;
@@ -99,6 +100,7 @@ TEST_F(DefaultModel, ControlNetActsOnTheClipDeterministically) {
     request.seed = 2;
     const auto plain = generator_->generate(request);
     request.trajectory = path;
+    request.fitTrajectory = false;
     const auto controlled = generator_->generate(request);
     const auto again = generator_->generate(request);
     ASSERT_EQ(controlled[0].features.frames, frames);
@@ -110,8 +112,14 @@ TEST_F(DefaultModel, ControlNetActsOnTheClipDeterministically) {
             change, std::abs(controlled[0].features.values[i] - plain[0].features.values[i]));
     }
     EXPECT_GT(change, 1e-3) << "the trajectory did not change the clip";
-    std::printf("pelvis error to a 3 m straight path: %.3f m without control, %.3f m with\n",
-                pelvisError(plain[0], path), pelvisError(controlled[0], path));
+    request.fitTrajectory = true;
+    const auto fitted = generator_->generate(request);
+    EXPECT_LT(pelvisError(fitted[0], path), 1e-4);
+    std::printf(
+        "pelvis error to a 3 m straight path: %.3f m without control, %.3f m with the "
+        "ControlNet alone, %.5f m with the root path fit\n",
+        pelvisError(plain[0], path), pelvisError(controlled[0], path),
+        pelvisError(fitted[0], path));
 }
 
 // The shipped evaluator (assets/evaluator, trained on the training split only) judges the shipped

@@ -514,6 +514,7 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     ASSERT_TRUE(untrained->hasControlNet());
     const auto plain = Generator::load(*dir_ / "ccdit" / "model")->generate(request);
     request.trajectory = path;
+    request.fitTrajectory = false;  // the ControlNet's own path (the fit is checked below)
     const auto atInit = untrained->generate(request);
     // Zero-initialised output layers: the controlled model starts as the plain one.
     EXPECT_LT(maxDifference(atInit[0].features.values, plain[0].features.values), 1e-5f);
@@ -533,6 +534,14 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
         "%.3f m\n",
         before, after, pelvisError(atInit[0], path), pelvisError(trained[0], path));
     EXPECT_LT(after, 0.8 * before);
+    // With the root path fit (the default) the pelvis is on the path, frame 0 (at the origin,
+    // as the path is) included; only the root moved.
+    request.fitTrajectory = true;
+    const auto fitted = Generator::load(o.out / "model")->generate(request);
+    EXPECT_LT(pelvisError(fitted[0], path), 1e-4);
+    for (int t = 0; t < fitted[0].features.frames; ++t)
+        for (int c = columns::kJointRotations; c < columns::kJointVelocities; ++c)
+            ASSERT_EQ(fitted[0].features.frame(t)[c], trained[0].features.frame(t)[c]);
 
     // `come generate --trajectory`: the same path as a keyframe file gives the same clip as the
     // C++ API; a broken file is refused with its field named and nothing written.
@@ -549,11 +558,18 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     writeTrajectory(out / "path.json", constraint, TrajectoryLayout::kFrames);
     const std::string base = come + " generate --model " + (o.out / "model").string() +
                              " --prompt \"the original clip\" --seconds 3.2 --steps 8 --seed 9";
+    const std::string fitOff = " --fit-trajectory 0";
     const std::string ok = base + " --trajectory " + (out / "path.json").string() + " --out " +
                            (out / "clip.npy").string() + " > " + (out / "log.txt").string() +
                            " 2>&1";
     ASSERT_EQ(std::system(ok.c_str()), 0) << readFileLimited(out / "log.txt", 1 << 20);
-    EXPECT_LT(maxDifference(readFeatureClip(out / "clip.npy").values, trained[0].features.values),
+    EXPECT_LT(maxDifference(readFeatureClip(out / "clip.npy").values, fitted[0].features.values),
+              1e-4f);
+    const std::string unfitted = base + fitOff + " --trajectory " + (out / "path.json").string() +
+                                 " --out " + (out / "free.npy").string() + " > " +
+                                 (out / "log.txt").string() + " 2>&1";
+    ASSERT_EQ(std::system(unfitted.c_str()), 0) << readFileLimited(out / "log.txt", 1 << 20);
+    EXPECT_LT(maxDifference(readFeatureClip(out / "free.npy").values, trained[0].features.values),
               1e-4f);
     writeText(out / "bad.json", R"({"fps": 20, "keyframes": [{"t": 1.0, "x": 0, "y": 0.9, "z": 0},)"
                                 R"( {"t": 0.5, "x": 0, "y": 0.9, "z": 1}]})");

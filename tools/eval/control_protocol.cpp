@@ -7,7 +7,9 @@
 #include "come/skeleton/features.hpp"
 #include "eval/diversity.hpp"
 #include "eval/fid.hpp"
+#include "eval/foot_skating.hpp"
 #include "eval/matching.hpp"
+#include "model/root_path_fit.hpp"
 #include "runtime/latent_generation.hpp"
 
 namespace come::eval {
@@ -89,6 +91,7 @@ std::vector<FeatureClip> generateCases(const LoadedModel& model,
         request.steps = options.generation.steps;
         request.sampler = options.generation.sampler;
         request.seed = options.seed + begin;  // the same noise with and without control
+        // No fitMask: the ControlNet's own path (fitCases adds the fit afterwards).
         torch::NoGradGuard noGrad;
         const auto result = generateBatch(model, request);
         const auto features = result.features.to(torch::kCPU, torch::kFloat32).contiguous();
@@ -105,6 +108,35 @@ std::vector<FeatureClip> generateCases(const LoadedModel& model,
     return out;
 }
 
+// The controlled clips with their roots fitted onto the constrained frames (what generation
+// with fitTrajectory returns: the fit is a pure function of the decoded clip).
+std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
+                                  const std::vector<FeatureClip>& motions) {
+    std::vector<FeatureClip> out;
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const int frames = motions[i].frames;
+        const auto features =
+            torch::from_blob(const_cast<float*>(motions[i].values.data()),
+                             {1, frames, kFeatureDim}, torch::kFloat);
+        auto target = torch::zeros({1, frames, 3});
+        auto constrained = torch::zeros({1, frames}, torch::kBool);
+        for (int f = 0; f < frames; ++f) {
+            if (!cases[i].constrained[size_t(f)]) continue;
+            const glm::vec3& p = cases[i].pelvis[size_t(f)];
+            target[0][f] = torch::tensor({p.x, p.y, p.z});
+            constrained[0][f] = true;
+        }
+        const auto fitted = model::fitRootPath(features, torch::ones({1, frames}, torch::kBool),
+                                               target, constrained)
+                                .contiguous();
+        FeatureClip clip(frames);
+        std::copy(fitted.data_ptr<float>(), fitted.data_ptr<float>() + clip.values.size(),
+                  clip.values.begin());
+        out.push_back(std::move(clip));
+    }
+    return out;
+}
+
 ControlRow measure(const std::string& name, const std::vector<ControlCase>& cases,
                    const std::vector<FeatureClip>& motions, TrainedEvaluator& evaluator,
                    const torch::Tensor& textEmbeddings, const GaussianStats& reference,
@@ -113,8 +145,12 @@ ControlRow measure(const std::string& name, const std::vector<ControlCase>& case
     row.name = name;
     int64_t frames = 0, farFrames = 0, farClips = 0;
     double distance = 0.0;
+    SkateCount skate;
     for (size_t i = 0; i < cases.size(); ++i) {
         const JointClip joints = jointsFromFeatures(motions[i]);
+        const SkateCount clipSkate = footSkating(joints);
+        skate.skating += clipSkate.skating;
+        skate.pairs += clipSkate.pairs;
         bool far = false;
         for (int f = 0; f < joints.frames; ++f) {
             if (!cases[i].constrained[size_t(f)]) continue;
@@ -131,6 +167,7 @@ ControlRow measure(const std::string& name, const std::vector<ControlCase>& case
     row.trajectoryError = double(farClips) / double(cases.size());
     row.locationError = double(farFrames) / double(std::max<int64_t>(frames, 1));
     row.averageError = distance / double(std::max<int64_t>(frames, 1));
+    row.footSkating = skate.ratio();
     const torch::Tensor motion = evaluator.embedMotions(pointers(motions));
     row.fid = frechetDistance(gaussianStats(motion), reference);
     row.top3 = rPrecision(motion, textEmbeddings).topK[2];
@@ -202,21 +239,28 @@ std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluat
     const auto plain = generateCases(model, cases, false, options, onGenerated);
     rows.push_back(measure(model.manifest.name + " (no control)", cases, plain, evaluator,
                            textEmbeddings, reference, options));
+    // The fit alone, on clips generated without the ControlNet: what the ControlNet adds.
+    rows.push_back(measure(model.manifest.name + " (no control) + root path fit", cases,
+                           fitCases(cases, plain), evaluator, textEmbeddings, reference, options));
     const auto controlled = generateCases(model, cases, true, options, onGenerated);
-    rows.push_back(measure(model.manifest.name + " + ControlNet (" +
-                               controlModeName(options.mode) + ")",
-                           cases, controlled, evaluator, textEmbeddings, reference, options));
+    const std::string mode = " (" + controlModeName(options.mode) + ")";
+    rows.push_back(measure(model.manifest.name + " + ControlNet" + mode, cases, controlled,
+                           evaluator, textEmbeddings, reference, options));
+    rows.push_back(measure(model.manifest.name + " + ControlNet + root path fit" + mode, cases,
+                           fitCases(cases, controlled), evaluator, textEmbeddings, reference,
+                           options));
     return rows;
 }
 
 MarkdownTable controlTable(const std::vector<ControlRow>& rows) {
     MarkdownTable t;
     t.header = {"Method",        "FID ↓",          "R-Precision top-3 ↑", "Diversity →",
-                "Traj. err. ↓", "Loc. err. ↓", "Avg. err. (m) ↓"};
+                "Traj. err. ↓", "Loc. err. ↓", "Avg. err. (m) ↓", "Foot skate ↓"};
     for (const auto& r : rows)
         t.rows.push_back({r.name, formatNumber(r.fid), formatNumber(r.top3),
                           formatNumber(r.diversity), formatNumber(r.trajectoryError),
-                          formatNumber(r.locationError), formatNumber(r.averageError)});
+                          formatNumber(r.locationError), formatNumber(r.averageError),
+                          formatNumber(r.footSkating)});
     return t;
 }
 

@@ -2,10 +2,13 @@
 // Trajectory-control evaluation (the paper's Table 6, OmniControl's protocol) on a test split:
 // every captioned clip is generated once with its caption, its length and its own ground-truth
 // pelvis path under a mask (dense: every frame; sparse: ~5% of the frames, at least one,
-// seeded; end: the last frame), and once without control. Reported per row:
+// seeded; end: the last frame), and once without control. The controlled clips are measured as
+// the ControlNet leaves them and again after the root path fit (model/root_path_fit), which
+// generation applies by default. Reported per row:
 //   trajectory error: fraction of clips with any constrained frame more than 50 cm off
 //   location error:   fraction of constrained frames more than 50 cm off
 //   average error:    mean pelvis distance over constrained frames (m)
+//   foot skate:       eval/foot_skating's ratio over all frames
 // plus FID, R-precision top-3 and Diversity of the generated set under the project evaluator
 // (one draw; FID against the clips' centred windows). The ground-truth row puts the real clips
 // through the same measurements (its control errors are zero by construction).
@@ -31,6 +34,7 @@ struct ControlRow {
     std::string name;
     double trajectoryError = 0.0, locationError = 0.0, averageError = 0.0;
     double fid = 0.0, top3 = 0.0, diversity = 0.0;
+    double footSkating = 0.0;
 };
 
 struct ControlOptions {
@@ -40,7 +44,8 @@ struct ControlOptions {
     int64_t diversityPairs = 300;
 };
 
-// Rows: ground truth, the model without control, the model with control. `onGenerated(n)`
+// Rows: ground truth, the model without control (as generated, then with the root path fit),
+// with control, with control and the root path fit. `onGenerated(n)`
 // reports motions generated so far (of 2 x clips).
 std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluator& evaluator,
                                         const std::vector<const DatasetItem*>& items,

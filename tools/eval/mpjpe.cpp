@@ -21,12 +21,14 @@ void MpjpeAccumulator::add(const JointClip& a, const JointClip& b) {
                                     std::to_string(b.frames) + " frames");
     for (int f = 0; f < a.frames; ++f) {
         const glm::vec3 rootA = a.at(f, 0), rootB = b.at(f, 0);
+        sumPelvisMm += millimetres(rootA - rootB);
         for (int j = 0; j < kNumJoints; ++j) {
             sumGlobalMm += millimetres(a.at(f, j) - b.at(f, j));
             sumRootAlignedMm += millimetres((a.at(f, j) - rootA) - (b.at(f, j) - rootB));
         }
     }
     count += static_cast<long long>(a.positions.size());
+    frames += a.frames;
 }
 
 double MpjpeAccumulator::rootAlignedMean() const {
@@ -37,6 +39,11 @@ double MpjpeAccumulator::rootAlignedMean() const {
 double MpjpeAccumulator::globalMean() const {
     if (count == 0) throw std::invalid_argument("mpjpe: no joint positions");
     return sumGlobalMm / static_cast<double>(count);
+}
+
+double MpjpeAccumulator::pelvisMean() const {
+    if (frames == 0) throw std::invalid_argument("mpjpe: no joint positions");
+    return sumPelvisMm / static_cast<double>(frames);
 }
 
 double mpjpeMillimetres(const JointClip& a, const JointClip& b) {

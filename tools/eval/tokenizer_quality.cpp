@@ -121,6 +121,7 @@ TokenizerQuality measureTokenizer(const LoadedModel& model, TrainedEvaluator* ev
     }
     q.mpjpeMm = mpjpe.rootAlignedMean();
     q.globalMpjpeMm = mpjpe.globalMean();
+    q.pelvisErrorMm = mpjpe.pelvisMean();
     q.pooledLatents = torch::cat(pooled, 0);
     q.reconstructionFid = std::numeric_limits<double>::quiet_NaN();
     if (evaluator) {

@@ -19,6 +19,7 @@ struct TokenizerQuality {
     double reconstructionFid = 0.0;
     double mpjpeMm = 0.0;        // root-aligned (the paper's protocol)
     double globalMpjpeMm = 0.0;  // world positions: adds the root trajectory's drift
+    double pelvisErrorMm = 0.0;  // the pelvis alone, world positions: the root path's drift
     torch::Tensor pooledLatents;            // (N, C) float64, one row per used clip
     std::vector<const DatasetItem*> clips;  // the clips used, in row order
 };

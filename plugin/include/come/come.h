@@ -60,6 +60,11 @@ typedef int32_t come_status;
 #define COME_ERR_INTERNAL (-5)     /* an unexpected failure inside the library */
 #define COME_ERR_UNSUPPORTED (-6)  /* the request needs something the model lacks (e.g. ControlNet) */
 
+/* Trajectory mask values (come_generate_params.trajectory_mask). */
+#define COME_TRAJECTORY_FREE 0
+#define COME_TRAJECTORY_EXACT 1
+#define COME_TRAJECTORY_GUIDE 2
+
 /* Samplers (come_generate_params.sampler). */
 #define COME_SAMPLER_DPMPP_SDE 0 /* DPM-Solver++ 2nd order SDE, Karras sigmas (the paper's) */
 #define COME_SAMPLER_DPMPP_ODE 1 /* DPM-Solver++ 2nd order (2M), Karras sigmas: the default */
@@ -80,7 +85,9 @@ typedef struct come_generate_params {
     uint64_t seed;         /* same seed, same parameters, same model: same clip */
     /* Optional pelvis trajectory for COME-ControlNet: trajectory_frames frames at 20 fps of
      * x, y, z in the clip's global frame (metres); trajectory_mask[i] != 0 marks frame i as
-     * constrained. NULL / 0 frames: no control. */
+     * constrained: COME_TRAJECTORY_GUIDE frames only steer the ControlNet, every other non-zero
+     * value (COME_TRAJECTORY_EXACT) is also met exactly (the root is warped onto it after
+     * decoding; frame 0's x and z stay at the origin). NULL / 0 frames: no control. */
     const float* trajectory_xyz;
     const uint8_t* trajectory_mask;
     int32_t trajectory_frames;

@@ -61,13 +61,16 @@ come::GenerationRequest requestFromParams(const come_generate_params& p,
         come::PelvisTrajectory t;
         for (int32_t i = 0; i < p.trajectory_frames; ++i) {
             const float* xyz = p.trajectory_xyz + 3 * static_cast<size_t>(i);
-            const bool constrained = p.trajectory_mask[i] != 0;
+            const uint8_t m = p.trajectory_mask[i];
+            const bool constrained = m != 0;
             if (constrained &&
                 !(std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2])))
                 throw AbiError(COME_ERR_ARG, "params.trajectory_xyz frame " + std::to_string(i) +
                                                  " is not finite");
             t.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
-            t.mask.push_back(constrained ? 1 : 0);
+            t.mask.push_back(m == COME_TRAJECTORY_GUIDE ? come::kTrajectoryGuide
+                             : constrained              ? come::kTrajectoryExact
+                                                        : 0);
         }
         r.trajectory = std::move(t);
     }

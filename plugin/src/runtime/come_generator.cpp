@@ -39,6 +39,7 @@ class ComeGenerator final : public Generator {
             const int64_t n = static_cast<int64_t>(batch.prompts.size());
             auto positions = torch::zeros({1, frames, 3});
             auto mask = torch::zeros({1, frames}, torch::kBool);
+            auto exact = torch::zeros({1, frames}, torch::kBool);
             const int usable = std::min<int>(frames, static_cast<int>(t.positions.size()));
             for (int f = 0; f < usable; ++f) {
                 if (!t.mask[f]) continue;
@@ -46,9 +47,11 @@ class ComeGenerator final : public Generator {
                 positions[0][f][1] = t.positions[f].y;
                 positions[0][f][2] = t.positions[f].z;
                 mask[0][f] = true;
+                exact[0][f] = request.fitTrajectory && t.mask[f] != kTrajectoryGuide;
             }
             batch.controlPositions = positions.expand({n, -1, -1}).contiguous();
             batch.controlMask = mask.expand({n, -1}).contiguous();
+            batch.fitMask = exact.expand({n, -1}).contiguous();
         }
 
         LatentBatchResult result;

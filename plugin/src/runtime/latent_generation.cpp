@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "diffusion/guidance.hpp"
+#include "model/root_path_fit.hpp"
 
 namespace come {
 
@@ -96,11 +97,11 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     const torch::Tensor wordMask2 = torch::cat({condMask, uncondMask.expand({batch, -1})}, 0);
     const torch::Tensor latentMask2 = torch::cat({latentMask, latentMask}, 0);
 
-    torch::Tensor control2;
+    torch::Tensor control2, positions, constrained, fitted;
     if (request.controlPositions.defined()) {
         if (!model.controlnet) throw std::invalid_argument("this model has no ControlNet");
-        auto positions = request.controlPositions;
-        auto constrained = request.controlMask;
+        positions = request.controlPositions;
+        constrained = request.controlMask;
         if (positions.size(1) < maxFrames) {
             const int64_t extra = maxFrames - positions.size(1);
             positions = torch::cat({positions, torch::zeros({batch, extra, 3})}, 1);
@@ -108,6 +109,13 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
         }
         positions = positions.narrow(1, 0, maxFrames);
         constrained = constrained.narrow(1, 0, maxFrames) & frameMask;
+        if (request.fitMask.defined()) {
+            fitted = request.fitMask;
+            if (fitted.size(1) < maxFrames)
+                fitted = torch::cat(
+                    {fitted, torch::zeros({batch, maxFrames - fitted.size(1)}, torch::kBool)}, 1);
+            fitted = fitted.narrow(1, 0, maxFrames) & constrained;
+        }
         const torch::Tensor signal = model::makeControlSignal(positions, constrained);
         control2 = torch::cat({signal, signal}, 0);
     }
@@ -145,6 +153,7 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     const torch::Tensor fmean = torch::tensor(model.featureStats.mean).view({1, 1, kFeatureDim});
     const torch::Tensor fstd = torch::tensor(model.featureStats.std).view({1, 1, kFeatureDim});
     features = (features * fstd + fmean) * frameMask.unsqueeze(-1).to(features.dtype());
+    if (fitted.defined()) features = model::fitRootPath(features, frameMask, positions, fitted);
 
     LatentBatchResult result;
     result.features = features.contiguous();

@@ -55,7 +55,8 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
                                  {"diversity", r.diversity},
                                  {"trajectory_error", r.trajectoryError},
                                  {"location_error", r.locationError},
-                                 {"average_error_m", r.averageError}});
+                                 {"average_error_m", r.averageError},
+                                 {"foot_skating", r.footSkating}});
         come::writeFileAtomically(*json, j.dump(2) + "\n");
     }
     std::printf("%s", table.c_str());

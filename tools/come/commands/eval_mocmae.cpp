@@ -31,16 +31,18 @@ int runEvalMocmae(const std::vector<std::string>& argv) {
     const std::string name = args.str("name", "MoCMAE");
 
     come::eval::MarkdownTable t2;
-    t2.header = {"Methods", "FID ↓", "MPJPE (mm) ↓", "global MPJPE (mm)"};
+    t2.header = {"Methods", "FID ↓", "MPJPE (mm) ↓", "global MPJPE (mm)", "pelvis path (mm)"};
     t2.rows.push_back({name, come::eval::formatNumber(q.reconstructionFid),
                        come::eval::formatNumber(q.mpjpeMm, 1),
-                       come::eval::formatNumber(q.globalMpjpeMm, 1)});
+                       come::eval::formatNumber(q.globalMpjpeMm, 1),
+                       come::eval::formatNumber(q.pelvisErrorMm, 1)});
     std::string md = "# Motion autoencoder quality\n\nModel `" + args.str("model") + "`, " + split +
                      " split, " + std::to_string(q.clips.size()) + " clips.\n\n";
     md +=
         "## Reconstruction (Table 2)\n\nMPJPE with each frame's joints relative to its pelvis "
         "(the paper's protocol); global MPJPE over world positions adds the drift of the "
-        "integrated root trajectory.\n\n" +
+        "integrated root trajectory; pelvis path is the mean world distance of the pelvis alone "
+        "(the floor of trajectory control without the root path fit).\n\n" +
         come::eval::toMarkdown(t2);
 
     // Content labels (from labels.tsv); clips without one are left out of the clustering.

@@ -42,7 +42,7 @@ int runGenerate(const std::vector<std::string>& argv) {
     }
     const come::cli::Args args(
         rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints",
-               "trajectory", "control-scale", "threads"});
+               "trajectory", "control-scale", "fit-trajectory", "threads"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     if (prompts.empty()) throw come::cli::UsageError("at least one --prompt is needed");
@@ -92,6 +92,9 @@ int runGenerate(const std::vector<std::string>& argv) {
         }
         request.trajectory = std::move(path);
         request.controlScale = static_cast<float>(args.number("control-scale", 1.0));
+        const int64_t fit = args.integer("fit-trajectory", 1);
+        if (fit != 0 && fit != 1) throw come::cli::UsageError("--fit-trajectory must be 0 or 1");
+        request.fitTrajectory = fit == 1;
     }
     const auto clips = generator->generate(request, [&](int step, int total) {
         std::fprintf(stderr, "\rdenoising %d/%d", step, total);
@@ -128,5 +131,5 @@ COME_COMMAND(
     "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
-    "[--control-scale 1]] [--threads N]",
+    "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N]",
     "generate motion clips from text prompts", runGenerate);

@@ -1,0 +1,30 @@
+#pragma once
+// Root path fit: moves a generated clip's root so its pelvis passes exactly through the
+// constrained frames of a trajectory, after decoding. The ControlNet steers the motion itself
+// (speed, turns, gait) but its pelvis still misses by the drift of integrating the decoded
+// per-frame velocities; this closes that gap the way animators warp a clip onto a path
+// (motion warping, Witkin & Popovic 1995): a per-frame offset, exact on constrained frames,
+// linear between them (from zero at the first frame), held after the last. The offset is added
+// to every feature it moves (root height, the heights of the rotation-invariant joint
+// positions, the root and joint velocities), so the clip stays one consistent motion: the
+// skeleton moves rigidly, facing, rotations and foot contacts are unchanged.
+//
+// Frame 0's XZ is the origin in this representation and cannot move: a constraint there only
+// sets the height.
+#include <torch/torch.h>
+
+namespace come::model {
+
+// features (B, T, 263) in real units; frameMask (B, T) bool (each clip a prefix); target
+// (B, T, 3) metres in the clip's global frame; constrained (B, T) bool, only valid frames
+// count. Returns the fitted features (frames past a clip's length untouched); a clip without
+// constrained frames is returned as it was.
+torch::Tensor fitRootPath(const torch::Tensor& features, const torch::Tensor& frameMask,
+                          const torch::Tensor& target, const torch::Tensor& constrained);
+
+// The per-frame offsets (B, T, 3) the fit adds to the pelvis path, from the path before the
+// fit (`pelvis`, as rootPositionsFromFeatures gives it).
+torch::Tensor rootPathOffsets(const torch::Tensor& pelvis, const torch::Tensor& frameMask,
+                              const torch::Tensor& target, const torch::Tensor& constrained);
+
+}  // namespace come::model
