@@ -142,15 +142,20 @@ std::vector<float> features(const come_clip* clip) {
     return out;
 }
 
-std::vector<float> generateOnce(come_model* model, const Spec& s) {
-    const come_generate_params p = paramsFor(s);
+// One job run to its end: its clip (the caller frees it), nullptr after a failed check.
+come_clip* runJob(come_model* model, const come_generate_params& p) {
     come_job* job = nullptr;
     CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
-    if (!job) return {};
+    if (!job) return nullptr;
     CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
     come_clip* clip = nullptr;
     CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
     come_job_free(job);
+    return clip;
+}
+
+std::vector<float> generateOnce(come_model* model, const Spec& s) {
+    come_clip* clip = runJob(model, paramsFor(s));
     if (!clip) return {};
     std::vector<float> out = features(clip);
     come_clip_free(clip);
@@ -159,13 +164,7 @@ std::vector<float> generateOnce(come_model* model, const Spec& s) {
 
 // The joints (frames x 22 x 3) of one job's clip.
 std::vector<float> jointsOf(come_model* model, const come_generate_params& p) {
-    come_job* job = nullptr;
-    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
-    if (!job) return {};
-    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
-    come_clip* clip = nullptr;
-    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
-    come_job_free(job);
+    come_clip* clip = runJob(model, p);
     if (!clip) return {};
     const int64_t n = come_clip_copy_joints(clip, nullptr, 0);
     std::vector<float> out(static_cast<size_t>(std::max<int64_t>(n, 0)));

@@ -5,7 +5,16 @@
 
 #include <string>
 
+#include "come/skeleton/humanml3d.hpp"
+
 namespace come::model::test {
+
+// A feature clip as a (1, T, 263) tensor (a copy).
+inline torch::Tensor featuresAsTensor(const FeatureClip& clip) {
+    return torch::from_blob(const_cast<float*>(clip.values.data()), {1, clip.frames, kFeatureDim},
+                            torch::kFloat)
+        .clone();
+}
 
 // Gives every all-zero parameter (AdaLN-Zero, zero-init heads, ControlNet zero linears) small
 // random values, so outputs and gradients are not trivially zero.

@@ -13,17 +13,12 @@
 #include "come/skeleton/npy.hpp"
 #include "model/root_path_fit.hpp"
 #include "model/root_trajectory.hpp"
+#include "model_test_util.hpp"
 #include "support/shared_dir.hpp"
 
 using namespace come;
 
 namespace {
-
-torch::Tensor asTensor(const FeatureClip& clip) {
-    return torch::from_blob(const_cast<float*>(clip.values.data()), {1, clip.frames, kFeatureDim},
-                            torch::kFloat)
-        .clone();
-}
 
 FeatureClip asClip(const torch::Tensor& t) {
     const auto rows = t[0].contiguous();
@@ -55,7 +50,7 @@ TEST(RootPathFit, DenseFitMovesTheWholeMotionOntoThePath) {
     for (const FeatureClip& clip :
          {readFeatureClip(clipPath), mirrorFeatures(readFeatureClip(clipPath))}) {
         const int frames = clip.frames;
-        const auto features = asTensor(clip);
+        const auto features = model::test::featuresAsTensor(clip);
         const auto pelvis = model::rootPositionsFromFeatures(features);
         const auto target = pathPlusDetour(pelvis, frames);
         const auto all = torch::ones({1, frames}, torch::kBool);
@@ -99,7 +94,7 @@ TEST(RootPathFit, KeyframesAreHitAndTheOffsetIsLinearBetweenThem) {
     const FeatureClip clip = readFeatureClip(clipPath);
     const int frames = clip.frames;
     ASSERT_GT(frames, 60);
-    const auto features = asTensor(clip);
+    const auto features = model::test::featuresAsTensor(clip);
     const auto pelvis = model::rootPositionsFromFeatures(features);
     const auto target = pathPlusDetour(pelvis, frames);
     auto keys = torch::zeros({1, frames}, torch::kBool);
@@ -127,7 +122,7 @@ TEST(RootPathFit, LeavesPaddingAndUnconstrainedClipsAlone) {
     COME_REQUIRE_SHARED(clipPath, "data/humanml3d-reference/new_joint_vecs/012314.npy");
     const FeatureClip clip = readFeatureClip(clipPath);
     const int frames = clip.frames, length = frames - 12;
-    const auto features = asTensor(clip).repeat({2, 1, 1});
+    const auto features = model::test::featuresAsTensor(clip).repeat({2, 1, 1});
     auto valid = torch::ones({2, frames}, torch::kBool);
     valid[0].narrow(0, length, frames - length).fill_(false);
     auto constrained = torch::zeros({2, frames}, torch::kBool);

@@ -6,25 +6,16 @@
 #include "come/skeleton/mirror.hpp"
 #include "come/skeleton/npy.hpp"
 #include "model/root_trajectory.hpp"
+#include "model_test_util.hpp"
 #include "support/shared_dir.hpp"
 
 using namespace come;
-
-namespace {
-
-torch::Tensor asTensor(const FeatureClip& clip) {
-    return torch::from_blob(const_cast<float*>(clip.values.data()), {1, clip.frames, kFeatureDim},
-                            torch::kFloat)
-        .clone();
-}
-
-}  // namespace
 
 TEST(RootTrajectory, MatchesRecoverRootOnReferenceClips) {
     COME_REQUIRE_SHARED(clipPath, "data/humanml3d-reference/new_joint_vecs/012314.npy");
     const FeatureClip a = readFeatureClip(clipPath);
     const FeatureClip b = mirrorFeatures(a);  // turns the other way: exercises the rotation sign
-    const auto positions = model::rootPositionsFromFeatures(torch::cat({asTensor(a), asTensor(b)}));
+    const auto positions = model::rootPositionsFromFeatures(torch::cat({model::test::featuresAsTensor(a), model::test::featuresAsTensor(b)}));
     ASSERT_EQ(positions.sizes(), (std::vector<int64_t>{2, a.frames, 3}));
     double travelled = 0.0;
     for (int c = 0; c < 2; ++c) {
