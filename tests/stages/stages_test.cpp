@@ -156,6 +156,23 @@ TEST(StageConfig, JsonOverridesAndErrors) {
     EXPECT_THROW(
         stages::CcditStageConfig::fromJson(nlohmann::json::parse(R"({"base":"huge"})"), "x"),
         std::runtime_error);
+    const auto control = stages::ControlNetStageConfig::fromJson(
+        nlohmann::json::parse(R"({"base":"tiny","control_target":"decoded"})"), "c.json");
+    EXPECT_EQ(control.controlTarget, "decoded");
+    EXPECT_EQ(stages::ControlNetStageConfig::fromJson(control.toJson(), "round trip").toJson(),
+              control.toJson());
+    EXPECT_EQ(stages::ControlNetStageConfig::byName("tiny").controlTarget, "path");
+    const auto decoder = stages::DecoderStageConfig::fromJson(
+        nlohmann::json::parse(R"({"base":"tiny","root_position_weight":0.5})"), "d.json");
+    EXPECT_DOUBLE_EQ(decoder.rootPositionWeight, 0.5);
+    EXPECT_EQ(stages::DecoderStageConfig::fromJson(decoder.toJson(), "round trip").toJson(),
+              decoder.toJson());
+    EXPECT_THROW(stages::DecoderStageConfig::fromJson(
+                     nlohmann::json::parse(R"({"root_position_weight":-1})"), "d.json"),
+                 std::runtime_error);
+    EXPECT_THROW(stages::ControlNetStageConfig::fromJson(
+                     nlohmann::json::parse(R"({"control_target":"nearest"})"), "c.json"),
+                 std::runtime_error);
     const auto paper = stages::CcditStageConfig::byName("paper");
     EXPECT_EQ(paper.model.width, 512);
     EXPECT_EQ(paper.model.depth, 10);
@@ -400,6 +417,26 @@ TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     request.seed = 11;
     request.steps = 6;
     EXPECT_EQ(Generator::load(tuned)->generate(request)[0].features.frames, 48);
+
+    // root_position_weight adds that weight x the logged pelvis path error to the loss.
+    const double velocityWeight = loadModelDirectory(base).manifest.config.mocmae.velocityWeight;
+    config.rootPositionWeight = 2.0;
+    config.train.steps = 10;
+    o.out = *dir_ / "decoder_pelvis";
+    stages::trainDecoder(config, base, o);
+    std::ifstream log(o.out / "log.jsonl");
+    int logged = 0;
+    for (std::string line; std::getline(log, line);) {
+        const auto j = nlohmann::json::parse(line);
+        if (!j.contains("train")) continue;
+        const auto& t = j["train"];
+        const double expected = t["rec"].get<double>() + velocityWeight * t["vel"].get<double>() +
+                                2.0 * t["pelvis_err_m"].get<double>();
+        EXPECT_NEAR(t["loss"].get<double>(), expected, 1e-4 * expected) << line;
+        EXPECT_GT(t["pelvis_err_m"].get<double>(), 0.0) << line;
+        ++logged;
+    }
+    EXPECT_GT(logged, 0);
 
     // Data normalised differently from the model's is refused, naming both folders.
     const fs::path other = *dir_ / "other_stats";

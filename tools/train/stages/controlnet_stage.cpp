@@ -89,6 +89,7 @@ nlohmann::json ControlNetStageConfig::toJson() const {
             {"model", model::toJson(model)},
             {"train", train.toJson()},
             {"control_loss_weight", controlLossWeight},
+            {"control_target", controlTarget},
             {"dense_fraction", denseFraction},
             {"sparse_fraction", sparseFraction}};
 }
@@ -104,8 +105,8 @@ ControlNetStageConfig ControlNetStageConfig::byName(const std::string& name) {
 ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json,
                                                       const std::string& source) {
     requireKnownKeys(json,
-                     {"stage", "base", "model", "train", "control_loss_weight", "dense_fraction",
-                      "sparse_fraction"},
+                     {"stage", "base", "model", "train", "control_loss_weight", "control_target",
+                      "dense_fraction", "sparse_fraction"},
                      source);
     ControlNetStageConfig c = byName(stageBase(json, "controlnet", source));
     c.model = model::controlNetConfigFromJson(
@@ -125,6 +126,12 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
         return v;
     };
     c.controlLossWeight = number("control_loss_weight", c.controlLossWeight, 0.0, 1e6);
+    if (json.contains("control_target")) {
+        const auto& v = json["control_target"];
+        if (!v.is_string() || (v != "path" && v != "decoded"))
+            throw std::runtime_error(source + ": control_target: must be \"path\" or \"decoded\"");
+        c.controlTarget = v.get<std::string>();
+    }
     c.denseFraction = number("dense_fraction", c.denseFraction, 0.0, 1.0);
     c.sparseFraction = number("sparse_fraction", c.sparseFraction, 0.0, 1.0);
     if (c.denseFraction + c.sparseFraction > 1.0 + 1e-9)
@@ -178,13 +185,18 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
                            const std::function<MaskKind(torch::Generator&)>& kindOf,
                            torch::Device device) {
         const int64_t batch = b.x.size(0), frames = b.x.size(1);
-        torch::Tensor z, latentMask, pelvis;
+        torch::Tensor z, latentMask, pelvis, pelvisTarget;
         {
             torch::NoGradGuard noGrad;
             const auto enc = frozen.mocmae->encode(b.x, b.frameMask);
             latentMask = enc.latentMask;
             z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
             pelvis = model::rootPositionsFromFeatures(b.x * featureStd + featureMean);
+            pelvisTarget = pelvis;
+            if (config.controlTarget == "decoded")
+                pelvisTarget = model::rootPositionsFromFeatures(
+                    frozen.mocmae->decode(enc.mean, latentMask, b.frameMask) * featureStd +
+                    featureMean);
         }
         const DiffusionSample d = drawDiffusion(generatorOf, z, b.captions, ccditConfig, schedule,
                                                 prediction, dropProbability);
@@ -220,13 +232,15 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
         const auto predPelvis = model::rootPositionsFromFeatures(decoded * featureStd.to(device) +
                                                                  featureMean.to(device));
         const auto cm = constrained.to(device).to(torch::kFloat);
-        const auto sq = (predPelvis - pelvis.to(device)).pow(2).sum(-1);
+        const auto sq = (predPelvis - pelvisTarget.to(device)).pow(2).sum(-1);
         const auto controlTerm = (sq * cm).sum() / cm.sum().clamp_min(1.0);
         Losses out;
         out.diffusion = (w * perClip).mean();
         out.control = controlTerm;
         out.total = out.diffusion + config.controlLossWeight * controlTerm;
-        out.pelvisError = ((sq.detach() + 1e-12).sqrt() * cm).sum() / cm.sum().clamp_min(1.0);
+        // Logged against the real path whatever the target: what a user would see.
+        const auto real = (predPelvis.detach() - pelvis.to(device)).pow(2).sum(-1);
+        out.pelvisError = ((real + 1e-12).sqrt() * cm).sum() / cm.sum().clamp_min(1.0);
         return out;
     };
 

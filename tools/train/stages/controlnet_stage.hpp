@@ -5,10 +5,16 @@
 // pelvis path under one of three masks (dense: every frame; sparse: a few random keyframes;
 // end: the last frame only). Loss: the ccDIT's weighted diffusion loss plus
 // controlLossWeight x the squared pelvis error (m^2) on constrained frames of the decoded clean
-// prediction (latent x0 -> MoCMAE decoder -> features -> rootPositionsFromFeatures).
+// prediction (latent x0 -> MoCMAE decoder -> features -> rootPositionsFromFeatures), measured
+// against control_target: "path", the clip's own pelvis path (the control signal itself), or
+// "decoded", the path the decoder gives for the clip's own latent. The decoder drifts from the
+// real path (decimetres over a clip), so against "path" the control loss pulls low-noise
+// predictions off the clean latent the diffusion loss asks for; "decoded" asks for the same
+// latent as the diffusion loss, and the drift that remains is the root path fit's to remove.
 // Writes RUN/weights.safetensors and RUN/model (the input model with the ControlNet added).
 // Configuration: {"base": ..., "model": {ControlNetConfig fields}, "train": {...},
-// "control_loss_weight": 1.0, "dense_fraction": 0.34, "sparse_fraction": 0.33}.
+// "control_loss_weight": 1.0, "control_target": "path", "dense_fraction": 0.34,
+// "sparse_fraction": 0.33}.
 #include <filesystem>
 
 #include "model/config.hpp"
@@ -21,6 +27,7 @@ struct ControlNetStageConfig {
     model::ControlNetConfig model;
     train::TrainConfig train;
     double controlLossWeight = 1.0;
+    std::string controlTarget = "path";  // "path" | "decoded"
     double denseFraction = 0.34;   // the rest after sparse is end-point only
     double sparseFraction = 0.33;
 

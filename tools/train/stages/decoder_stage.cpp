@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "model/mocmae_loss.hpp"
+#include "model/root_trajectory.hpp"
 #include "runtime/model_directory.hpp"
 #include "tensor/module_state.hpp"
 #include "train/stages/model_patch.hpp"
@@ -46,7 +47,10 @@ train::TrainConfig decoderTrainDefaults(const std::string& base) {
 }  // namespace
 
 nlohmann::json DecoderStageConfig::toJson() const {
-    return {{"stage", "decoder"}, {"base", base}, {"train", train.toJson()}};
+    return {{"stage", "decoder"},
+            {"base", base},
+            {"train", train.toJson()},
+            {"root_position_weight", rootPositionWeight}};
 }
 
 DecoderStageConfig DecoderStageConfig::byName(const std::string& name) {
@@ -59,9 +63,16 @@ DecoderStageConfig DecoderStageConfig::byName(const std::string& name) {
 
 DecoderStageConfig DecoderStageConfig::fromJson(const nlohmann::json& json,
                                                 const std::string& source) {
-    requireKnownKeys(json, {"stage", "base", "train"}, source);
+    requireKnownKeys(json, {"stage", "base", "train", "root_position_weight"}, source);
     DecoderStageConfig c = byName(stageBase(json, "decoder", source));
     c.train = mergedTrainConfig(c.train, json, source);
+    if (json.contains("root_position_weight")) {
+        const auto& w = json["root_position_weight"];
+        if (!w.is_number() || !(w.get<double>() >= 0.0 && w.get<double>() <= 1e3))
+            throw std::runtime_error(source +
+                                     ": root_position_weight: must be a number in [0, 1000]");
+        c.rootPositionWeight = w.get<double>();
+    }
     return c;
 }
 
@@ -91,8 +102,10 @@ StageResult trainDecoder(const DecoderStageConfig& configIn, const fs::path& mod
     trainer.setStageConfig(stage);
     trainer.setDatasetSize(data.size());
 
+    const auto featureMean = torch::tensor(data.stats.mean).view({1, 1, kFeatureDim});
+    const auto featureStd = torch::tensor(data.stats.std).view({1, 1, kFeatureDim});
     struct Reconstruction {
-        torch::Tensor total, features, velocity;
+        torch::Tensor total, features, velocity, pelvisError;
     };
     auto reconstruct = [&](const MotionBatch& b, torch::Device device) {
         const auto x = b.x.to(device);
@@ -108,29 +121,43 @@ StageResult trainDecoder(const DecoderStageConfig& configIn, const fs::path& mod
         r.features = model::maskedSmoothL1(x, rec, mask, mc.smoothL1Beta);
         r.velocity = model::maskedVelocitySmoothL1(x, rec, mask, mc.smoothL1Beta);
         r.total = r.features + mc.velocityWeight * r.velocity;
+        // The pelvis path the features integrate to (metres): per-frame velocities that are each
+        // nearly right can still drift far over a clip, which is what trajectory control sees.
+        const auto fm = featureMean.to(device), fs = featureStd.to(device);
+        const auto path = model::rootPositionsFromFeatures(rec * fs + fm);
+        const auto truth = model::rootPositionsFromFeatures(x * fs + fm);
+        const auto frames = mask.to(rec.scalar_type());
+        r.pelvisError = ((path - truth).pow(2).sum(-1).add(1e-12).sqrt() * frames).sum() /
+                        frames.sum().clamp_min(1.0);
+        if (config.rootPositionWeight > 0.0)
+            r.total = r.total + config.rootPositionWeight * r.pelvisError;
         return r;
     };
     trainer.onStep([&](train::StepContext& ctx) {
         const MotionBatch b = trainingBatch(data, ctx.indices, ctx.seed, ctx.step, ctx.shardBegin,
                                             maxFrames, multiple);
         const Reconstruction r = reconstruct(b, ctx.device);
-        return train::Losses{
-            {"loss", r.total}, {"rec", r.features.detach()}, {"vel", r.velocity.detach()}};
+        return train::Losses{{"loss", r.total},
+                             {"rec", r.features.detach()},
+                             {"vel", r.velocity.detach()},
+                             {"pelvis_err_m", r.pelvisError.detach()}};
     });
     if (val) {
         trainer.onValidate([&](const train::ValContext& ctx) {
             torch::NoGradGuard noGrad;
-            double loss = 0.0;
+            double loss = 0.0, pelvis = 0.0;
             int64_t batches = 0;
             for (int64_t begin = 0; begin < val->size(); begin += 32) {
                 std::vector<int64_t> idx;
                 for (int64_t i = begin; i < std::min(val->size(), begin + 32); ++i)
                     idx.push_back(i);
-                loss += reconstruct(evaluationBatch(*val, idx, maxFrames, multiple), ctx.device)
-                            .total.item<double>();
+                const Reconstruction r =
+                    reconstruct(evaluationBatch(*val, idx, maxFrames, multiple), ctx.device);
+                loss += r.total.item<double>();
+                pelvis += r.pelvisError.item<double>();
                 ++batches;
             }
-            return train::Values{{"loss", loss / batches}};
+            return train::Values{{"loss", loss / batches}, {"pelvis_err_m", pelvis / batches}};
         });
     }
     StageResult result;

@@ -4,10 +4,13 @@
 // in (the encoder does not change), so a model whose autoencoder stopped short of converging
 // can be given a better decoder afterwards without retraining the diffusion stages. Each step
 // encodes real clips (posterior mean, no masking), decodes them and minimises the MoCMAE
-// reconstruction loss (SmoothL1 on features + alpha x SmoothL1 on frame differences).
+// reconstruction loss (SmoothL1 on features + alpha x SmoothL1 on frame differences), plus,
+// with root_position_weight > 0, that weight x the mean distance (metres) between the pelvis
+// paths the decoded and the real features integrate to (lower drift, at some pose error: the
+// default model's card measures both).
 // Writes RUN/weights.safetensors (the whole MoCMAE, EMA) and RUN/model (the input model with
 // that MoCMAE, stored as the input stored it).
-// Configuration: {"base": ..., "train": {...}}.
+// Configuration: {"base": ..., "train": {...}, "root_position_weight": 0}.
 #include <filesystem>
 
 #include "train/stages/mocmae_stage.hpp"
@@ -17,6 +20,7 @@ namespace come::stages {
 struct DecoderStageConfig {
     std::string base = "embedded";
     train::TrainConfig train;
+    double rootPositionWeight = 0.0;
 
     nlohmann::json toJson() const;
     static DecoderStageConfig fromJson(const nlohmann::json& json, const std::string& source);
