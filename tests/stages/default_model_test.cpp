@@ -81,10 +81,10 @@ TEST_F(DefaultModel, ReportsUnknownWords) {
 }
 
 // The shipped ControlNet acts on the clip, deterministically by seed, and with the root path fit
-// (the default) the pelvis follows the path exactly. The ControlNet's own path does not (at this
-// training budget its sampled error is larger than without control: the model card's Table 6),
-// so that error is printed, not asserted; the stage test (tests/stages/stages_test.cpp) checks
-// that ControlNet training lowers the pelvis error.
+// (the default) the pelvis follows the path exactly. The ControlNet's own path does not reach it
+// (the model card's Table 6: 0.42 m off on average with dense control, 0.54 m without, at this
+// training budget), so that error is printed, not asserted; the stage test
+// (tests/stages/stages_test.cpp) checks that ControlNet training lowers the pelvis error.
 TEST_F(DefaultModel, ControlNetActsOnTheClipAndTheFitFollowsThePath) {
     ASSERT_TRUE(generator_->hasControlNet());
     // Walk 3 m forward (+Z) in 6 s at pelvis height 0.95 m.
