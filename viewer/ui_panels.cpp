@@ -115,7 +115,7 @@ void App::promptPanel(int, int height) {
         ImGui::Checkbox("fit the path exactly", &fitTrajectory_);
         if (ImGui::IsItemHovered())
             ImGui::SetTooltip(
-                "warp the generated root onto the path after decoding;\n"
+                "move the generated root onto the path over the ground after decoding;\n"
                 "off: the ControlNet's own path (drifts by decimetres)");
     }
     if (!control)

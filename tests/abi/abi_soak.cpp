@@ -514,13 +514,13 @@ void trajectoryFit(come_model* model) {
         if (joints.size() != size_t(frames) * 66) return 1e9f;
         float worst = 0.0f;
         for (int f = 0; f < frames; ++f)
-            for (int k = 0; k < 3; ++k)
+            for (int k : {0, 2})  // the fit meets x and z; heights are the motion's own
                 worst =
                     std::max(worst, std::abs(joints[size_t(f) * 66 + k] - xyz[size_t(3 * f + k)]));
         return worst;
     };
     const auto exact = jointsOf(model, p);
-    CHECK(pelvisError(exact) < 1e-3f, "exact: pelvis off the path by %.4f m", pelvisError(exact));
+    CHECK(pelvisError(exact) < 1e-4f, "exact: pelvis off the path by %.4f m", pelvisError(exact));
     std::fill(mask.begin(), mask.end(), uint8_t{255});
     CHECK(sameBytes(jointsOf(model, p), exact), "mask value 255 is not treated as exact");
     std::fill(mask.begin(), mask.end(), uint8_t{COME_TRAJECTORY_GUIDE});

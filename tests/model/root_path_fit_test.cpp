@@ -1,7 +1,8 @@
-// The root path fit on a real reference clip: the fitted clip is the same motion moved by the
-// offsets (every joint, every frame), its pelvis passes exactly through the constraints, and
-// its velocity columns are those of the moved joints (checked with the skeleton library's own
-// root rotations, not the fit's trigonometry).
+// The root path fit on a real reference clip: the fitted clip is the same motion moved over the
+// ground by the offsets (every joint, every frame), its pelvis passes exactly through the
+// constraints in x and z, heights stay the motion's own, and its velocity columns are those of
+// the moved joints (checked with the skeleton library's own root rotations, not the fit's
+// trigonometry).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,17 +29,18 @@ FeatureClip asClip(const torch::Tensor& t) {
     return clip;
 }
 
-// A smooth detour that starts at zero (frame 0's XZ cannot move).
+// A smooth horizontal detour that starts at zero (frame 0 stays at the origin).
 glm::vec3 detour(int frame, int frames) {
     const float u = float(frame) / float(frames - 1);
-    return {0.6f * std::sin(3.0f * u), 0.08f * u, -0.9f * u * u};
+    return {0.6f * std::sin(3.0f * u), 0.0f, -0.9f * u * u};
 }
 
-torch::Tensor pathPlusDetour(const torch::Tensor& pelvis, int frames) {
+// The pelvis path moved by the detour, its heights raised by `lift` (which the fit ignores).
+torch::Tensor pathPlusDetour(const torch::Tensor& pelvis, int frames, float lift = 0.0f) {
     auto target = pelvis.clone();
     for (int f = 0; f < frames; ++f) {
         const glm::vec3 d = detour(f, frames);
-        target[0][f] += torch::tensor({d.x, d.y, d.z});
+        target[0][f] += torch::tensor({d.x, lift, d.z});
     }
     return target;
 }
@@ -52,7 +54,7 @@ TEST(RootPathFit, DenseFitMovesTheWholeMotionOntoThePath) {
         const int frames = clip.frames;
         const auto features = model::test::featuresAsTensor(clip);
         const auto pelvis = model::rootPositionsFromFeatures(features);
-        const auto target = pathPlusDetour(pelvis, frames);
+        const auto target = pathPlusDetour(pelvis, frames, 0.3f);
         const auto all = torch::ones({1, frames}, torch::kBool);
         const FeatureClip fitted = asClip(model::fitRootPath(features, all, target, all));
 
@@ -77,11 +79,11 @@ TEST(RootPathFit, DenseFitMovesTheWholeMotionOntoThePath) {
                         << "frame " << f << " joint " << j << " axis " << k;
                 }
         }
-        // Facing, rotations and contacts are the motion's own.
+        // Facing, heights, poses, rotations and contacts are the motion's own.
         for (int f = 0; f < frames; ++f) {
             EXPECT_EQ(fitted.frame(f)[columns::kRootAngularVelocity],
                       clip.frame(f)[columns::kRootAngularVelocity]);
-            for (int c = columns::kJointRotations; c < columns::kJointVelocities; ++c)
+            for (int c = columns::kRootHeight; c < columns::kJointVelocities; ++c)
                 ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
             for (int c = columns::kFootContacts; c < kFeatureDim; ++c)
                 ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
@@ -105,7 +107,7 @@ TEST(RootPathFit, KeyframesAreHitAndTheOffsetIsLinearBetweenThem) {
     const auto fitted = model::fitRootPath(features, valid, target, keys);
     const auto path = model::rootPositionsFromFeatures(fitted);
     for (int f : {k1, k2})
-        for (int d = 0; d < 3; ++d)
+        for (int d : {0, 2})
             EXPECT_NEAR(path[0][f][d].item<float>(), target[0][f][d].item<float>(), 1e-4);
     const auto offset = path - pelvis;
     for (int d = 0; d < 3; ++d) {
@@ -134,7 +136,8 @@ TEST(RootPathFit, LeavesPaddingAndUnconstrainedClipsAlone) {
                              features[0].narrow(0, length, frames - length)));
     const auto path = model::rootPositionsFromFeatures(fitted.narrow(0, 0, 1).narrow(1, 0, length));
     EXPECT_NEAR(path[0][length - 1][0].item<float>(), 0.5f, 1e-4);
-    EXPECT_NEAR(path[0][0][1].item<float>(), 0.5f, 1e-4) << "frame 0's height is constrained";
+    EXPECT_NEAR(path[0][length - 1][2].item<float>(), 0.5f, 1e-4);
+    EXPECT_EQ(path[0][0][0].item<float>(), 0.0f) << "frame 0 stays at the origin";
     EXPECT_THROW(model::fitRootPath(features, valid.narrow(1, 0, 5), target, constrained),
                  std::invalid_argument);
     EXPECT_THROW(model::fitRootPath(features.select(2, 0), valid, target, constrained),

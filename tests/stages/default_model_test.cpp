@@ -114,10 +114,13 @@ TEST_F(DefaultModel, ControlNetActsOnTheClipAndTheFitFollowsThePath) {
     EXPECT_GT(change, 1e-3) << "the trajectory did not change the clip";
     request.fitTrajectory = true;
     const auto fitted = generator_->generate(request);
-    EXPECT_LT(pelvisError(fitted[0], path), 1e-4);
+    for (int t = 0; t < frames; ++t) {  // on the path over the ground; heights are the motion's
+        const glm::vec3 d = fitted[0].joints.at(t, 0) - path.positions[size_t(t)];
+        ASSERT_LT(std::hypot(d.x, d.z), 1e-4) << "frame " << t;
+    }
     std::printf(
         "pelvis error to a 3 m straight path: %.3f m without control, %.3f m with the "
-        "ControlNet alone, %.5f m with the root path fit\n",
+        "ControlNet alone, %.3f m with the root path fit (height only)\n",
         pelvisError(plain[0], path), pelvisError(controlled[0], path),
         pelvisError(fitted[0], path));
 }

@@ -4,6 +4,7 @@
 // clips of the requested length, and `come generate` writes the same clip.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -571,11 +572,14 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
         "%.3f m\n",
         before, after, pelvisError(atInit[0], path), pelvisError(trained[0], path));
     EXPECT_LT(after, 0.8 * before);
-    // With the root path fit (the default) the pelvis is on the path, frame 0 (at the origin,
-    // as the path is) included; only the root moved.
+    // With the root path fit (the default) the pelvis is on the path over the ground, frame 0
+    // (at the origin, as the path is) included; only the root moved.
     request.fitTrajectory = true;
     const auto fitted = Generator::load(o.out / "model")->generate(request);
-    EXPECT_LT(pelvisError(fitted[0], path), 1e-4);
+    for (int t = 0; t < fitted[0].joints.frames; ++t) {
+        const glm::vec3 d = fitted[0].joints.at(t, 0) - path.positions[size_t(t)];
+        ASSERT_LT(std::hypot(d.x, d.z), 1e-4) << "frame " << t;
+    }
     for (int t = 0; t < fitted[0].features.frames; ++t)
         for (int c = columns::kJointRotations; c < columns::kJointVelocities; ++c)
             ASSERT_EQ(fitted[0].features.frame(t)[c], trained[0].features.frame(t)[c]);

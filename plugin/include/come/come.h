@@ -85,9 +85,10 @@ typedef struct come_generate_params {
     uint64_t seed;         /* same seed, same parameters, same model: same clip */
     /* Optional pelvis trajectory for COME-ControlNet: trajectory_frames frames at 20 fps of
      * x, y, z in the clip's global frame (metres); trajectory_mask[i] != 0 marks frame i as
-     * constrained: COME_TRAJECTORY_GUIDE frames only steer the ControlNet, every other non-zero
-     * value (COME_TRAJECTORY_EXACT) is also met exactly (the root is warped onto it after
-     * decoding; frame 0's x and z stay at the origin). NULL / 0 frames: no control. */
+     * constrained: COME_TRAJECTORY_GUIDE frames only steer the ControlNet; every other non-zero
+     * value (COME_TRAJECTORY_EXACT) is also met exactly in x and z (the root is moved over the
+     * ground onto it after decoding; heights stay the motion's own, frame 0 stays at the
+     * origin). NULL / 0 frames: no control. */
     const float* trajectory_xyz;
     const uint8_t* trajectory_mask;
     int32_t trajectory_frames;

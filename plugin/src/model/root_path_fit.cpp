@@ -47,34 +47,28 @@ torch::Tensor rootPathOffsets(const torch::Tensor& pelvis, const torch::Tensor& 
     for (int64_t b = 0; b < batch; ++b) {
         int64_t length = 0;
         while (length < frames && va[b][length]) ++length;
-        // Anchors: frame 0 (XZ fixed at the origin) and every constrained frame.
+        // Anchors: frame 0 (at the origin, where it stays) and every later constrained frame.
         struct Anchor {
             int64_t frame;
-            float offset[3];
+            float x, z;
         };
-        std::vector<Anchor> anchors;
-        Anchor first{0, {0.0f, 0.0f, 0.0f}};
-        if (length > 0 && fa[b][0]) first.offset[1] = qa[b][0][1] - pa[b][0][1];
-        anchors.push_back(first);
-        bool any = length > 0 && fa[b][0];
-        for (int64_t f = 1; f < length; ++f) {
-            if (!fa[b][f]) continue;
-            anchors.push_back({f,
-                               {qa[b][f][0] - pa[b][f][0], qa[b][f][1] - pa[b][f][1],
-                                qa[b][f][2] - pa[b][f][2]}});
-            any = true;
-        }
-        if (!any) continue;
+        std::vector<Anchor> anchors{{0, 0.0f, 0.0f}};
+        for (int64_t f = 1; f < length; ++f)
+            if (fa[b][f])
+                anchors.push_back({f, qa[b][f][0] - pa[b][f][0], qa[b][f][2] - pa[b][f][2]});
+        if (anchors.size() == 1) continue;
         for (size_t k = 0; k + 1 < anchors.size(); ++k) {
             const Anchor &a = anchors[k], &n = anchors[k + 1];
             for (int64_t f = a.frame; f < n.frame; ++f) {
                 const float w = float(f - a.frame) / float(n.frame - a.frame);
-                for (int d = 0; d < 3; ++d)
-                    oa[b][f][d] = a.offset[d] + w * (n.offset[d] - a.offset[d]);
+                oa[b][f][0] = a.x + w * (n.x - a.x);
+                oa[b][f][2] = a.z + w * (n.z - a.z);
             }
         }
-        for (int64_t f = anchors.back().frame; f < length; ++f)
-            for (int d = 0; d < 3; ++d) oa[b][f][d] = anchors.back().offset[d];
+        for (int64_t f = anchors.back().frame; f < length; ++f) {
+            oa[b][f][0] = anchors.back().x;
+            oa[b][f][2] = anchors.back().z;
+        }
     }
     return offsets.to(pelvis.device(), pelvis.scalar_type());
 }
@@ -103,24 +97,21 @@ torch::Tensor fitRootPath(const torch::Tensor& features, const torch::Tensor& fr
                        2.0;
     const auto thetaNext =
         torch::cat({theta.narrow(1, 1, frames - 1), theta.narrow(1, frames - 1, 1)}, 1);
-    const auto dx = delta.select(2, 0), dy = delta.select(2, 1), dz = delta.select(2, 2);
+    const auto dx = delta.select(2, 0), dz = delta.select(2, 2);
 
     auto out = features.clone();
     // Root: the velocity stored at frame t moves the pelvis from t to t + 1 in frame t + 1's
-    // heading; the height is absolute.
+    // heading.
     const auto [rootX, rootZ] = toLocal(dx, dz, thetaNext);
     out.select(2, col::kRootLinearVelocity) += rootX;
     out.select(2, col::kRootLinearVelocity + 1) += rootZ;
-    out.select(2, col::kRootHeight) += offsets.select(2, 1);
-    // Every joint moves with the root: heights of the rotation-invariant positions, and the
-    // joint velocities (frame t's heading).
+    // Every joint moves with the root: the joint velocities, in frame t's heading (the
+    // rotation-invariant positions are relative to the root and do not change).
     const auto [jointX, jointZ] = toLocal(dx, dz, theta);
     for (int j = 0; j < kNumJoints; ++j) {
         const int v = col::kJointVelocities + 3 * j;
         out.select(2, v) += jointX;
-        out.select(2, v + 1) += dy;
         out.select(2, v + 2) += jointZ;
-        if (j > 0) out.select(2, col::kJointPositions + 3 * (j - 1) + 1) += offsets.select(2, 1);
     }
     return out;
 }

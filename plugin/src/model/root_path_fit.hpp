@@ -1,16 +1,16 @@
 #pragma once
-// Root path fit: moves a generated clip's root so its pelvis passes exactly through the
-// constrained frames of a trajectory, after decoding. The ControlNet steers the motion itself
-// (speed, turns, gait) but its pelvis still misses by the drift of integrating the decoded
-// per-frame velocities; this closes that gap the way animators warp a clip onto a path
-// (motion warping, Witkin & Popovic 1995): a per-frame offset, exact on constrained frames,
-// linear between them (from zero at the first frame), held after the last. The offset is added
-// to every feature it moves (root height, the heights of the rotation-invariant joint
-// positions, the root and joint velocities), so the clip stays one consistent motion: the
-// skeleton moves rigidly, facing, rotations and foot contacts are unchanged.
+// Root path fit: moves a generated clip's root over the ground so its pelvis passes exactly
+// through the constrained frames of a trajectory (x and z), after decoding. The ControlNet
+// steers the motion itself (speed, turns, gait) but its pelvis still misses by the drift of
+// integrating the decoded per-frame velocities; this closes that gap the way animators warp a
+// clip onto a path (motion warping, Witkin & Popovic 1995): a horizontal per-frame offset, exact
+// on constrained frames, linear between them (from zero at the first frame), held after the
+// last. It is added to the features it moves (the root and joint velocities), so the clip stays
+// one consistent motion: the skeleton moves rigidly over the ground; heights (and so floor
+// contact), facing, rotations and foot contacts are the motion's own. A trajectory's heights
+// only steer the ControlNet: a path drawn at one pelvis height does not flatten a walk's bob.
 //
-// Frame 0's XZ is the origin in this representation and cannot move: a constraint there only
-// sets the height.
+// Frame 0 is at the origin in this representation and stays there.
 #include <torch/torch.h>
 
 namespace come::model {
@@ -22,8 +22,8 @@ namespace come::model {
 torch::Tensor fitRootPath(const torch::Tensor& features, const torch::Tensor& frameMask,
                           const torch::Tensor& target, const torch::Tensor& constrained);
 
-// The per-frame offsets (B, T, 3) the fit adds to the pelvis path, from the path before the
-// fit (`pelvis`, as rootPositionsFromFeatures gives it).
+// The per-frame offsets (B, T, 3; Y is zero) the fit adds to the pelvis path, from the path
+// before the fit (`pelvis`, as rootPositionsFromFeatures gives it).
 torch::Tensor rootPathOffsets(const torch::Tensor& pelvis, const torch::Tensor& frameMask,
                               const torch::Tensor& target, const torch::Tensor& constrained);
 

@@ -26,9 +26,9 @@ inline constexpr SamplerChoice kDefaultSampler = SamplerChoice::kDpmppOde;
 
 // A pelvis trajectory at 20 fps in the clip's global frame (metres). `mask[i] != 0` marks frame i
 // as constrained; the values of unconstrained frames are ignored (zero is a valid position).
-// Every constrained frame steers the ControlNet; kTrajectoryExact frames are also met exactly
-// when the request fits the trajectory (the root path fit after decoding), kTrajectoryGuide
-// frames never are.
+// Every constrained frame steers the ControlNet; kTrajectoryExact frames are also met exactly in
+// x and z when the request fits the trajectory (the root path fit after decoding: heights stay
+// the motion's own), kTrajectoryGuide frames never are.
 inline constexpr uint8_t kTrajectoryExact = 1;
 inline constexpr uint8_t kTrajectoryGuide = 2;
 struct PelvisTrajectory {
@@ -46,8 +46,9 @@ struct GenerationRequest {
     int samplesPerPrompt = 1;
     std::optional<PelvisTrajectory> trajectory;  // needs a model with a ControlNet
     float controlScale = 1.0f;
-    // With a trajectory: after decoding, warp the root so the pelvis passes exactly through the
-    // kTrajectoryExact frames (false: the ControlNet's own path, which drifts by decimetres).
+    // With a trajectory: after decoding, move the root over the ground so the pelvis passes
+    // exactly through the kTrajectoryExact frames in x and z (false: the ControlNet's own path,
+    // which drifts by decimetres).
     bool fitTrajectory = true;
 };
 

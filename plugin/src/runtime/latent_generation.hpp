@@ -30,7 +30,7 @@ struct LatentBatchRequest {
     // Optional control: (B, T, 3) pelvis positions and (B, T) constrained flags at the frame rate.
     torch::Tensor controlPositions, controlMask;
     float controlScale = 1.0f;
-    // Optional (B, T) bool: the constrained frames the decoded root is warped onto
+    // Optional (B, T) bool: the constrained frames the decoded root is moved onto in x and z
     // (model/root_path_fit); undefined: the ControlNet's own path.
     torch::Tensor fitMask;
 };
