@@ -26,6 +26,8 @@ void TrajectoryTool::addPoint(const glm::vec3& ground, float time) {
         return;
     }
     if (points_.size() >= kMaxPoints) return;
+    if (points_.empty() && glm::length(p.position) >= 0.05f)
+        points_.push_back(Point{glm::vec3(0.0f), 0.0f});
     if (!points_.empty() && glm::length(points_.back().position - p.position) < 0.05f) return;
     points_.push_back(p);
 }

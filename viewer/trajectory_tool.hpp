@@ -25,8 +25,10 @@ class TrajectoryTool {
     const std::vector<Point>& points() const { return points_; }
     bool empty() const { return points_.empty(); }
     void clear() { points_.clear(); }
-    // Stroke: appends when the point is at least 5 cm from the last one. Keyframes: adds or
-    // replaces the keyframe at `time`. Points past kMaxPoints are ignored.
+    // Stroke: appends when the point is at least 5 cm from the last one; a stroke begun away
+    // from the origin starts there first (the clip's first frame is at the origin, so the path
+    // leads from the character to the stroke). Keyframes: adds or replaces the keyframe at
+    // `time`. Points past kMaxPoints are ignored.
     void addPoint(const glm::vec3& ground, float time);
     void removeLast();
     // Moves the point nearest to `ground` (within `radius`) there; false when none is near.

@@ -11,3 +11,9 @@ come_add_test(NAME test_viewer LABEL gl
     NO_LEAK_CHECK)
 target_include_directories(test_viewer PRIVATE ${PROJECT_SOURCE_DIR}/viewer)
 add_dependencies(test_viewer come_viewer)
+# The trajectory tool alone (no window): what strokes and keyframes ask the generator for.
+come_add_test(NAME test_trajectory_tool LABEL unit
+    SOURCES trajectory_tool_test.cpp ${PROJECT_SOURCE_DIR}/viewer/trajectory_tool.cpp
+    LIBS come_skeleton)
+target_include_directories(test_trajectory_tool PRIVATE ${PROJECT_SOURCE_DIR}/viewer
+    ${PROJECT_SOURCE_DIR}/plugin/src)
