@@ -120,11 +120,13 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
                              {1, frames, kFeatureDim}, torch::kFloat);
         auto target = torch::zeros({1, frames, 3});
         auto constrained = torch::zeros({1, frames}, torch::kBool);
+        auto targetAt = target.accessor<float, 3>();
+        auto constrainedAt = constrained.accessor<bool, 2>();
         for (int f = 0; f < frames; ++f) {
             if (!cases[i].constrained[size_t(f)]) continue;
             const glm::vec3& p = cases[i].pelvis[size_t(f)];
-            target[0][f] = torch::tensor({p.x, p.y, p.z});
-            constrained[0][f] = true;
+            for (int k = 0; k < 3; ++k) targetAt[0][f][k] = p[k];
+            constrainedAt[0][f] = true;
         }
         const auto fitted = model::fitRootPath(features, torch::ones({1, frames}, torch::kBool),
                                                target, constrained)

@@ -89,12 +89,7 @@ torch::Tensor fitRootPath(const torch::Tensor& features, const torch::Tensor& fr
     const auto step = (offsets.narrow(1, 1, frames - 1) - offsets.narrow(1, 0, frames - 1)) * pair;
     const auto zeros = torch::zeros({features.size(0), 1, 3}, features.options());
     const auto delta = torch::cat({step, zeros}, 1);  // frame t: offset(t + 1) - offset(t)
-    // Yaw of each frame, as rootPositionsFromFeatures integrates it.
-    const auto yawVelocity = features.select(2, col::kRootAngularVelocity);
-    const auto theta = torch::cat({torch::zeros({features.size(0), 1}, features.options()),
-                                   yawVelocity.narrow(1, 0, frames - 1).cumsum(1)},
-                                  1) *
-                       2.0;
+    const auto theta = rootYawFromFeatures(features);
     const auto thetaNext =
         torch::cat({theta.narrow(1, 1, frames - 1), theta.narrow(1, frames - 1, 1)}, 1);
     const auto dx = delta.select(2, 0), dz = delta.select(2, 2);

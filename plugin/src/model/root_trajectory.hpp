@@ -11,4 +11,8 @@ namespace come::model {
 // global frame (first frame at the origin, facing +Z).
 torch::Tensor rootPositionsFromFeatures(const torch::Tensor& features);
 
+// The root's yaw (B, T) in radians, as rootPositionsFromFeatures integrates it: frame t's step
+// is the previous frame's local velocity rotated by -yaw[t] about +Y.
+torch::Tensor rootYawFromFeatures(const torch::Tensor& features);
+
 }  // namespace come::model

@@ -20,6 +20,15 @@ std::pair<torch::Tensor, torch::Tensor> padWords(const torch::Tensor& words,
             torch::cat({mask, torch::zeros({mask.size(0), extra}, mask.options())}, 1)};
 }
 
+// (B, T, ...) per-frame values cut or zero-padded to `frames` frames.
+torch::Tensor toFrames(const torch::Tensor& perFrame, int64_t frames) {
+    const int64_t extra = frames - perFrame.size(1);
+    if (extra <= 0) return perFrame.narrow(1, 0, frames);
+    auto shape = perFrame.sizes().vec();
+    shape[1] = extra;
+    return torch::cat({perFrame, torch::zeros(shape, perFrame.options())}, 1);
+}
+
 torch::Tensor lengthMask(const std::vector<int>& lengths, int64_t maxLength) {
     auto mask = torch::zeros({static_cast<int64_t>(lengths.size()), maxLength}, torch::kBool);
     for (size_t i = 0; i < lengths.size(); ++i)
@@ -100,22 +109,9 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     torch::Tensor control2, positions, constrained, fitted;
     if (request.controlPositions.defined()) {
         if (!model.controlnet) throw std::invalid_argument("this model has no ControlNet");
-        positions = request.controlPositions;
-        constrained = request.controlMask;
-        if (positions.size(1) < maxFrames) {
-            const int64_t extra = maxFrames - positions.size(1);
-            positions = torch::cat({positions, torch::zeros({batch, extra, 3})}, 1);
-            constrained = torch::cat({constrained, torch::zeros({batch, extra}, torch::kBool)}, 1);
-        }
-        positions = positions.narrow(1, 0, maxFrames);
-        constrained = constrained.narrow(1, 0, maxFrames) & frameMask;
-        if (request.fitMask.defined()) {
-            fitted = request.fitMask;
-            if (fitted.size(1) < maxFrames)
-                fitted = torch::cat(
-                    {fitted, torch::zeros({batch, maxFrames - fitted.size(1)}, torch::kBool)}, 1);
-            fitted = fitted.narrow(1, 0, maxFrames) & constrained;
-        }
+        positions = toFrames(request.controlPositions, maxFrames);
+        constrained = toFrames(request.controlMask, maxFrames) & frameMask;
+        if (request.fitMask.defined()) fitted = toFrames(request.fitMask, maxFrames) & constrained;
         const torch::Tensor signal = model::makeControlSignal(positions, constrained);
         control2 = torch::cat({signal, signal}, 0);
     }
