@@ -174,6 +174,17 @@ TEST(StageConfig, JsonOverridesAndErrors) {
     EXPECT_THROW(stages::ControlNetStageConfig::fromJson(
                      nlohmann::json::parse(R"({"control_target":"nearest"})"), "c.json"),
                  std::runtime_error);
+    const auto balanced = stages::CcditStageConfig::fromJson(
+        nlohmann::json::parse(R"({"base":"tiny","balance":{"by":"content","power":0.5}})"),
+        "b.json");
+    EXPECT_EQ(balanced.balance.by, "content");
+    EXPECT_DOUBLE_EQ(balanced.balance.power, 0.5);
+    EXPECT_EQ(stages::CcditStageConfig::fromJson(balanced.toJson(), "round trip").toJson(),
+              balanced.toJson());
+    EXPECT_FALSE(stages::CcditStageConfig::byName("tiny").balance.enabled());
+    EXPECT_THROW(stages::ControlNetStageConfig::fromJson(
+                     nlohmann::json::parse(R"({"balance":{"by":"mood"}})"), "c.json"),
+                 std::runtime_error);
     const auto paper = stages::CcditStageConfig::byName("paper");
     EXPECT_EQ(paper.model.width, 512);
     EXPECT_EQ(paper.model.depth, 10);

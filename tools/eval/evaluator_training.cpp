@@ -1,5 +1,6 @@
 #include "eval/evaluator_training.hpp"
 
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 
@@ -82,9 +83,19 @@ EvaluatorTrainingResult trainEvaluator(const std::vector<const DatasetItem*>& tr
                                computeNormalizationStats(allClips));
 
     train::Trainer trainer(options.train, *evaluator.model(), runDir);
-    trainer.setDatasetSize(static_cast<int64_t>(trainItems.size()));
+    std::vector<std::string> contents, styles;
+    for (const DatasetItem* item : trainItems) {
+        contents.push_back(item->content);
+        styles.push_back(item->style);
+    }
+    const auto weights =
+        train::balancedSampleWeights(options.balance, contents, styles, "evaluator training data");
+    const std::string report = train::balanceReport(options.balance, contents, styles, weights);
+    if (!report.empty()) std::fprintf(stderr, "%s", report.c_str());
+    trainer.setDatasetSize(static_cast<int64_t>(trainItems.size()), weights);
     nlohmann::json stage = {{"stage", "evaluator"},
-                            {"model", evaluator.model()->config().toJson()}};
+                            {"model", evaluator.model()->config().toJson()},
+                            {"balance", options.balance.toJson()}};
     trainer.setStageConfig(stage);
     trainer.onStep([&](train::StepContext& ctx) {
         std::vector<FeatureClip> crops;

@@ -11,6 +11,7 @@
 
 #include "come/skeleton/dataset.hpp"
 #include "eval/evaluator.hpp"
+#include "train/class_balance.hpp"
 #include "train/train_config.hpp"
 
 namespace come::eval {
@@ -29,6 +30,7 @@ EvaluatorQuality evaluatorQuality(TrainedEvaluator& evaluator,
 struct EvaluatorTrainingOptions {
     train::TrainConfig train;  // steps, batch, lr, ...
     EvaluatorConfig model;     // vocabulary sizes are filled in from the data
+    train::BalanceConfig balance;  // class-balanced sampling of the clips (off by default)
     bool resume = false;
 };
 

@@ -144,7 +144,7 @@ void Trainer::setUp(const RunOptions& options) {
     if (params_.empty())
         throw std::runtime_error("training: the model has no trainable parameters");
     optimizer_ = makeAdamW(params_, config_.adamW());
-    if (datasetSize_ > 0) sampler_ = BatchSampler(datasetSize_, config_.seed);
+    if (datasetSize_ > 0) sampler_ = BatchSampler(datasetSize_, config_.seed, sampleWeights_);
 
     CheckpointStore store(runDir_ / "checkpoints", config_.keepCheckpoints);
     if (dist_->isMain()) {

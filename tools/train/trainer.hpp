@@ -94,8 +94,12 @@ class Trainer {
     void onStep(StepFn fn) { step_ = std::move(fn); }
     void onValidate(ValidateFn fn) { validate_ = std::move(fn); }
     // Enables the built-in sampler: each step's global batch is drawn from an epoch-shuffled
-    // permutation of [0, n), and StepContext::indices holds this process's share.
-    void setDatasetSize(int64_t n) { datasetSize_ = n; }
+    // permutation of [0, n), and StepContext::indices holds this process's share. With
+    // `weights` (one per item), epochs are drawn by weight instead (class-balanced sampling).
+    void setDatasetSize(int64_t n, std::vector<double> weights = {}) {
+        datasetSize_ = n;
+        sampleWeights_ = std::move(weights);
+    }
     // Stage configuration stored in RUN/config.json beside the training options.
     void setStageConfig(nlohmann::json stage) { stageConfig_ = std::move(stage); }
     // Extra stage state carried in checkpoints (e.g. a curriculum position).
@@ -139,6 +143,7 @@ class Trainer {
     StepFn step_;
     ValidateFn validate_;
     int64_t datasetSize_ = 0;
+    std::vector<double> sampleWeights_;
     nlohmann::json stageConfig_ = nlohmann::json::object();
     std::function<nlohmann::json()> saveExtra_;
     std::function<void(const nlohmann::json&)> loadExtra_;

@@ -19,7 +19,8 @@ std::vector<const come::DatasetItem*> itemPointers(const come::MotionDataset& d)
 int runTrainEvaluator(const std::vector<std::string>& argv) {
     const come::cli::Args args(argv,
                                {"data", "out", "run", "steps", "batch", "lr", "seed", "threads",
-                                "val-every", "checkpoint-every", "device", "embed-dim"},
+                                "val-every", "checkpoint-every", "device", "embed-dim", "balance",
+                                "balance-power"},
                                {"resume", "no-progress"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -45,6 +46,9 @@ int runTrainEvaluator(const std::vector<std::string>& argv) {
         throw come::cli::UsageError("--batch must be in 2..4096");
     options.model.embedDim = args.integer("embed-dim", options.model.embedDim);
     options.resume = args.has("resume");
+    options.balance = come::train::BalanceConfig::fromJson(
+        {{"by", args.str("balance", "none")}, {"power", args.number("balance-power", 1.0)}},
+        "--balance");
     t.validate();
 
     const come::MotionDataset train = come::loadMotionDataset(data, "train");
@@ -52,7 +56,7 @@ int runTrainEvaluator(const std::vector<std::string>& argv) {
     if (std::filesystem::exists(data / "val.txt")) val = come::loadMotionDataset(data, "val");
     std::printf("evaluator: %zu training clips, %zu validation clips\n", train.items.size(),
                 val ? val->items.size() : size_t{0});
-    const nlohmann::json provenance = {{"data", std::filesystem::absolute(data).string()},
+    const nlohmann::json provenance = {{"data", come::datasetName(data)},
                                        {"split", "train"}};
     const auto result = come::eval::trainEvaluator(
         itemPointers(train), val ? itemPointers(*val) : std::vector<const come::DatasetItem*>{},
@@ -80,6 +84,7 @@ int runTrainEvaluator(const std::vector<std::string>& argv) {
 
 COME_COMMAND("train-evaluator",
              "--data DATASET --out DIR [--steps 3000] [--batch 64] [--lr 1e-3] [--run RUNDIR] "
-             "[--resume] [--seed 1] [--threads N] [--device cpu]",
+             "[--resume] [--seed 1] [--threads N] [--device cpu] [--balance none|content|content_style] "
+             "[--balance-power 1]",
              "train the T2M-style evaluator (caption + motion encoders) on the training split",
              runTrainEvaluator);

@@ -76,7 +76,8 @@ nlohmann::json CcditStageConfig::toJson() const {
     return {{"stage", "ccdit"},
             {"base", base},
             {"model", model::toJson(model)},
-            {"train", train.toJson()}};
+            {"train", train.toJson()},
+            {"balance", balance.toJson()}};
 }
 
 CcditStageConfig CcditStageConfig::byName(const std::string& name) {
@@ -88,7 +89,7 @@ CcditStageConfig CcditStageConfig::byName(const std::string& name) {
 }
 
 CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const std::string& source) {
-    requireKnownKeys(json, {"stage", "base", "model", "train"}, source);
+    requireKnownKeys(json, {"stage", "base", "model", "train", "balance"}, source);
     CcditStageConfig c = byName(stageBase(json, "ccdit", source));
     c.model = model::ccditConfigFromJson(
         mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
@@ -96,6 +97,7 @@ CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const st
         source + ": model");
     model::validate(c.model);
     c.train = mergedTrainConfig(c.train, json, source);
+    if (json.contains("balance")) c.balance = train::BalanceConfig::fromJson(json["balance"], source);
     return c;
 }
 
@@ -169,7 +171,7 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
     stage["text_run"] = fs::absolute(runs.text).string();
     stage["latent_stats"] = {{"mean", stats.mean}, {"std", stats.std}};
     trainer.setStageConfig(stage);
-    trainer.setDatasetSize(data.size());
+    trainer.setDatasetSize(data.size(), sampleWeightsFor(config.balance, data, options.data));
 
     // The loss of one batch; `generatorOf(i)` gives clip i's random stream.
     auto diffusionLoss = [&](const MotionBatch& b,

@@ -23,6 +23,7 @@ struct CcditStageConfig {
     std::string base = "embedded";
     model::CcditConfig model;
     train::TrainConfig train;
+    train::BalanceConfig balance;  // class-balanced sampling of the clips (off by default)
 
     nlohmann::json toJson() const;
     static CcditStageConfig fromJson(const nlohmann::json& json, const std::string& source);

@@ -88,6 +88,7 @@ nlohmann::json ControlNetStageConfig::toJson() const {
             {"base", base},
             {"model", model::toJson(model)},
             {"train", train.toJson()},
+            {"balance", balance.toJson()},
             {"control_loss_weight", controlLossWeight},
             {"control_target", controlTarget},
             {"dense_fraction", denseFraction},
@@ -106,7 +107,7 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
                                                       const std::string& source) {
     requireKnownKeys(json,
                      {"stage", "base", "model", "train", "control_loss_weight", "control_target",
-                      "dense_fraction", "sparse_fraction"},
+                      "dense_fraction", "sparse_fraction", "balance"},
                      source);
     ControlNetStageConfig c = byName(stageBase(json, "controlnet", source));
     c.model = model::controlNetConfigFromJson(
@@ -115,6 +116,7 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
         source + ": model");
     model::validate(c.model);
     c.train = mergedTrainConfig(c.train, json, source);
+    if (json.contains("balance")) c.balance = train::BalanceConfig::fromJson(json["balance"], source);
     const auto number = [&](const char* key, double fallback, double lo, double hi) {
         if (!json.contains(key)) return fallback;
         if (!json[key].is_number())
@@ -173,7 +175,7 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
     nlohmann::json stage = config.toJson();
     stage["model_dir"] = fs::absolute(modelDir).string();
     trainer.setStageConfig(stage);
-    trainer.setDatasetSize(data.size());
+    trainer.setDatasetSize(data.size(), sampleWeightsFor(config.balance, data, options.data));
 
     struct Losses {
         torch::Tensor total, diffusion, control, pelvisError;

@@ -26,6 +26,7 @@ struct ControlNetStageConfig {
     std::string base = "embedded";
     model::ControlNetConfig model;
     train::TrainConfig train;
+    train::BalanceConfig balance;  // class-balanced sampling of the clips (off by default)
     double controlLossWeight = 1.0;
     std::string controlTarget = "path";  // "path" | "decoded"
     double denseFraction = 0.34;   // the rest after sparse is end-point only

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <random>
@@ -27,6 +28,15 @@ void requireModelStats(const NormalizationStats& model, const NormalizationStats
                                  "); train on the data the model was trained on");
 }
 
+std::vector<double> sampleWeightsFor(const train::BalanceConfig& balance, const MotionClips& data,
+                                     const fs::path& dataDir) {
+    auto weights =
+        train::balancedSampleWeights(balance, data.contents, data.styles, dataDir.string());
+    const std::string report = train::balanceReport(balance, data.contents, data.styles, weights);
+    if (!report.empty()) std::fprintf(stderr, "%s", report.c_str());
+    return weights;
+}
+
 bool hasSplit(const fs::path& dir, const std::string& split) {
     return fs::exists(dir / (split + ".txt"));
 }
@@ -47,6 +57,8 @@ MotionClips loadMotionClips(const fs::path& dir, const std::string& split) {
         out.clips.push_back(std::move(item.features));
         out.captions.push_back(std::move(captions));
         out.names.push_back(item.name);
+        out.contents.push_back(item.content);
+        out.styles.push_back(item.style);
     }
     return out;
 }

@@ -13,6 +13,7 @@
 
 #include "come/skeleton/dataset.hpp"
 #include "come/skeleton/normalization.hpp"
+#include "train/class_balance.hpp"
 
 namespace come::stages {
 
@@ -20,6 +21,7 @@ struct MotionClips {
     std::vector<FeatureClip> clips;                  // normalised features
     std::vector<std::vector<std::string>> captions;  // per clip (may be empty)
     std::vector<std::string> names;
+    std::vector<std::string> contents, styles;  // per clip, from labels.tsv ("" without one)
     NormalizationStats stats;
     int64_t size() const { return static_cast<int64_t>(clips.size()); }
 };
@@ -50,6 +52,11 @@ MotionBatch evaluationBatch(const MotionClips& data, const std::vector<int64_t>&
 // must see its data normalised as the model was).
 void requireModelStats(const NormalizationStats& model, const NormalizationStats& data,
                        const std::filesystem::path& modelDir, const std::filesystem::path& dataDir);
+
+// The clips' sampling weights under `balance` (empty when it is off), after printing how it
+// shifts the draws; errors name `dataDir`.
+std::vector<double> sampleWeightsFor(const train::BalanceConfig& balance, const MotionClips& data,
+                                     const std::filesystem::path& dataDir);
 
 // Distinct captions, most frequent first (ties alphabetically), at most `count`.
 std::vector<std::string> frequentCaptions(const MotionClips& data, size_t count);
