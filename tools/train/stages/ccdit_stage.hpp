@@ -14,6 +14,7 @@
 // Configuration: {"base": ..., "model": {CcditConfig fields}, "train": {...}}.
 #include "model/config.hpp"
 #include "runtime/model_directory.hpp"
+#include "train/class_balance.hpp"
 #include "train/stages/mocmae_stage.hpp"
 #include "train/stages/motion_batches.hpp"
 

@@ -18,6 +18,7 @@
 #include <filesystem>
 
 #include "model/config.hpp"
+#include "train/class_balance.hpp"
 #include "train/stages/mocmae_stage.hpp"
 
 namespace come::stages {
@@ -29,7 +30,7 @@ struct ControlNetStageConfig {
     train::BalanceConfig balance;  // class-balanced sampling of the clips (off by default)
     double controlLossWeight = 1.0;
     std::string controlTarget = "path";  // "path" | "decoded"
-    double denseFraction = 0.34;   // the rest after sparse is end-point only
+    double denseFraction = 0.34;         // the rest after sparse is end-point only
     double sparseFraction = 0.33;
 
     nlohmann::json toJson() const;
