@@ -48,12 +48,28 @@ foreach(area tensor diffusion text model runtime)
     come_use_torch_pch(come_${area})
 endforeach()
 
+# libcome's one version lives in come.h (COME_VERSION_MAJOR = COME_ABI_VERSION, MINOR, PATCH):
+# the shared library's VERSION and SOVERSION, the package version and come_version_string()
+# all come from there.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/come/come.h" come_version_lines
+    REGEX "^#define COME_(ABI_VERSION|VERSION_MINOR|VERSION_PATCH) ")
+foreach(line IN LISTS come_version_lines)
+    if(line MATCHES "^#define COME_(ABI_VERSION|VERSION_MINOR|VERSION_PATCH) ([0-9]+)")
+        set(COME_H_${CMAKE_MATCH_1} ${CMAKE_MATCH_2})
+    endif()
+endforeach()
+if(NOT DEFINED COME_H_ABI_VERSION OR NOT DEFINED COME_H_VERSION_MINOR
+        OR NOT DEFINED COME_H_VERSION_PATCH)
+    message(FATAL_ERROR "come.h: COME_ABI_VERSION, COME_VERSION_MINOR or COME_VERSION_PATCH missing")
+endif()
+set(COME_LIBRARY_VERSION "${COME_H_ABI_VERSION}.${COME_H_VERSION_MINOR}.${COME_H_VERSION_PATCH}")
+
 # The plugin an engine loads: the C ABI only.
 file(GLOB COME_ABI_SOURCES CONFIGURE_DEPENDS "${COME_PLUGIN_SRC}/abi/*.cpp")
 if(COME_ABI_SOURCES)
     add_library(come_plugin SHARED ${COME_ABI_SOURCES})
-    set_target_properties(come_plugin PROPERTIES OUTPUT_NAME come VERSION ${PROJECT_VERSION}
-        SOVERSION ${PROJECT_VERSION_MAJOR} CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden)
+    set_target_properties(come_plugin PROPERTIES OUTPUT_NAME come VERSION ${COME_LIBRARY_VERSION}
+        SOVERSION ${COME_H_ABI_VERSION} CXX_VISIBILITY_PRESET hidden C_VISIBILITY_PRESET hidden)
     target_include_directories(come_plugin PUBLIC
         $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
         PRIVATE ${COME_PLUGIN_SRC})
@@ -63,7 +79,8 @@ if(COME_ABI_SOURCES)
     come_use_torch_pch(come_plugin)
 endif()
 
-# CI step: the public headers compile cleanly (-Wall -Wextra -Werror), come.h as strict C99 too.
+# CI step: the public headers compile cleanly (-Wall -Wextra -Werror), come.h as strict C99 too,
+# and every public struct's size and field offsets are the published ones (layout_checks.h).
 add_library(come_header_check OBJECT
     "${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_c.c"
     "${CMAKE_CURRENT_SOURCE_DIR}/header_check/come_h_as_cpp.cpp")
@@ -90,7 +107,7 @@ if(TARGET come_plugin)
         "${CMAKE_CURRENT_BINARY_DIR}/comeConfig.cmake"
         INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)
     write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/comeConfigVersion.cmake"
-        VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+        VERSION ${COME_LIBRARY_VERSION} COMPATIBILITY SameMajorVersion)
     install(FILES "${CMAKE_CURRENT_BINARY_DIR}/comeConfig.cmake"
         "${CMAKE_CURRENT_BINARY_DIR}/comeConfigVersion.cmake"
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)

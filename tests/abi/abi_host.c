@@ -1,5 +1,7 @@
 /* An engine's view of libcome: load the library with dlopen, resolve the C ABI with dlsym and drive
- * it the way a game engine would, including the mistakes engines make. Plain C99.
+ * it the way a game engine would, including the mistakes engines make. Plain C99, built against
+ * the frozen version-1 header (v1/come/come.h): an old engine binary against the current library,
+ * its 80-byte come_generate_params included.
  * Usage: abi_host LIBCOME.so MODEL_DIR OUT_DIR   (exit 0 when every check passes) */
 #include <dlfcn.h>
 #include <math.h>
@@ -25,6 +27,7 @@ static int failures = 0;
 /* The ABI as function pointers, resolved at run time as engines bind plugins. */
 static struct {
     uint32_t (*abi_version)(void);
+    const char* (*version_string)(void);
     const char* (*last_error)(void);
     come_status (*set_num_threads)(int32_t);
     come_status (*model_load)(const char*, come_model**);
@@ -116,6 +119,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     BIND(abi_version, "come_abi_version");
+    BIND(version_string, "come_version_string");
     BIND(last_error, "come_last_error");
     BIND(set_num_threads, "come_set_num_threads");
     BIND(model_load, "come_model_load");
@@ -137,6 +141,19 @@ int main(int argc, char** argv) {
     BIND(clip_export, "come_clip_export");
 
     CHECK(api.abi_version() == COME_ABI_VERSION, "abi version %u", api.abi_version());
+    CHECK(strncmp(api.version_string(), "come 1.", 7) == 0, "version string '%s'",
+          api.version_string());
+    /* The by-value defaults keep the version-1 layout this host was built with. */
+    {
+        come_generate_params p = api.generate_default_params();
+        come_retarget_params r = api.retarget_default_params();
+        CHECK(sizeof p == 80 && p.struct_size == sizeof p, "default params: struct_size %u",
+              p.struct_size);
+        CHECK(r.struct_size == sizeof r && r.fps == 30, "retarget defaults: %u, %d", r.struct_size,
+              r.fps);
+        CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.sampler == COME_SAMPLER_DPMPP_ODE,
+              "default values");
+    }
     CHECK(api.set_num_threads(2) == COME_OK, "set_num_threads: %s", api.last_error());
 
     /* A missing model directory: an error code and a message naming it, no crash. */
@@ -191,6 +208,49 @@ int main(int argc, char** argv) {
     api.job_cancel(NULL);
     api.job_free(NULL);
     CHECK(api.clip_frames(NULL) == COME_ERR_ARG, "frames of NULL");
+
+    /* A struct built by hand, with garbage in the padding after struct_size (C leaves it
+     * unspecified): the version-1 size is accepted and gives the clip the defaults give. */
+    {
+        int64_t n1 = 0, n2 = 0;
+        float* by_defaults = generate_joints(model, "a person walks forward", 21, &n1);
+        come_generate_params p;
+        memset(&p, 0xAB, sizeof p);
+        p.struct_size = sizeof p;
+        p.prompt = "a person walks forward";
+        p.seconds = 3.0f;
+        p.cfg_scale = 2.5f;
+        p.steps = 6;
+        p.sampler = COME_SAMPLER_DPMPP_ODE;
+        p.seed = 21;
+        p.trajectory_xyz = NULL;
+        p.trajectory_mask = NULL;
+        p.trajectory_frames = 0;
+        p.control_scale = 1.0f;
+        p.progress = NULL;
+        p.user_data = NULL;
+        CHECK(api.job_start(model, &p, &job) == COME_OK, "hand-built params: %s",
+              api.last_error());
+        if (job) {
+            come_clip* clip = NULL;
+            CHECK(api.job_wait(job, -1) == COME_OK, "wait: %s", api.last_error());
+            CHECK(api.job_take_clip(job, &clip) == COME_OK, "take: %s", api.last_error());
+            api.job_free(job);
+            n2 = clip ? api.clip_copy_joints(clip, NULL, 0) : 0;
+            if (clip && by_defaults && n2 == n1) {
+                float* joints = (float*)malloc((size_t)n2 * sizeof(float));
+                CHECK(api.clip_copy_joints(clip, joints, n2) == n2, "copy");
+                CHECK(memcmp(joints, by_defaults, (size_t)n2 * sizeof(float)) == 0,
+                      "hand-built params give another clip than the defaults");
+                free(joints);
+            } else {
+                CHECK(0, "hand-built params: %lld floats, defaults %lld", (long long)n2,
+                      (long long)n1);
+            }
+            api.clip_free(clip);
+        }
+        free(by_defaults);
+    }
 
     /* Unknown words come back to the caller. */
     {

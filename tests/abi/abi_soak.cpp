@@ -27,21 +27,13 @@
 #include <thread>
 #include <vector>
 
+#include "abi_check.hpp"
 #include "come/come.h"
 
+using come_abi_test::expectError;
+using come_abi_test::failures;
+
 namespace {
-
-std::atomic<int> failures{0};
-
-#define CHECK(cond, ...)                                                \
-    do {                                                                \
-        if (!(cond)) {                                                  \
-            ++failures;                                                 \
-            std::fprintf(stderr, "FAILED %s:%d: ", __FILE__, __LINE__); \
-            std::fprintf(stderr, __VA_ARGS__);                          \
-            std::fprintf(stderr, "\n");                                 \
-        }                                                               \
-    } while (0)
 
 // With the tiny random model 40 jobs take about 0.2 s on 2 cores, so the soak runs 1,000 jobs in
 // a few seconds; the watchdog turns a deadlock into a failure long before ctest's timeout.
@@ -93,13 +85,6 @@ double rssMb() {
            (1024.0 * 1024.0);
 }
 
-// A refused call: a negative status and a message on the calling thread.
-void expectError(int64_t status, int64_t expected, const char* what) {
-    CHECK(status == expected, "%s: status %lld, expected %lld (%s)", what,
-          static_cast<long long>(status), static_cast<long long>(expected), come_last_error());
-    CHECK(come_last_error()[0] != '\0', "%s: come_last_error() is empty", what);
-}
-
 // Short clips and few steps, every sampler: the model is tiny, so this is mostly thread traffic.
 struct Spec {
     const char* prompt;
@@ -122,8 +107,14 @@ const std::vector<Spec>& specs() {
     return all;
 }
 
+come_generate_params defaults() {
+    come_generate_params p;
+    CHECK(come_generate_params_init(&p, sizeof p) == COME_OK, "init: %s", come_last_error());
+    return p;
+}
+
 come_generate_params paramsFor(const Spec& s) {
-    come_generate_params p = come_generate_default_params();
+    come_generate_params p = defaults();
     p.prompt = s.prompt;
     p.seed = s.seed;
     p.seconds = s.seconds;
@@ -502,7 +493,7 @@ void trajectoryFit(come_model* model) {
         xyz.push_back(0.03f * float(f));
     }
     std::vector<uint8_t> mask(frames, COME_TRAJECTORY_EXACT);
-    come_generate_params p = come_generate_default_params();
+    come_generate_params p = defaults();
     p.prompt = "a person walks forward";
     p.seconds = 2.0f;
     p.steps = 3;

@@ -4,22 +4,44 @@
  * This is the only header an engine needs (Unity P/Invoke, Unreal third-party module, Godot
  * GDExtension). Rules that keep it stable:
  *   - opaque handles; the creator frees what it creates (come_*_free);
- *   - parameter structs are filled by come_*_default_params() and carry struct_size: fields are only
- *     ever appended, and the library reads only the fields the caller's struct_size covers;
- *   - fixed-size C types only (no bool, no enums in structs);
- *   - every function returns a status (or a documented sentinel) and sets a thread-local message
- *     (come_last_error); no C++ exception, abort or LibTorch error ever crosses this boundary;
- *   - bulk data is copied into caller buffers after a size query.
+ *   - parameter structs carry struct_size: fields are only ever appended, and the library reads
+ *     only the fields the caller's struct_size covers (the others keep their defaults). Fill a
+ *     struct with come_*_params_init(&p, sizeof p): it writes exactly the bytes the caller's
+ *     header knows. The by-value come_*_default_params() return the version-1 layout, forever;
+ *   - fixed-size C types only (no bool, no enums in structs), padding as explicit fields; the
+ *     layouts below are those of 64-bit platforms (the only ones libcome is built for);
+ *   - every function returns a status or a documented failure value and sets a thread-local
+ *     message (come_last_error); no C++ exception, abort or LibTorch error ever crosses this
+ *     boundary;
+ *   - bulk data and strings are copied into caller buffers after a size query;
+ *   - functions are only appended: a binary built against an older come.h keeps working.
  *
  * Threads: a come_model is immutable after loading and may be shared by any number of concurrent
- * jobs. A come_job is driven from any thread; come_job_cancel and come_job_progress never block.
- * From a job's own progress callback, come_job_wait and come_job_free on that job are refused
- * (COME_ERR_ARG, come_last_error): the job cannot wait for or join itself. Two jobs whose
- * callbacks wait for or free each other deadlock, as two threads joining each other would: wait
- * for and free other jobs outside progress callbacks.
+ * jobs. Every function may be called from any thread. A handle may be freed while other threads
+ * are inside calls on it: those calls finish on the live object (the library holds it for the
+ * length of each call), later calls are refused with COME_ERR_ARG. Never use a handle after its
+ * free returned, though: once its memory is reused, a new handle may have the same address.
+ * come_job_cancel and come_job_progress never block. From a job's own progress callback,
+ * come_job_wait and come_job_free on that job are refused (COME_ERR_ARG, come_last_error): the
+ * job cannot wait for or join itself. Two jobs whose callbacks wait for or free each other
+ * deadlock, as two threads joining each other would: wait for and free other jobs outside
+ * progress callbacks.
+ *
+ * Lifetimes:
+ *   - come_model_free while jobs of that model run is safe: each job keeps the weights it needs
+ *     until it is freed;
+ *   - come_job_start copies everything params points to (prompts, trajectory arrays): the caller
+ *     may free them when it returns. user_data is not copied: it must stay valid until
+ *     come_job_free returns;
+ *   - come_job_free cancels the job and blocks until its worker has stopped. The worker checks
+ *     for cancellation between diffusion steps, so the worst case is one step, or the text
+ *     encoding before the first step, or the decoding after the last (for the default model at
+ *     9.8 s on one CPU core each is tens of milliseconds; a batch of N clips multiplies it by
+ *     about N). After come_job_free returns the progress callback is never called again;
+ *   - a clip taken from a job is the caller's and outlives the job.
  *
  * Units: metres, seconds, Y up, HumanML3D's 22-joint skeleton at 20 frames per second unless a
- * function says otherwise.
+ * function says otherwise. Strings are UTF-8, NUL terminated.
  */
 #ifndef COME_COME_H
 #define COME_COME_H
@@ -41,8 +63,12 @@
 extern "C" {
 #endif
 
-/* Bumped on any incompatible change; new functions and appended struct fields do not bump it. */
-#define COME_ABI_VERSION 1
+/* The one version of libcome: the ABI version is its major number and the shared library's
+ * SOVERSION; the minor number grows with every appended function or field. */
+#define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
+#define COME_VERSION_MAJOR COME_ABI_VERSION
+#define COME_VERSION_MINOR 1
+#define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
 typedef struct come_job come_job;     /* one generation: owns all mutable state */
@@ -56,9 +82,9 @@ typedef int32_t come_status;
 #define COME_ERR_ARG (-1)          /* a parameter is invalid (null, NaN, out of range, bad size) */
 #define COME_ERR_IO (-2)           /* a file could not be read or written */
 #define COME_ERR_MODEL (-3)        /* the model directory is missing, malformed or incompatible */
-#define COME_ERR_CANCELLED (-4)    /* the job was cancelled */
+#define COME_ERR_CANCELLED (-4)    /* the job (or model load) was cancelled */
 #define COME_ERR_INTERNAL (-5)     /* an unexpected failure inside the library */
-#define COME_ERR_UNSUPPORTED (-6)  /* the request needs something the model lacks (e.g. ControlNet) */
+#define COME_ERR_UNSUPPORTED (-6)  /* the request needs something the model or build lacks */
 
 /* Trajectory mask values (come_generate_params.trajectory_mask). */
 #define COME_TRAJECTORY_FREE 0
@@ -71,31 +97,81 @@ typedef int32_t come_status;
 #define COME_SAMPLER_DDIM 2
 #define COME_SAMPLER_DDPM 3
 
-/* Progress callback, called on the job's worker thread after each diffusion step.
- * Return 0 to cancel the job, non-zero to continue. */
+/* Log levels (come_set_log_callback). */
+#define COME_LOG_DEBUG 0
+#define COME_LOG_INFO 1
+#define COME_LOG_WARNING 2 /* refused arguments, unknown words, LibTorch's warnings */
+#define COME_LOG_ERROR 3   /* failed loads, I/O errors, internal errors */
+
+/* Progress callback, called on the job's worker thread before the first diffusion step (step 0)
+ * and after each one (or on the calling thread, for come_generate). Return 0 to cancel the job,
+ * non-zero to continue. */
 typedef int32_t (*come_progress_fn)(int32_t step, int32_t steps, void* user_data);
 
+/* Model-load progress, called on the loading thread after each part of the model is loaded
+ * (done of total). Return 0 to abort the load (COME_ERR_CANCELLED), non-zero to continue. */
+typedef int32_t (*come_load_progress_fn)(int32_t done, int32_t total, void* user_data);
+
+/* Log callback: see come_set_log_callback. */
+typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data);
+
+/* Published sizes of each parameter struct (64-bit). A caller's struct_size must be one of its
+ * struct's sizes up to this header's. */
+#define COME_GENERATE_PARAMS_V1_SIZE 80u
+#define COME_GENERATE_PARAMS_V2_SIZE 96u /* + prompts, prompt_count, samples_per_prompt */
+#define COME_RETARGET_PARAMS_V1_SIZE 16u
+#define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
+
 typedef struct come_generate_params {
-    uint32_t struct_size;  /* sizeof(come_generate_params) of the caller's header */
-    const char* prompt;    /* UTF-8, copied at come_job_start */
-    float seconds;         /* clip length, 2.0 .. 9.8 (rounded to whole latent steps) */
-    float cfg_scale;       /* classifier-free guidance scale, 0 .. 20 (default 2.5) */
-    int32_t steps;         /* diffusion steps, 1 .. 1000 (default 10) */
-    int32_t sampler;       /* COME_SAMPLER_* */
-    uint64_t seed;         /* same seed, same parameters, same model: same clip */
-    /* Optional pelvis trajectory for COME-ControlNet: trajectory_frames frames at 20 fps of
-     * x, y, z in the clip's global frame (metres); trajectory_mask[i] != 0 marks frame i as
-     * constrained: COME_TRAJECTORY_GUIDE frames only steer the ControlNet; every other non-zero
-     * value (COME_TRAJECTORY_EXACT) is also met exactly in x and z (the root is moved over the
-     * ground onto it after decoding; heights stay the motion's own, frame 0 stays at the
-     * origin). NULL / 0 frames: no control. */
+    uint32_t struct_size; /* the caller's sizeof(come_generate_params) */
+    uint32_t reserved0;   /* padding: ignored */
+    const char* prompt;   /* the prompt (when prompt_count is 0) */
+    float seconds;        /* clip length, 2.0 .. 9.8 (rounded to whole latent steps) */
+    float cfg_scale;      /* classifier-free guidance scale, 0 .. 20 (default 2.5) */
+    int32_t steps;        /* diffusion steps, 1 .. 1000 (default 10) */
+    int32_t sampler;      /* COME_SAMPLER_* */
+    uint64_t seed;        /* same seed, same parameters, same model: same clips */
+    /* Optional pelvis trajectory for COME-ControlNet: trajectory_frames (1 .. 196) frames at 20
+     * fps of x, y, z in the clip's global frame (metres); trajectory_mask[i] != 0 marks frame i
+     * as constrained: COME_TRAJECTORY_GUIDE frames only steer the ControlNet; every other
+     * non-zero value (COME_TRAJECTORY_EXACT) is also met exactly in x and z (the root is moved
+     * over the ground onto it after decoding; heights stay the motion's own, frame 0 stays at
+     * the origin). A trajectory longer than the clip is cut: frames past the clip's end are
+     * ignored; frames a shorter one does not reach are free. NULL / 0 frames: no control. A
+     * model without ControlNet refuses a trajectory (COME_ERR_UNSUPPORTED). */
     const float* trajectory_xyz;
     const uint8_t* trajectory_mask;
     int32_t trajectory_frames;
-    float control_scale; /* default 1.0 */
+    float control_scale; /* 0 .. 10, default 1.0 */
     come_progress_fn progress;
     void* user_data;
+    /* ---- version 1 ends here (COME_GENERATE_PARAMS_V1_SIZE) ---- */
+    /* A batch: prompt_count (>= 1) prompts, each sampled samples_per_prompt times with the one
+     * seed (prompt_count x samples_per_prompt clips, at most come_model_max_clips_per_job);
+     * prompt is then ignored. prompt_count 0: the one prompt above. */
+    const char* const* prompts;
+    int32_t prompt_count;
+    int32_t samples_per_prompt; /* default 1 */
 } come_generate_params;
+
+/* The version-1 layout of come_generate_params, which come_generate_default_params returns by
+ * value (a by-value return cannot grow: the caller's header sized the buffer). */
+typedef struct come_generate_params_v1 {
+    uint32_t struct_size;
+    uint32_t reserved0;
+    const char* prompt;
+    float seconds;
+    float cfg_scale;
+    int32_t steps;
+    int32_t sampler;
+    uint64_t seed;
+    const float* trajectory_xyz;
+    const uint8_t* trajectory_mask;
+    int32_t trajectory_frames;
+    float control_scale;
+    come_progress_fn progress;
+    void* user_data;
+} come_generate_params_v1;
 
 typedef struct come_retarget_params {
     uint32_t struct_size;
@@ -103,9 +179,20 @@ typedef struct come_retarget_params {
     int32_t in_place;  /* non-zero: root XZ removed from the root bone, kept as the root track */
     int32_t foot_lock; /* non-zero: planted feet stay put (two-bone IK), blended in and out */
 } come_retarget_params;
+/* Its version-1 layout (today the same struct). */
+typedef come_retarget_params come_retarget_params_v1;
+
+typedef struct come_model_load_params {
+    uint32_t struct_size;
+    uint32_t reserved0;             /* padding: ignored */
+    const char* device;             /* NULL, "", "auto" or "cpu" (this build runs on the CPU) */
+    come_load_progress_fn progress; /* NULL: none */
+    void* user_data;                /* for progress; valid until the load returns */
+} come_model_load_params;
 
 /* Library */
-COME_API uint32_t come_abi_version(void);
+COME_API uint32_t come_abi_version(void); /* COME_ABI_VERSION of the library */
+/* "come MAJOR.MINOR.PATCH"; a static string, never freed. */
 COME_API const char* come_version_string(void);
 /* Sets LibTorch's intra-op thread count; only the first call before any model load takes effect.
  * threads <= 0 means the number of cores. */
@@ -116,6 +203,7 @@ COME_API const char* come_last_error(void);
 /* Models */
 COME_API come_status come_model_load(const char* model_dir, come_model** out);
 COME_API void come_model_free(come_model* model);
+/* 1 with a ControlNet (trajectories), 0 without, COME_ERR_ARG (negative) for a bad handle. */
 COME_API int32_t come_model_has_controlnet(const come_model* model);
 /* Copies the words of `prompt` the model's text encoder does not know, space separated, into
  * dst (NUL terminated, truncated to capacity). Returns the bytes needed including the NUL, or a
@@ -124,21 +212,25 @@ COME_API int64_t come_model_unknown_words(const come_model* model, const char* p
                                           int64_t capacity);
 
 /* Generation jobs */
-COME_API come_generate_params come_generate_default_params(void);
+/* The defaults in the version-1 layout (struct_size COME_GENERATE_PARAMS_V1_SIZE). */
+COME_API come_generate_params_v1 come_generate_default_params(void);
 COME_API come_status come_job_start(come_model* model, const come_generate_params* params,
                                     come_job** out);
-COME_API float come_job_progress(const come_job* job); /* 0 .. 1; any thread, never blocks */
-COME_API void come_job_cancel(come_job* job);          /* any thread, never blocks */
+/* 0 .. 1; any thread, never blocks. -1.0f for a bad handle. */
+COME_API float come_job_progress(const come_job* job);
+COME_API void come_job_cancel(come_job* job); /* any thread, never blocks */
 /* Waits up to timeout_ms (negative: forever). COME_OK when done, COME_PENDING on timeout, or
  * the job's error (COME_ERR_CANCELLED, ...). */
 COME_API come_status come_job_wait(come_job* job, int32_t timeout_ms);
-/* The finished job's clip, owned by the caller (free with come_clip_free). */
+/* The finished job's first clip, owned by the caller (free with come_clip_free). */
 COME_API come_status come_job_take_clip(come_job* job, come_clip** out);
-COME_API void come_job_free(come_job* job); /* cancels and joins */
+COME_API void come_job_free(come_job* job); /* cancels and joins (see Lifetimes above) */
 
 /* Clips */
 COME_API come_status come_clip_load_features(const char* npy_path, come_clip** out);
+/* Frames of the clip, or COME_ERR_ARG (negative) for a bad handle. */
 COME_API int32_t come_clip_frames(const come_clip* clip);
+/* 20.0f, or -1.0f for a bad handle. */
 COME_API float come_clip_fps(const come_clip* clip);
 /* Copies frames x 22 x 3 joint positions; returns the floats needed, or a negative status. */
 COME_API int64_t come_clip_copy_joints(const come_clip* clip, float* dst, int64_t capacity);
@@ -155,21 +247,25 @@ COME_API come_status come_character_load(const char* path, const char* joint_map
 COME_API come_status come_character_create(int32_t bone_count, const char* const* bone_names,
                                            const int32_t* parents, const float* rest_local_trs,
                                            const char* joint_map_json_path, come_character** out);
+/* Bones, or COME_ERR_ARG (negative) for a bad handle. */
 COME_API int32_t come_character_bone_count(const come_character* character);
 COME_API void come_character_free(come_character* character);
 
 /* Retargeting */
-COME_API come_retarget_params come_retarget_default_params(void);
+COME_API come_retarget_params_v1 come_retarget_default_params(void);
 /* character NULL: the built-in mannequin on HumanML3D's skeleton. */
 COME_API come_status come_clip_retarget(const come_clip* clip, const come_character* character,
                                         const come_retarget_params* params, come_animation** out);
+/* Frames / bones, or COME_ERR_ARG (negative) for a bad handle; fps: -1.0f for a bad handle. */
 COME_API int32_t come_animation_frames(const come_animation* animation);
 COME_API float come_animation_fps(const come_animation* animation);
 COME_API int32_t come_animation_bone_count(const come_animation* animation);
-/* frames x bones x 4 local rotations (x, y, z, w); returns the floats needed. */
+/* frames x bones x 4 local rotations (x, y, z, w); returns the floats needed, or a negative
+ * status. */
 COME_API int64_t come_animation_copy_rotations(const come_animation* animation, float* dst,
                                                int64_t capacity);
-/* frames x 3 root translations (the root bone's, or the separate root track when in place). */
+/* frames x 3 root translations (the root bone's, or the separate root track when in place);
+ * returns the floats needed, or a negative status. */
 COME_API int64_t come_animation_copy_root_translation(const come_animation* animation, float* dst,
                                                       int64_t capacity);
 COME_API void come_animation_free(come_animation* animation);
@@ -178,6 +274,66 @@ COME_API void come_animation_free(come_animation* animation);
  * SMPL skeleton when character is NULL), chosen by the path's extension; written atomically. */
 COME_API come_status come_clip_export(const come_clip* clip, const come_character* character,
                                       const come_retarget_params* params, const char* path);
+
+/* ---- Since 1.1 ---- */
+
+/* Fills the first `size` bytes of *params with the defaults and sets struct_size = size. size
+ * is the caller's sizeof (one of the struct's published sizes up to this library's); other
+ * sizes are refused with COME_ERR_ARG and nothing is written. */
+COME_API come_status come_generate_params_init(come_generate_params* params, uint32_t size);
+COME_API come_status come_retarget_params_init(come_retarget_params* params, uint32_t size);
+COME_API come_status come_model_load_params_init(come_model_load_params* params, uint32_t size);
+
+/* Log messages of the library (model loads, job ends, every failed call's message) and the
+ * LibTorch warnings raised on the threads that run its work (a job's worker, the thread inside
+ * come_model_load* or come_generate; warnings from LibTorch's own pool threads stay on stderr),
+ * at min_level and above. fn NULL: logging off (the default; LibTorch then prints its warnings
+ * to stderr as usual). The callback runs on the thread that logs, never two calls at once (the
+ * library serialises them); it may call come functions, but those do not log from inside it,
+ * and come_set_log_callback is refused there. After come_set_log_callback returns, the previous
+ * callback is never called again. message is valid during the call only. */
+COME_API come_status come_set_log_callback(come_log_fn fn, void* user_data, int32_t min_level);
+
+/* Loads a model with options (params NULL: the defaults): progress with abort
+ * (COME_ERR_CANCELLED), the device (COME_ERR_UNSUPPORTED for a device this build lacks). */
+COME_API come_status come_model_load_with_params(const char* model_dir,
+                                                 const come_model_load_params* params,
+                                                 come_model** out);
+
+/* Model information. Strings are copied into dst (NUL terminated, truncated to capacity) and
+ * the bytes needed including the NUL are returned, or a negative come_status. Integer queries
+ * return a negative come_status, float queries -1.0f, for a bad handle or index. */
+COME_API int64_t come_model_name(const come_model* model, char* dst, int64_t capacity);
+COME_API int64_t come_model_description(const come_model* model, char* dst, int64_t capacity);
+COME_API float come_model_min_seconds(const come_model* model); /* 2.0 */
+COME_API float come_model_max_seconds(const come_model* model); /* 9.8 */
+COME_API float come_model_fps(const come_model* model);         /* 20.0 */
+COME_API int32_t come_model_max_clips_per_job(const come_model* model); /* prompts x samples */
+COME_API int32_t come_model_joint_count(const come_model* model);       /* 22 */
+/* HumanML3D's joint names: "pelvis", "l_hip", ..., "r_wrist". */
+COME_API int64_t come_model_joint_name(const come_model* model, int32_t joint, char* dst,
+                                       int64_t capacity);
+/* Copies joint_count parent indices (-1 for the pelvis, parents before children); returns the
+ * integers needed, or a negative status. */
+COME_API int64_t come_model_copy_joint_parents(const come_model* model, int32_t* dst,
+                                               int64_t capacity);
+COME_API int32_t come_model_example_prompt_count(const come_model* model);
+COME_API int64_t come_model_example_prompt(const come_model* model, int32_t index, char* dst,
+                                           int64_t capacity);
+
+/* Batches: a finished job's clip count (prompt_count x samples_per_prompt, or 1) or a negative
+ * status; clip index i is prompt i / samples_per_prompt, sample i % samples_per_prompt. Each
+ * clip can be taken once. */
+COME_API int32_t come_job_clip_count(const come_job* job);
+COME_API come_status come_job_take_clip_at(come_job* job, int32_t index, come_clip** out);
+
+/* Synchronous generation on the calling thread, for engines with their own task systems: the
+ * same clips come_job_start gives for the same params, bit for bit. params.progress is called on
+ * the calling thread (return 0: COME_ERR_CANCELLED). On COME_OK, clips[0 .. *clip_count) are
+ * the caller's; clip_capacity must hold every clip of the request. On failure nothing is
+ * allocated and *clip_count is 0. */
+COME_API come_status come_generate(come_model* model, const come_generate_params* params,
+                                   come_clip** clips, int32_t clip_capacity, int32_t* clip_count);
 
 #ifdef __cplusplus
 }

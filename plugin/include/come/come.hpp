@@ -1,7 +1,8 @@
 #pragma once
 // come.hpp: a header-only C++17 wrapper over the C ABI (come.h) with RAII handles and exceptions.
 // It adds no symbols to libcome: engines written in C++ get ownership and errors for free while
-// the binary interface stays the C one.
+// the binary interface stays the C one. It throws come::api::Error; a module built without
+// exceptions uses come.h directly.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -33,17 +34,52 @@ template <typename T, void (*Free)(T*)>
 struct Deleter {
     void operator()(T* p) const { Free(p); }
 };
+// An integer getter's value; its negative failure value becomes an Error.
+template <typename Int>
+Int checked(Int value) {
+    if (value < 0) throw Error(static_cast<come_status>(value), come_last_error());
+    return value;
+}
+// A float getter's value; its -1.0f failure value becomes an Error.
+inline float checkedFloat(float value) {
+    if (value < 0.0f) throw Error(COME_ERR_ARG, come_last_error());
+    return value;
+}
 // Size-query-then-copy pattern of the ABI's bulk accessors.
-template <typename Handle, typename Copy>
-std::vector<float> copyFloats(const Handle* handle, Copy copy) {
-    const int64_t needed = copy(handle, nullptr, 0);
-    if (needed < 0) throw Error(static_cast<come_status>(needed), come_last_error());
-    std::vector<float> out(static_cast<size_t>(needed));
-    const int64_t got = copy(handle, out.data(), needed);
-    if (got < 0) throw Error(static_cast<come_status>(got), come_last_error());
+template <typename Value, typename Handle, typename Copy>
+std::vector<Value> copyAll(const Handle* handle, Copy copy) {
+    const int64_t needed = checked(copy(handle, nullptr, 0));
+    std::vector<Value> out(static_cast<size_t>(needed));
+    checked(copy(handle, out.data(), needed));
+    return out;
+}
+// Size-query-then-copy for strings.
+template <typename Copy>
+std::string copyString(Copy copy) {
+    const int64_t needed = checked(copy(nullptr, 0));
+    std::string out(static_cast<size_t>(needed), '\0');
+    checked(copy(out.data(), needed));
+    out.resize(static_cast<size_t>(needed - 1));
     return out;
 }
 }  // namespace detail
+
+// Generation parameters in this header's layout, with the library's defaults.
+inline come_generate_params generateParams() {
+    come_generate_params p;
+    check(come_generate_params_init(&p, sizeof p));
+    return p;
+}
+inline come_retarget_params retargetParams() {
+    come_retarget_params p;
+    check(come_retarget_params_init(&p, sizeof p));
+    return p;
+}
+inline come_model_load_params modelLoadParams() {
+    come_model_load_params p;
+    check(come_model_load_params_init(&p, sizeof p));
+    return p;
+}
 
 class Clip {
   public:
@@ -53,17 +89,17 @@ class Clip {
         check(come_clip_load_features(npyPath.c_str(), &c));
         return Clip(c);
     }
-    int frames() const { return come_clip_frames(clip_.get()); }
-    float fps() const { return come_clip_fps(clip_.get()); }
+    int frames() const { return detail::checked(come_clip_frames(clip_.get())); }
+    float fps() const { return detail::checkedFloat(come_clip_fps(clip_.get())); }
     std::vector<float> joints() const {
-        return detail::copyFloats(clip_.get(), come_clip_copy_joints);
+        return detail::copyAll<float>(clip_.get(), come_clip_copy_joints);
     }
     std::vector<float> features() const {
-        return detail::copyFloats(clip_.get(), come_clip_copy_features);
+        return detail::copyAll<float>(clip_.get(), come_clip_copy_features);
     }
     void exportTo(const std::string& path, const come_character* character = nullptr,
                   const come_retarget_params* params = nullptr) const {
-        const come_retarget_params defaults = come_retarget_default_params();
+        const come_retarget_params defaults = retargetParams();
         check(come_clip_export(clip_.get(), character, params ? params : &defaults, path.c_str()));
     }
     const come_clip* get() const { return clip_.get(); }
@@ -75,7 +111,7 @@ class Clip {
 class Job {
   public:
     explicit Job(come_job* job) : job_(job) {}
-    float progress() const { return come_job_progress(job_.get()); }
+    float progress() const { return detail::checkedFloat(come_job_progress(job_.get())); }
     void cancel() { come_job_cancel(job_.get()); }
     // True when finished; false on timeout; throws on failure or cancellation.
     bool wait(std::chrono::milliseconds timeout = std::chrono::milliseconds(-1)) {
@@ -89,6 +125,17 @@ class Job {
         check(come_job_take_clip(job_.get(), &c));
         return Clip(c);
     }
+    // Every clip of a finished job, prompt-major (prompt i / samples, sample i % samples).
+    std::vector<Clip> takeClips() {
+        const int32_t count = detail::checked(come_job_clip_count(job_.get()));
+        std::vector<Clip> clips;
+        for (int32_t i = 0; i < count; ++i) {
+            come_clip* c = nullptr;
+            check(come_job_take_clip_at(job_.get(), i, &c));
+            clips.emplace_back(c);
+        }
+        return clips;
+    }
 
   private:
     std::unique_ptr<come_job, detail::Deleter<come_job, come_job_free>> job_;
@@ -96,22 +143,69 @@ class Job {
 
 class Model {
   public:
-    explicit Model(const std::string& dir) {
+    explicit Model(const std::string& dir, const come_model_load_params* params = nullptr) {
         come_model* m = nullptr;
-        check(come_model_load(dir.c_str(), &m));
+        check(come_model_load_with_params(dir.c_str(), params, &m));
         model_.reset(m);
     }
-    bool hasControlNet() const { return come_model_has_controlnet(model_.get()) != 0; }
+    bool hasControlNet() const {
+        return detail::checked(come_model_has_controlnet(model_.get())) != 0;
+    }
+    std::string name() const {
+        return detail::copyString(
+            [&](char* dst, int64_t cap) { return come_model_name(model_.get(), dst, cap); });
+    }
+    std::string description() const {
+        return detail::copyString(
+            [&](char* dst, int64_t cap) { return come_model_description(model_.get(), dst, cap); });
+    }
+    float minSeconds() const { return detail::checkedFloat(come_model_min_seconds(model_.get())); }
+    float maxSeconds() const { return detail::checkedFloat(come_model_max_seconds(model_.get())); }
+    float fps() const { return detail::checkedFloat(come_model_fps(model_.get())); }
+    int maxClipsPerJob() const {
+        return detail::checked(come_model_max_clips_per_job(model_.get()));
+    }
+    std::vector<std::string> jointNames() const {
+        const int32_t count = detail::checked(come_model_joint_count(model_.get()));
+        std::vector<std::string> names;
+        for (int32_t j = 0; j < count; ++j)
+            names.push_back(detail::copyString([&](char* dst, int64_t cap) {
+                return come_model_joint_name(model_.get(), j, dst, cap);
+            }));
+        return names;
+    }
+    std::vector<int32_t> jointParents() const {
+        return detail::copyAll<int32_t>(model_.get(), come_model_copy_joint_parents);
+    }
+    std::vector<std::string> examplePrompts() const {
+        const int32_t count = detail::checked(come_model_example_prompt_count(model_.get()));
+        std::vector<std::string> prompts;
+        for (int32_t i = 0; i < count; ++i)
+            prompts.push_back(detail::copyString([&](char* dst, int64_t cap) {
+                return come_model_example_prompt(model_.get(), i, dst, cap);
+            }));
+        return prompts;
+    }
     Job start(const come_generate_params& params) {
         come_job* j = nullptr;
         check(come_job_start(model_.get(), &params, &j));
         return Job(j);
     }
-    Clip generate(const come_generate_params& params) {
-        Job job = start(params);
-        job.wait();
-        return job.takeClip();
+    // Every clip of the request, generated on the calling thread.
+    std::vector<Clip> generateAll(const come_generate_params& params) {
+        const int32_t capacity = detail::checked(come_model_max_clips_per_job(model_.get()));
+        std::vector<come_clip*> raw(static_cast<size_t>(capacity), nullptr);
+        int32_t count = 0;
+        check(come_generate(model_.get(), &params, raw.data(), capacity, &count));
+        std::vector<Clip> clips;
+        for (int32_t i = 0; i < count; ++i) clips.emplace_back(raw[static_cast<size_t>(i)]);
+        return clips;
     }
+    // The request's first clip, generated on the calling thread.
+    Clip generate(const come_generate_params& params) {
+        return std::move(generateAll(params).front());
+    }
+    come_model* get() const { return model_.get(); }
 
   private:
     std::unique_ptr<come_model, detail::Deleter<come_model, come_model_free>> model_;

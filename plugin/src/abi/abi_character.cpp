@@ -62,9 +62,20 @@ const come_character& defaultCharacter(bool glb) {
     return glb ? mannequin : smpl;
 }
 
+static_assert(sizeof(come_retarget_params) == COME_RETARGET_PARAMS_V1_SIZE);
+constexpr std::initializer_list<uint32_t> kRetargetParamsSizes = {COME_RETARGET_PARAMS_V1_SIZE};
+
+come_retarget_params retargetDefaults() {
+    come_retarget_params p;
+    std::memset(&p, 0, sizeof p);
+    p.struct_size = sizeof(come_retarget_params);
+    p.fps = 30;
+    return p;
+}
+
 come_retarget_params readRetargetParams(const come_retarget_params* given) {
     const come_retarget_params p =
-        readParams(given, come_retarget_default_params(), sizeof(come_retarget_params), "params");
+        readParams(given, retargetDefaults(), kRetargetParamsSizes, "params");
     if (p.fps != 20 && p.fps != 30 && p.fps != 60)
         throw AbiError(COME_ERR_ARG, "params.fps must be 20, 30 or 60");
     return p;
@@ -85,12 +96,16 @@ come::Animation retargetClip(const come_clip& clip, const come_character& target
 
 extern "C" {
 
-COME_API come_retarget_params come_retarget_default_params(void) {
-    come_retarget_params p;
-    std::memset(&p, 0, sizeof p);
-    p.struct_size = sizeof(come_retarget_params);
-    p.fps = 30;
-    return p;
+COME_API come_retarget_params_v1 come_retarget_default_params(void) {
+    return retargetDefaults();
+}
+
+COME_API come_status come_retarget_params_init(come_retarget_params* params, uint32_t size) {
+    return abiCall([&]() -> come_status {
+        initParams(params, size, retargetDefaults(), kRetargetParamsSizes,
+                   "come_retarget_params_init");
+        return COME_OK;
+    });
 }
 
 COME_API come_status come_character_load(const char* path, const char* joint_map_json_path,
@@ -155,7 +170,7 @@ COME_API come_status come_character_create(int32_t bone_count, const char* const
 
 COME_API int32_t come_character_bone_count(const come_character* character) {
     return abiCall([&]() -> come_status {
-        return static_cast<int32_t>(live(character, "character").character.skeleton.bones.size());
+        return static_cast<int32_t>(live(character, "character")->character.skeleton.bones.size());
     });
 }
 
@@ -171,23 +186,25 @@ COME_API come_status come_clip_retarget(const come_clip* clip, const come_charac
     return abiCall([&]() -> come_status {
         require(out != nullptr, "come_clip_retarget: out is NULL");
         *out = nullptr;
-        const auto& c = live(clip, "clip");
-        const auto& target = character ? live(character, "character") : defaultCharacter(true);
+        const auto c = live(clip, "clip");
+        const auto chosen = character ? live(character, "character") : nullptr;
+        const come_character& target = chosen ? *chosen : defaultCharacter(true);
         const come_retarget_params p = readRetargetParams(params);
         auto animation = std::make_unique<come_animation>();
-        animation->animation = retargetClip(c, target, p);
+        animation->animation = retargetClip(*c, target, p);
         *out = HandleRegistry<come_animation>::instance().add(std::move(animation));
         return COME_OK;
     });
 }
 
 COME_API int32_t come_animation_frames(const come_animation* animation) {
-    return abiCall([&]() -> come_status { return live(animation, "animation").animation.frames; });
+    return abiCall([&]() -> come_status { return live(animation, "animation")->animation.frames; });
 }
 
 COME_API float come_animation_fps(const come_animation* animation) {
     try {
-        return live(animation, "animation").animation.fps;
+        clearLastError();
+        return live(animation, "animation")->animation.fps;
     } catch (...) {
         statusForCurrentException();
         return -1.0f;
@@ -195,13 +212,14 @@ COME_API float come_animation_fps(const come_animation* animation) {
 }
 
 COME_API int32_t come_animation_bone_count(const come_animation* animation) {
-    return abiCall([&]() -> come_status { return live(animation, "animation").animation.bones; });
+    return abiCall([&]() -> come_status { return live(animation, "animation")->animation.bones; });
 }
 
 COME_API int64_t come_animation_copy_rotations(const come_animation* animation, float* dst,
                                                int64_t capacity) {
     return abiCount([&]() -> int64_t {
-        const auto& a = live(animation, "animation").animation;
+        const auto held = live(animation, "animation");
+        const auto& a = held->animation;
         const int64_t needed = static_cast<int64_t>(a.rotations.size()) * 4;
         if (dst) {
             require(capacity >= needed, "capacity is below the floats needed");
@@ -219,7 +237,8 @@ COME_API int64_t come_animation_copy_rotations(const come_animation* animation, 
 COME_API int64_t come_animation_copy_root_translation(const come_animation* animation, float* dst,
                                                       int64_t capacity) {
     return abiCount([&]() -> int64_t {
-        const auto& a = live(animation, "animation").animation;
+        const auto held = live(animation, "animation");
+        const auto& a = held->animation;
         const int64_t needed = static_cast<int64_t>(a.frames) * 3;
         if (dst) {
             require(capacity >= needed, "capacity is below the floats needed");
@@ -245,14 +264,15 @@ COME_API void come_animation_free(come_animation* animation) {
 COME_API come_status come_clip_export(const come_clip* clip, const come_character* character,
                                       const come_retarget_params* params, const char* path) {
     return abiCall([&]() -> come_status {
-        const auto& c = live(clip, "clip");
+        const auto c = live(clip, "clip");
         const std::string out = checkedString(path, kMaxPath, "path");
         const auto format = come::exportFormatOf(out);
         if (!format) throw AbiError(COME_ERR_ARG, out + ": the path must end in .glb or .bvh");
         const come_retarget_params p = readRetargetParams(params);
-        const auto& target = character ? live(character, "character")
-                                       : defaultCharacter(*format == come::ExportFormat::kGlb);
-        const come::Animation animation = retargetClip(c, target, p);
+        const auto chosen = character ? live(character, "character") : nullptr;
+        const come_character& target =
+            chosen ? *chosen : defaultCharacter(*format == come::ExportFormat::kGlb);
+        const come::Animation animation = retargetClip(*c, target, p);
         try {
             come::writeExportedAnimation(out, target.character, animation);
         } catch (const std::exception& e) {

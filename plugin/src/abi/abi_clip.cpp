@@ -47,12 +47,13 @@ COME_API come_status come_clip_load_features(const char* npy_path, come_clip** o
 }
 
 COME_API int32_t come_clip_frames(const come_clip* clip) {
-    return abiCall([&]() -> come_status { return live(clip, "clip").features.frames; });
+    return abiCall([&]() -> come_status { return live(clip, "clip")->features.frames; });
 }
 
 COME_API float come_clip_fps(const come_clip* clip) {
     try {
-        return live(clip, "clip").fps;
+        clearLastError();
+        return live(clip, "clip")->fps;
     } catch (...) {
         statusForCurrentException();
         return -1.0f;
@@ -61,17 +62,17 @@ COME_API float come_clip_fps(const come_clip* clip) {
 
 COME_API int64_t come_clip_copy_joints(const come_clip* clip, float* dst, int64_t capacity) {
     return abiCount([&]() -> int64_t {
-        const auto& c = live(clip, "clip");
+        const auto c = live(clip, "clip");
         static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "packed vec3");
-        return copyFloats(&c.joints.positions.data()->x, c.joints.positions.size() * 3, dst,
+        return copyFloats(&c->joints.positions.data()->x, c->joints.positions.size() * 3, dst,
                           capacity);
     });
 }
 
 COME_API int64_t come_clip_copy_features(const come_clip* clip, float* dst, int64_t capacity) {
     return abiCount([&]() -> int64_t {
-        const auto& c = live(clip, "clip");
-        return copyFloats(c.features.values.data(), c.features.values.size(), dst, capacity);
+        const auto c = live(clip, "clip");
+        return copyFloats(c->features.values.data(), c->features.values.size(), dst, capacity);
     });
 }
 

@@ -1,9 +1,9 @@
 #pragma once
-// What the opaque C handles hold.
+// What the opaque C handles hold, and the registry that hands them out.
 #include <memory>
 #include <mutex>
 #include <string>
-#include <unordered_set>
+#include <unordered_map>
 #include <vector>
 
 #include "abi/abi_guard.hpp"
@@ -25,7 +25,8 @@ struct come_clip {
 struct come_job {
     std::shared_ptr<const come::Generator> generator;  // keeps the model alive while running
     std::vector<come::GeneratedClip> result;           // written by the worker before it finishes
-    bool taken = false;
+    std::mutex takeMutex;                              // guards `taken` (takes from any thread)
+    std::vector<bool> taken;
     std::unique_ptr<come::Job> job;  // last: destroyed (joined) first
 };
 
@@ -34,6 +35,8 @@ namespace come::abi {
 // Live handles of one type. Every handle the library gives out is registered until it is freed,
 // so NULL, foreign and already-freed handles are refused with an error instead of being touched
 // (an address the allocator has reused for a new handle of the same type cannot be told apart).
+// Each call holds its own reference for its length, so a free on another thread never destroys
+// an object a call is still using: the last reference destroys it.
 template <typename T>
 class HandleRegistry {
   public:
@@ -42,37 +45,39 @@ class HandleRegistry {
         return *registry;
     }
     T* add(std::unique_ptr<T> handle) {
+        std::shared_ptr<T> shared(std::move(handle));
+        T* raw = shared.get();
         std::lock_guard<std::mutex> lock(mutex_);
-        T* raw = handle.release();
-        live_.insert(raw);
+        live_.emplace(raw, std::move(shared));
         return raw;
     }
-    T& get(const T* handle, const char* what) {
+    std::shared_ptr<T> get(const T* handle, const char* what) {
         if (!handle) throw AbiError(COME_ERR_ARG, std::string(what) + " is NULL");
         std::lock_guard<std::mutex> lock(mutex_);
-        if (!live_.count(const_cast<T*>(handle)))
+        const auto it = live_.find(const_cast<T*>(handle));
+        if (it == live_.end())
             throw AbiError(COME_ERR_ARG,
                            std::string(what) + " is not a live handle (freed twice?)");
-        return *const_cast<T*>(handle);
+        return it->second;
     }
-    bool contains(const T* handle) {
+    // Unregisters and returns the registry's reference; nullptr for NULL or unknown handles.
+    std::shared_ptr<T> remove(T* handle) {
         std::lock_guard<std::mutex> lock(mutex_);
-        return handle && live_.count(const_cast<T*>(handle));
-    }
-    // Unregisters and returns ownership; nullptr for NULL or unknown handles.
-    std::unique_ptr<T> remove(T* handle) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (!handle || !live_.erase(handle)) return nullptr;
-        return std::unique_ptr<T>(handle);
+        const auto it = handle ? live_.find(handle) : live_.end();
+        if (it == live_.end()) return nullptr;
+        std::shared_ptr<T> owned = std::move(it->second);
+        live_.erase(it);
+        return owned;
     }
 
   private:
     std::mutex mutex_;
-    std::unordered_set<T*> live_;
+    std::unordered_map<T*, std::shared_ptr<T>> live_;
 };
 
+// The live object behind `handle`, held for the caller's call; AbiError for anything else.
 template <typename T>
-T& live(const T* handle, const char* what) {
+std::shared_ptr<T> live(const T* handle, const char* what) {
     return HandleRegistry<T>::instance().get(handle, what);
 }
 

@@ -17,8 +17,13 @@ COME_API uint32_t come_abi_version(void) {
     return COME_ABI_VERSION;
 }
 
+#define COME_STRINGIFY2(x) #x
+#define COME_STRINGIFY(x) COME_STRINGIFY2(x)
+
 COME_API const char* come_version_string(void) {
-    return "come 0.1.0";
+    // From come.h's numbers, which CMake also reads for the shared library's version.
+    return "come " COME_STRINGIFY(COME_VERSION_MAJOR) "." COME_STRINGIFY(
+        COME_VERSION_MINOR) "." COME_STRINGIFY(COME_VERSION_PATCH);
 }
 
 COME_API come_status come_set_num_threads(int32_t threads) {

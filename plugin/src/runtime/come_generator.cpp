@@ -1,5 +1,4 @@
 // come::Generator on a model directory: request validation, batching, and clips out.
-#include <cmath>
 #include <stdexcept>
 
 #include "come/skeleton/features.hpp"
@@ -8,6 +7,7 @@
 #include "runtime/job.hpp"
 #include "runtime/latent_generation.hpp"
 #include "runtime/model_directory.hpp"
+#include "runtime/request_validation.hpp"
 
 namespace come {
 
@@ -19,7 +19,7 @@ class ComeGenerator final : public Generator {
 
     std::vector<GeneratedClip> generate(const GenerationRequest& request,
                                         const StepCallback& onStep) const override {
-        validate(request);
+        validateRequest(request, *this);
         c10::InferenceMode inference;
         const int frames = framesFor(request.seconds);
 
@@ -54,14 +54,8 @@ class ComeGenerator final : public Generator {
             batch.fitMask = exact.expand({n, -1}).contiguous();
         }
 
-        LatentBatchResult result;
-        try {
-            result =
-                generateBatch(model_, batch,
-                              onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
-        } catch (const diffusion::Cancelled&) {
-            throw Cancelled();
-        }
+        const LatentBatchResult result = generateBatch(
+            model_, batch, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
 
         std::vector<GeneratedClip> clips;
         const torch::Tensor features = result.features.to(torch::kFloat32).contiguous();
@@ -96,55 +90,21 @@ class ComeGenerator final : public Generator {
     std::vector<std::string> examplePrompts() const override {
         return model_.manifest.examplePrompts;
     }
+    std::string name() const override { return model_.manifest.name; }
+    std::string description() const override { return model_.manifest.description; }
     const GeneratorLimits& limits() const override { return limits_; }
 
   private:
-    void validate(const GenerationRequest& r) const {
-        if (r.prompts.empty()) throw std::invalid_argument("request: no prompts");
-        for (const auto& p : r.prompts)
-            if (p.size() > limits_.maxPromptBytes)
-                throw std::invalid_argument("request: a prompt is longer than " +
-                                            std::to_string(limits_.maxPromptBytes) + " bytes");
-        if (r.samplesPerPrompt < 1 || r.samplesPerPrompt > limits_.maxBatch ||
-            static_cast<int64_t>(r.prompts.size()) * r.samplesPerPrompt > limits_.maxBatch)
-            throw std::invalid_argument("request: prompts x samples must be within 1.." +
-                                        std::to_string(limits_.maxBatch));
-        auto finiteIn = [](float v, float lo, float hi, const char* name) {
-            if (!std::isfinite(v) || v < lo || v > hi)
-                throw std::invalid_argument(std::string("request: ") + name + " must be in [" +
-                                            std::to_string(lo) + ", " + std::to_string(hi) + "]");
-        };
-        finiteIn(r.seconds, kMinFrames / kFps, kMaxFrames / kFps, "seconds");
-        finiteIn(r.cfgScale, 0.0f, 20.0f, "cfgScale");
-        finiteIn(r.controlScale, 0.0f, 10.0f, "controlScale");
-        if (r.steps < 1 || r.steps > 1000)
-            throw std::invalid_argument("request: steps must be in [1, 1000]");
-        if (r.trajectory) {
-            if (!hasControlNet())
-                throw std::invalid_argument("request: this model has no ControlNet");
-            const auto& t = *r.trajectory;
-            if (t.positions.size() != t.mask.size() || t.positions.empty() ||
-                t.positions.size() > static_cast<size_t>(kMaxFrames))
-                throw std::invalid_argument(
-                    "request: trajectory needs 1..196 positions with a mask each");
-            for (size_t i = 0; i < t.positions.size(); ++i)
-                if (t.mask[i] &&
-                    !(std::isfinite(t.positions[i].x) && std::isfinite(t.positions[i].y) &&
-                      std::isfinite(t.positions[i].z)))
-                    throw std::invalid_argument("request: trajectory frame " + std::to_string(i) +
-                                                " is not finite");
-        }
-    }
-
     LoadedModel model_;
     GeneratorLimits limits_;
 };
 
 }  // namespace
 
-std::shared_ptr<const Generator> Generator::load(const std::filesystem::path& modelDir) {
+std::shared_ptr<const Generator> Generator::load(const std::filesystem::path& modelDir,
+                                                 const LoadProgress& progress) {
     c10::InferenceMode inference;
-    return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir));
+    return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir, progress));
 }
 
 }  // namespace come

@@ -3,6 +3,7 @@
 // weights, text encoder, Mean/Std, optional ControlNet) and generates clips from prompts. A loaded
 // Generator is immutable and safe to share between threads; every call owns its own state
 // (random generator, buffers), so the same request and seed always give the same clip.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -15,10 +16,15 @@
 
 namespace come {
 
+// The samplers, in the order of the C ABI's COME_SAMPLER_* values and the viewer's list.
 enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm };
-SamplerChoice parseSamplerChoice(
-    const std::string& name);  // "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"
+inline constexpr std::array<SamplerChoice, 4> kSamplerChoices = {
+    SamplerChoice::kDpmppSde, SamplerChoice::kDpmppOde, SamplerChoice::kDdim, SamplerChoice::kDdpm};
+// "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm" (throws std::invalid_argument listing them).
+SamplerChoice parseSamplerChoice(const std::string& name);
 std::string samplerChoiceName(SamplerChoice choice);
+// kSamplerChoices[index]; throws std::invalid_argument for any other index.
+SamplerChoice samplerChoiceAt(int index);
 // What generation uses unless told otherwise: DPM-Solver++ 2M (ODE). The paper's default is the
 // SDE variant; on the shipped model the sampler study measured ODE at 10 steps clearly ahead
 // (R-precision top-3 0.927 vs 0.838 on the test split, FID 0.080 vs 0.092).
@@ -62,6 +68,9 @@ struct GeneratedClip {
 
 // Called after each diffusion step; return false to cancel (generate then throws come::Cancelled).
 using StepCallback = std::function<bool(int step, int steps)>;
+// Called after each part of a model is loaded (done of total); return false to abort the load
+// (it then throws come::Cancelled).
+using LoadProgress = std::function<bool(int done, int total)>;
 
 struct GeneratorLimits {
     size_t maxPromptBytes = 64 * 1024;  // longer prompts are refused (not truncated silently)
@@ -72,9 +81,10 @@ class Generator {
   public:
     virtual ~Generator() = default;
     // Loads `modelDir`; throws std::runtime_error naming the file and the first mismatch.
-    static std::shared_ptr<const Generator> load(const std::filesystem::path& modelDir);
+    static std::shared_ptr<const Generator> load(const std::filesystem::path& modelDir,
+                                                 const LoadProgress& progress = {});
 
-    // Validates the request (lengths, finite numbers, ranges) before any work, then generates.
+    // Validates the request (validateRequest) before any work, then generates.
     virtual std::vector<GeneratedClip> generate(const GenerationRequest& request,
                                                 const StepCallback& onStep = {}) const = 0;
     virtual std::vector<std::string> unknownWords(const std::string& prompt) const = 0;
@@ -83,6 +93,9 @@ class Generator {
     virtual int framesFor(float seconds) const = 0;
     // A few prompts the model knows well (for UIs), from its model card.
     virtual std::vector<std::string> examplePrompts() const = 0;
+    // The manifest's name and one-line description.
+    virtual std::string name() const = 0;
+    virtual std::string description() const = 0;
     virtual const GeneratorLimits& limits() const = 0;
 };
 

@@ -11,12 +11,13 @@
 #include <mutex>
 #include <thread>
 
+#include "diffusion/cancelled.hpp"
+
 namespace come {
 
-// Thrown by work that stops because its job was cancelled.
-struct Cancelled : std::exception {
-    const char* what() const noexcept override { return "cancelled"; }
-};
+// Thrown by work that stops because its job was cancelled: the one type the sampler's loop,
+// model loading and jobs share.
+using Cancelled = diffusion::Cancelled;
 
 class Job {
   public:

@@ -6,6 +6,7 @@
 
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/json_fields.hpp"
+#include "diffusion/cancelled.hpp"
 #include "tensor/row_quantization.hpp"
 #include "tensor/module_state.hpp"
 #include "text/clip_text_encoder.hpp"
@@ -186,8 +187,13 @@ ModelManifest manifestFromJson(const json& j, const std::string& source) {
     return m;
 }
 
-LoadedModel loadModelDirectory(const fs::path& dir) {
+LoadedModel loadModelDirectory(const fs::path& dir,
+                               const std::function<bool(int done, int total)>& progress) {
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a model directory");
+    int done = 0, total = 6;
+    const auto loaded = [&] {
+        if (progress && !progress(++done, total)) throw diffusion::Cancelled("model load aborted");
+    };
     LoadedModel out;
     out.dir = dir;
     const fs::path manifestPath = dir / "model.json";
@@ -197,20 +203,25 @@ LoadedModel loadModelDirectory(const fs::path& dir) {
         readFileLimited(manifestPath, kMaxManifestBytes), manifestPath.string(), 16);
     out.manifest = manifestFromJson(manifestJson, manifestPath.string());
     const ModelManifest& m = out.manifest;
+    if (!m.hasControlNet) --total;
+    loaded();
 
     out.mocmae = model::MoCmae(m.config.mocmae);
     loadModuleState(*out.mocmae, loadWeights(dir / "mocmae.safetensors"),
                     (dir / "mocmae.safetensors").string());
     out.mocmae->eval();
+    loaded();
     out.ccdit = model::Ccdit(m.config.ccdit);
     loadModuleState(*out.ccdit, loadWeights(dir / "ccdit.safetensors"),
                     (dir / "ccdit.safetensors").string());
     out.ccdit->eval();
+    loaded();
     if (m.hasControlNet) {
         out.controlnet = model::ControlNet(m.config.ccdit, m.config.controlnet);
         loadModuleState(*out.controlnet, loadWeights(dir / "controlnet.safetensors"),
                         (dir / "controlnet.safetensors").string());
         out.controlnet->eval();
+        loaded();
     }
 
     const std::string textWhere = manifestPath.string() + ": text_encoder.config";
@@ -237,8 +248,10 @@ LoadedModel loadModelDirectory(const fs::path& dir) {
         fail(manifestPath.string(),
              "the text encoder's sentence/word sizes differ from ccdit's "
              "sentenceDim/wordDim");
+    loaded();
 
     out.featureStats = loadNormalizationStats(dir / "Mean.npy", dir / "Std.npy");
+    loaded();
     return out;
 }
 

@@ -13,6 +13,7 @@
 //
 // Loading checks every tensor against the configuration and names the first mismatch.
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,7 +72,10 @@ struct LoadedModel {
     NormalizationStats featureStats;
 };
 
-LoadedModel loadModelDirectory(const std::filesystem::path& dir);
+// `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, text
+// encoder, statistics); returning false aborts the load with come::Cancelled.
+LoadedModel loadModelDirectory(const std::filesystem::path& dir,
+                               const std::function<bool(int done, int total)>& progress = {});
 
 // What a training run hands over to be packaged.
 struct ModelDirectoryContents {

@@ -1,17 +1,9 @@
 #include <stdexcept>
+#include <string>
 
 #include "runtime/generator.hpp"
 
 namespace come {
-
-SamplerChoice parseSamplerChoice(const std::string& name) {
-    if (name == "dpmpp-sde") return SamplerChoice::kDpmppSde;
-    if (name == "dpmpp-ode") return SamplerChoice::kDpmppOde;
-    if (name == "ddim") return SamplerChoice::kDdim;
-    if (name == "ddpm") return SamplerChoice::kDdpm;
-    throw std::invalid_argument("sampler '" + name +
-                                "' is not one of dpmpp-sde, dpmpp-ode, ddim, ddpm");
-}
 
 std::string samplerChoiceName(SamplerChoice choice) {
     switch (choice) {
@@ -25,6 +17,29 @@ std::string samplerChoiceName(SamplerChoice choice) {
             return "ddpm";
     }
     return "unknown";
+}
+
+namespace {
+std::string allNames() {
+    std::string names;
+    for (SamplerChoice c : kSamplerChoices)
+        names += (names.empty() ? "" : ", ") + samplerChoiceName(c);
+    return names;
+}
+}  // namespace
+
+SamplerChoice parseSamplerChoice(const std::string& name) {
+    for (SamplerChoice c : kSamplerChoices)
+        if (name == samplerChoiceName(c)) return c;
+    throw std::invalid_argument("sampler '" + name + "' is not one of " + allNames());
+}
+
+SamplerChoice samplerChoiceAt(int index) {
+    if (index < 0 || index >= static_cast<int>(kSamplerChoices.size()))
+        throw std::invalid_argument("sampler " + std::to_string(index) + " is not 0.." +
+                                    std::to_string(kSamplerChoices.size() - 1) + " (" + allNames() +
+                                    ")");
+    return kSamplerChoices[static_cast<size_t>(index)];
 }
 
 }  // namespace come

@@ -1,0 +1,30 @@
+#pragma once
+// The one place a generation request is checked (prompt sizes, batch size, finite numbers and
+// their ranges, the trajectory's shape, what the model can do): come::Generator runs it before
+// any work, and the C ABI, the CLI and the viewer call it to refuse a request up front.
+#include <stdexcept>
+
+#include "come/skeleton/humanml3d.hpp"
+#include "runtime/generator.hpp"
+
+namespace come {
+
+// The ranges a request is checked against (the C ABI documents the same numbers).
+inline constexpr float kMinSeconds = kMinFrames / kFps;  // 2.0
+inline constexpr float kMaxSeconds = kMaxFrames / kFps;  // 9.8
+inline constexpr float kMaxCfgScale = 20.0f;
+inline constexpr float kMaxControlScale = 10.0f;
+inline constexpr int kMaxSteps = 1000;
+
+// A well-formed request that needs something the model lacks (a ControlNet for a trajectory).
+struct UnsupportedRequest : std::invalid_argument {
+    using std::invalid_argument::invalid_argument;
+};
+
+// Throws std::invalid_argument naming the first field out of range. Needs no model.
+void validateRequest(const GenerationRequest& request, const GeneratorLimits& limits = {});
+// The same, then what `generator` can do (UnsupportedRequest for a trajectory without a
+// ControlNet).
+void validateRequest(const GenerationRequest& request, const Generator& generator);
+
+}  // namespace come

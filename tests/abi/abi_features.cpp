@@ -1,0 +1,658 @@
+// What the C ABI gained after version 1, checked through come.h and come.hpp on the random model:
+// params sizes (come_*_params_init, the version-1 size and too small or too large sizes),
+// getters' failure values, model information against the model's own model.json, batches
+// (prompts x samples clips), come_generate against come_job_start bit for bit, the log callback,
+// model-load progress, abort and device, polls racing a free, and the trajectory's copy and cut.
+// Usage: abi_features MODEL_DIR   (exit 0 when every check passes)
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "abi_check.hpp"
+#include "come/come.h"
+#include "come/come.hpp"
+
+using come_abi_test::expectError;
+using come_abi_test::failures;
+
+namespace {
+
+come_generate_params defaults() {
+    come_generate_params p;
+    CHECK(come_generate_params_init(&p, sizeof p) == COME_OK, "init: %s", come_last_error());
+    return p;
+}
+
+come_generate_params quick(const char* prompt, uint64_t seed) {
+    come_generate_params p = defaults();
+    p.prompt = prompt;
+    p.seconds = 2.0f;
+    p.steps = 3;
+    p.seed = seed;
+    return p;
+}
+
+std::vector<float> featuresOf(const come_clip* clip) {
+    const int64_t n = come_clip_copy_features(clip, nullptr, 0);
+    std::vector<float> out(static_cast<size_t>(std::max<int64_t>(n, 0)));
+    CHECK(n > 0 && come_clip_copy_features(clip, out.data(), n) == n, "copy_features: %s",
+          come_last_error());
+    return out;
+}
+
+bool sameBytes(const std::vector<float>& a, const std::vector<float>& b) {
+    return !a.empty() && a.size() == b.size() &&
+           std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// Every clip of an asynchronous job, as features.
+std::vector<std::vector<float>> runAsync(come_model* model, const come_generate_params& p) {
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+    if (!job) return {};
+    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+    const int32_t count = come_job_clip_count(job);
+    CHECK(count >= 1, "clip count %d: %s", count, come_last_error());
+    std::vector<std::vector<float>> out;
+    for (int32_t i = 0; i < count; ++i) {
+        come_clip* clip = nullptr;
+        CHECK(come_job_take_clip_at(job, i, &clip) == COME_OK, "take %d: %s", i, come_last_error());
+        out.push_back(featuresOf(clip));
+        come_clip_free(clip);
+    }
+    come_job_free(job);
+    return out;
+}
+
+std::vector<std::vector<float>> runSync(come_model* model, const come_generate_params& p) {
+    std::vector<come_clip*> clips(64, nullptr);
+    int32_t count = -1;
+    CHECK(come_generate(model, &p, clips.data(), 64, &count) == COME_OK, "come_generate: %s",
+          come_last_error());
+    std::vector<std::vector<float>> out;
+    for (int32_t i = 0; i < count; ++i) {
+        out.push_back(featuresOf(clips[static_cast<size_t>(i)]));
+        come_clip_free(clips[static_cast<size_t>(i)]);
+    }
+    return out;
+}
+
+void paramsSizes(come_model* model) {
+    come_generate_params p = defaults();
+    CHECK(p.struct_size == sizeof p && sizeof p == COME_GENERATE_PARAMS_V2_SIZE, "size %u",
+          p.struct_size);
+    CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.samples_per_prompt == 1 && !p.prompts &&
+              p.prompt_count == 0 && p.control_scale == 1.0f,
+          "init defaults");
+    // A version-1 caller's init writes its 80 bytes and not one more.
+    unsigned char buffer[sizeof(come_generate_params)];
+    std::memset(buffer, 0xCD, sizeof buffer);
+    CHECK(come_generate_params_init(reinterpret_cast<come_generate_params*>(buffer),
+                                    COME_GENERATE_PARAMS_V1_SIZE) == COME_OK,
+          "init v1: %s", come_last_error());
+    uint32_t written = 0;
+    std::memcpy(&written, buffer, sizeof written);
+    CHECK(written == COME_GENERATE_PARAMS_V1_SIZE, "init v1 struct_size %u", written);
+    bool untouched = true;
+    for (size_t i = COME_GENERATE_PARAMS_V1_SIZE; i < sizeof buffer; ++i)
+        untouched = untouched && buffer[i] == 0xCD;
+    CHECK(untouched, "init with the version-1 size wrote past it");
+    // Other sizes are refused and nothing is written.
+    for (uint32_t size :
+         {0u, 8u, COME_GENERATE_PARAMS_V1_SIZE - 1, 88u, COME_GENERATE_PARAMS_V2_SIZE + 8, 4096u}) {
+        std::memset(buffer, 0xCD, sizeof buffer);
+        expectError(
+            come_generate_params_init(reinterpret_cast<come_generate_params*>(buffer), size),
+            COME_ERR_ARG, "init: unpublished size");
+        CHECK(std::strstr(come_last_error(), "80") && std::strstr(come_last_error(), "96"),
+              "init message names the sizes: %s", come_last_error());
+        CHECK(buffer[0] == 0xCD && buffer[sizeof buffer - 1] == 0xCD, "a refused init wrote");
+    }
+    expectError(come_generate_params_init(nullptr, sizeof p), COME_ERR_ARG, "init: NULL");
+
+    // A version-1 size is accepted; the appended fields past it keep their defaults (one clip of
+    // `prompt`, whatever the bytes after the caller's struct hold).
+    come_generate_params v1 = quick("a person walks forward", 41);
+    v1.struct_size = COME_GENERATE_PARAMS_V1_SIZE;
+    const char* const others[] = {"someone jumps", "a person bows"};
+    v1.prompts = others;
+    v1.prompt_count = 2;
+    v1.samples_per_prompt = 3;
+    const auto oldSize = runAsync(model, v1);
+    CHECK(oldSize.size() == 1, "a version-1 struct made %zu clips", oldSize.size());
+    const auto newSize = runAsync(model, quick("a person walks forward", 41));
+    CHECK(oldSize.size() == 1 && newSize.size() == 1 && sameBytes(oldSize[0], newSize[0]),
+          "the version-1 size gives another clip than the current size");
+
+    come_job* job = nullptr;
+    for (uint32_t size : {COME_GENERATE_PARAMS_V1_SIZE - 8, 4u, 84u}) {
+        come_generate_params small = quick("a person walks forward", 1);
+        small.struct_size = size;
+        expectError(come_job_start(model, &small, &job), COME_ERR_ARG, "start: size too small");
+        CHECK(std::strstr(come_last_error(), "struct_size") && std::strstr(come_last_error(), "80"),
+              "message: %s", come_last_error());
+    }
+    come_generate_params large = quick("a person walks forward", 1);
+    large.struct_size = COME_GENERATE_PARAMS_V2_SIZE + 16;
+    expectError(come_job_start(model, &large, &job), COME_ERR_ARG, "start: newer header");
+    CHECK(std::strstr(come_last_error(), "newer"), "message: %s", come_last_error());
+    CHECK(job == nullptr, "a job from a refused size");
+
+    come_retarget_params r;
+    CHECK(come_retarget_params_init(&r, sizeof r) == COME_OK && r.fps == 30 &&
+              r.struct_size == COME_RETARGET_PARAMS_V1_SIZE,
+          "retarget init: %s", come_last_error());
+    expectError(come_retarget_params_init(&r, 12), COME_ERR_ARG, "retarget init: small");
+    come_model_load_params l;
+    CHECK(come_model_load_params_init(&l, sizeof l) == COME_OK && !l.device && !l.progress &&
+              l.struct_size == COME_MODEL_LOAD_PARAMS_V1_SIZE,
+          "load init: %s", come_last_error());
+    expectError(come_model_load_params_init(&l, 31), COME_ERR_ARG, "load init: small");
+}
+
+// Every getter's documented failure value, with a message; a successful call clears it.
+void failureValues(come_model* model) {
+    char text[16];
+    int32_t parents[32];
+    expectError(come_model_has_controlnet(nullptr), COME_ERR_ARG, "has_controlnet(NULL)");
+    expectError(come_model_name(nullptr, text, 16), COME_ERR_ARG, "name(NULL)");
+    expectError(come_model_description(nullptr, text, 16), COME_ERR_ARG, "description(NULL)");
+    CHECK(come_model_min_seconds(nullptr) == -1.0f && come_last_error()[0], "min_seconds(NULL)");
+    CHECK(come_model_max_seconds(nullptr) == -1.0f && come_last_error()[0], "max_seconds(NULL)");
+    CHECK(come_model_fps(nullptr) == -1.0f && come_last_error()[0], "fps(NULL)");
+    expectError(come_model_max_clips_per_job(nullptr), COME_ERR_ARG, "max_clips(NULL)");
+    expectError(come_model_joint_count(nullptr), COME_ERR_ARG, "joint_count(NULL)");
+    expectError(come_model_joint_name(model, 22, text, 16), COME_ERR_ARG, "joint_name(22)");
+    expectError(come_model_joint_name(model, -1, text, 16), COME_ERR_ARG, "joint_name(-1)");
+    expectError(come_model_copy_joint_parents(model, parents, 21), COME_ERR_ARG,
+                "joint_parents: small capacity");
+    expectError(come_model_copy_joint_parents(nullptr, parents, 32), COME_ERR_ARG,
+                "joint_parents(NULL)");
+    expectError(come_model_example_prompt_count(nullptr), COME_ERR_ARG, "example count(NULL)");
+    const int32_t examples = come_model_example_prompt_count(model);
+    expectError(come_model_example_prompt(model, examples, text, 16), COME_ERR_ARG,
+                "example_prompt(count)");
+    expectError(come_job_clip_count(nullptr), COME_ERR_ARG, "job_clip_count(NULL)");
+    come_clip* clip = reinterpret_cast<come_clip*>(1);
+    expectError(come_job_take_clip_at(nullptr, 0, &clip), COME_ERR_ARG, "take_clip_at(NULL)");
+    CHECK(clip == nullptr, "out cleared");
+    CHECK(come_job_progress(nullptr) == -1.0f && come_last_error()[0], "job_progress(NULL)");
+    expectError(come_clip_frames(nullptr), COME_ERR_ARG, "clip_frames(NULL)");
+    CHECK(come_clip_fps(nullptr) == -1.0f && come_last_error()[0], "clip_fps(NULL)");
+    expectError(come_character_bone_count(nullptr), COME_ERR_ARG, "bone_count(NULL)");
+    CHECK(come_animation_fps(nullptr) == -1.0f && come_last_error()[0], "animation_fps(NULL)");
+    CHECK(come_model_fps(model) == 20.0f && come_last_error()[0] == '\0',
+          "a successful call leaves the last error empty: '%s'", come_last_error());
+
+    // The C++ wrapper turns failure values into exceptions instead of reading them as answers
+    // (-1 from come_model_has_controlnet is not "yes").
+    bool threw = false;
+    try {
+        (void)come::api::detail::checked(come_model_has_controlnet(nullptr));
+    } catch (const come::api::Error& e) {
+        threw = e.status() == COME_ERR_ARG;
+    }
+    CHECK(threw, "come.hpp: a failed has_controlnet did not throw");
+    threw = false;
+    try {
+        (void)come::api::detail::checkedFloat(come_clip_fps(nullptr));
+    } catch (const come::api::Error&) {
+        threw = true;
+    }
+    CHECK(threw, "come.hpp: a failed fps did not throw");
+}
+
+std::string copyString(int64_t (*copy)(const come_model*, char*, int64_t), come_model* model) {
+    const int64_t n = copy(model, nullptr, 0);
+    CHECK(n >= 1, "string size %lld", static_cast<long long>(n));
+    std::string s(static_cast<size_t>(std::max<int64_t>(n, 1)), '\0');
+    CHECK(copy(model, s.data(), n) == n, "string copy");
+    s.resize(s.size() - 1);
+    return s;
+}
+
+// The queries against the model's own manifest and HumanML3D's skeleton.
+void modelInfo(come_model* model, const std::string& modelDir) {
+    std::ifstream file(modelDir + "/model.json");
+    const nlohmann::json manifest = nlohmann::json::parse(file, nullptr, false);
+    CHECK(manifest.is_object(), "%s/model.json is not JSON", modelDir.c_str());
+    if (!manifest.is_object()) return;
+    CHECK(copyString(come_model_name, model) == manifest.at("name").get<std::string>(),
+          "name differs from model.json");
+    CHECK(
+        copyString(come_model_description, model) == manifest.at("description").get<std::string>(),
+        "description differs from model.json");
+    const auto examples = manifest.at("example_prompts").get<std::vector<std::string>>();
+    CHECK(come_model_example_prompt_count(model) == static_cast<int32_t>(examples.size()) &&
+              !examples.empty(),
+          "example prompt count %d", come_model_example_prompt_count(model));
+    for (size_t i = 0; i < examples.size(); ++i) {
+        char text[512];
+        const int64_t n = come_model_example_prompt(model, static_cast<int32_t>(i), text, 512);
+        CHECK(n == static_cast<int64_t>(examples[i].size()) + 1 && examples[i] == text,
+              "example %zu: '%s'", i, text);
+    }
+    CHECK(come_model_has_controlnet(model) == (manifest.at("has_controlnet").get<bool>() ? 1 : 0),
+          "has_controlnet");
+    CHECK(come_model_min_seconds(model) == 2.0f && come_model_max_seconds(model) == 9.8f,
+          "seconds %f .. %f", come_model_min_seconds(model), come_model_max_seconds(model));
+    CHECK(come_model_fps(model) == 20.0f, "fps");
+    CHECK(come_model_max_clips_per_job(model) == 64, "max clips %d",
+          come_model_max_clips_per_job(model));
+    CHECK(come_model_joint_count(model) == 22, "joints %d", come_model_joint_count(model));
+    char name[32];
+    CHECK(come_model_joint_name(model, 0, name, 32) == 7 && std::strcmp(name, "pelvis") == 0,
+          "joint 0: %s", name);
+    CHECK(come_model_joint_name(model, 21, name, 32) > 0 && std::strcmp(name, "r_wrist") == 0,
+          "joint 21: %s", name);
+    int32_t parents[22];
+    CHECK(come_model_copy_joint_parents(model, nullptr, 0) == 22, "parents size");
+    CHECK(come_model_copy_joint_parents(model, parents, 22) == 22, "parents copy");
+    CHECK(parents[0] == -1, "the pelvis is the root");
+    for (int j = 1; j < 22; ++j)
+        CHECK(parents[j] >= 0 && parents[j] < j, "joint %d's parent %d", j, parents[j]);
+    // HumanML3D's tree: the knees hang from the hips, the wrists from the elbows.
+    CHECK(parents[4] == 1 && parents[5] == 2 && parents[20] == 18 && parents[21] == 19,
+          "HumanML3D's parents");
+    // The wrapper reads the same.
+    come::api::Model wrapped(modelDir);
+    CHECK(wrapped.hasControlNet() == (come_model_has_controlnet(model) == 1), "wrapper ControlNet");
+    CHECK(wrapped.jointNames().size() == 22 && wrapped.jointNames()[15] == "head",
+          "wrapper joints");
+    CHECK(wrapped.examplePrompts() == examples && wrapped.name() == manifest.at("name"),
+          "wrapper strings");
+}
+
+void batches(come_model* model) {
+    const char* const prompts[] = {"a person walks forward", "someone jumps in place",
+                                   "a man waves with his right hand"};
+    come_generate_params p = quick(nullptr, 5);
+    p.prompts = prompts;
+    p.prompt_count = 3;
+    p.samples_per_prompt = 2;
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "batch start: %s", come_last_error());
+    if (!job) return;
+    CHECK(come_job_wait(job, -1) == COME_OK, "batch wait: %s", come_last_error());
+    CHECK(come_job_clip_count(job) == 6, "3 prompts x 2 samples: %d clips",
+          come_job_clip_count(job));
+    std::vector<std::vector<float>> clips;
+    for (int32_t i = 0; i < come_job_clip_count(job); ++i) {
+        come_clip* clip = nullptr;
+        CHECK(come_job_take_clip_at(job, i, &clip) == COME_OK, "take %d: %s", i, come_last_error());
+        CHECK(come_clip_frames(clip) == 40, "clip %d: %d frames", i, come_clip_frames(clip));
+        clips.push_back(featuresOf(clip));
+        come_clip_free(clip);
+    }
+    come_clip* again = nullptr;
+    expectError(come_job_take_clip_at(job, 3, &again), COME_ERR_ARG, "a clip taken twice");
+    expectError(come_job_take_clip(job, &again), COME_ERR_ARG, "clip 0 taken twice");
+    expectError(come_job_take_clip_at(job, 6, &again), COME_ERR_ARG, "clip 6 of 6");
+    expectError(come_job_take_clip_at(job, -1, &again), COME_ERR_ARG, "clip -1");
+    come_job_free(job);
+    // Two samples of one prompt differ, and so do two prompts.
+    if (clips.size() == 6) {
+        CHECK(!sameBytes(clips[0], clips[1]), "the samples of one prompt are identical");
+        CHECK(!sameBytes(clips[0], clips[2]), "two prompts gave the same clip");
+    }
+    // A batch's clip count is known only once it is done.
+    come_generate_params slow = quick("a person walks forward", 1);
+    slow.steps = 1000;
+    CHECK(come_job_start(model, &slow, &job) == COME_OK, "start: %s", come_last_error());
+    expectError(come_job_clip_count(job), COME_ERR_ARG, "clip_count while running");
+    come_job_free(job);
+
+    // Hostile batches.
+    job = nullptr;
+    const auto refused = [&](come_generate_params bad, const char* what) {
+        expectError(come_job_start(model, &bad, &job), COME_ERR_ARG, what);
+    };
+    come_generate_params bad = p;
+    bad.prompts = nullptr;
+    refused(bad, "prompts NULL");
+    const char* const withNull[] = {"a person walks", nullptr};
+    bad = p;
+    bad.prompts = withNull;
+    bad.prompt_count = 2;
+    refused(bad, "a NULL prompt in prompts");
+    for (int32_t count : {-1, 65, std::numeric_limits<int32_t>::max()}) {
+        bad = p;
+        bad.prompt_count = count;
+        refused(bad, "prompt_count");
+    }
+    for (int32_t samples : {0, -3, 22, std::numeric_limits<int32_t>::max()}) {
+        bad = p;
+        bad.samples_per_prompt = samples;  // 22 x 3 = 66 clips: over 64
+        refused(bad, "samples_per_prompt");
+    }
+    CHECK(job == nullptr, "a job from a refused batch");
+}
+
+// come_generate and come_job_start give the same clips, bit for bit, single and batched.
+void syncGenerate(come_model* model) {
+    const come_generate_params one = quick("a person kicks with the left leg", 77);
+    const auto async1 = runAsync(model, one);
+    const auto sync1 = runSync(model, one);
+    CHECK(async1.size() == 1 && sync1.size() == 1 && sameBytes(async1[0], sync1[0]),
+          "come_generate differs from the job's clip");
+    const char* const prompts[] = {"a person walks forward", "a woman dances happily"};
+    come_generate_params batch = quick(nullptr, 78);
+    batch.prompts = prompts;
+    batch.prompt_count = 2;
+    batch.samples_per_prompt = 2;
+    batch.sampler = COME_SAMPLER_DPMPP_SDE;
+    const auto asyncN = runAsync(model, batch);
+    const auto syncN = runSync(model, batch);
+    CHECK(asyncN.size() == 4 && syncN.size() == 4, "batch sizes %zu, %zu", asyncN.size(),
+          syncN.size());
+    for (size_t i = 0; i < std::min(asyncN.size(), syncN.size()); ++i)
+        CHECK(sameBytes(asyncN[i], syncN[i]), "batch clip %zu differs between job and generate", i);
+
+    // Refusals leave no clips; the callback cancels on the calling thread.
+    come_clip* clips[4] = {};
+    int32_t count = -1;
+    expectError(come_generate(model, &batch, clips, 3, &count), COME_ERR_ARG, "capacity 3 of 4");
+    CHECK(count == 0 && !clips[0], "a refused come_generate gave clips");
+    expectError(come_generate(model, &batch, nullptr, 4, &count), COME_ERR_ARG, "clips NULL");
+    expectError(come_generate(model, &batch, clips, 4, nullptr), COME_ERR_ARG, "count NULL");
+    expectError(come_generate(nullptr, &batch, clips, 4, &count), COME_ERR_ARG, "model NULL");
+    struct Seen {
+        std::thread::id thread;
+        bool otherThread = false;
+    } seen{std::this_thread::get_id()};
+    come_generate_params cancelled = one;
+    cancelled.steps = 10;
+    cancelled.user_data = &seen;
+    cancelled.progress = [](int32_t step, int32_t, void* userData) -> int32_t {
+        auto* s = static_cast<Seen*>(userData);
+        if (std::this_thread::get_id() != s->thread) s->otherThread = true;
+        return step < 2 ? 1 : 0;
+    };
+    expectError(come_generate(model, &cancelled, clips, 4, &count), COME_ERR_CANCELLED,
+                "come_generate cancelled by its callback");
+    CHECK(count == 0 && !seen.otherThread, "come_generate's callback ran on another thread");
+}
+
+struct LogCapture {
+    std::mutex mutex;
+    std::vector<std::pair<int32_t, std::string>> messages;
+    std::atomic<int> inside{0};
+    std::atomic<bool> overlapped{false};
+    std::atomic<bool> tryReentry{false};
+    std::atomic<int32_t> reentryStatus{COME_OK};
+
+    size_t count() {
+        std::lock_guard<std::mutex> lock(mutex);
+        return messages.size();
+    }
+    bool has(int32_t level, const char* text) {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& [l, m] : messages)
+            if (l == level && m.find(text) != std::string::npos) return true;
+        return false;
+    }
+};
+
+void onLog(int32_t level, const char* message, void* userData) {
+    auto* capture = static_cast<LogCapture*>(userData);
+    if (capture->inside.fetch_add(1) != 0) capture->overlapped = true;
+    {
+        std::lock_guard<std::mutex> lock(capture->mutex);
+        capture->messages.emplace_back(level, message);
+    }
+    if (capture->tryReentry) capture->reentryStatus = come_set_log_callback(nullptr, nullptr, 0);
+    std::this_thread::sleep_for(std::chrono::microseconds(50));  // widen any overlap
+    capture->inside.fetch_sub(1);
+}
+
+void logCallback(come_model* model, const std::string& modelDir) {
+    LogCapture capture;
+    expectError(come_set_log_callback(onLog, &capture, 7), COME_ERR_ARG, "log: bad level");
+    CHECK(come_set_log_callback(onLog, &capture, COME_LOG_DEBUG) == COME_OK, "log: %s",
+          come_last_error());
+
+    come_model* loaded = nullptr;
+    CHECK(come_model_load(modelDir.c_str(), &loaded) == COME_OK, "load: %s", come_last_error());
+    come_model_free(loaded);
+    CHECK(capture.has(COME_LOG_INFO, "loaded model"), "no INFO message for a model load");
+    expectError(come_model_load("/nonexistent/model", &loaded), COME_ERR_MODEL, "missing model");
+    CHECK(capture.has(COME_LOG_ERROR, "/nonexistent"), "no ERROR message for a failed load");
+
+    come_generate_params p = quick("a person zorbles the flimflam", 3);
+    p.steps = 0;
+    come_job* job = nullptr;
+    expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "steps 0");
+    CHECK(capture.has(COME_LOG_WARNING, "steps"), "no WARNING for a refused argument");
+    p.steps = 2;
+    CHECK(runAsync(model, p).size() == 1, "job");
+    CHECK(capture.has(COME_LOG_WARNING, "zorbles"), "no WARNING for unknown words");
+    CHECK(capture.has(COME_LOG_INFO, "generated 1 clip"), "no INFO for a finished job");
+
+    // Many threads logging at once: the callback never runs twice at the same time.
+    const size_t before = capture.count();
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([] {
+            for (int i = 0; i < 50; ++i) come_clip_frames(nullptr);
+        });
+    for (auto& t : threads) t.join();
+    CHECK(capture.count() - before == 200, "%zu messages from 200 failed calls",
+          capture.count() - before);
+    CHECK(!capture.overlapped, "the log callback ran on two threads at once");
+
+    // From inside the callback: come_set_log_callback is refused, and that refusal is not logged
+    // back into the callback.
+    capture.tryReentry = true;
+    const size_t beforeReentry = capture.count();
+    come_clip_frames(nullptr);
+    capture.tryReentry = false;
+    CHECK(capture.reentryStatus == COME_ERR_ARG, "set_log_callback inside the callback: %d",
+          capture.reentryStatus.load());
+    CHECK(capture.count() - beforeReentry == 1, "re-entry logged %zu messages",
+          capture.count() - beforeReentry);
+
+    // min_level filters; NULL turns logging off.
+    CHECK(come_set_log_callback(onLog, &capture, COME_LOG_ERROR) == COME_OK, "log: level");
+    const size_t beforeFilter = capture.count();
+    come_clip_frames(nullptr);  // a WARNING
+    CHECK(capture.count() == beforeFilter, "a WARNING passed min_level ERROR");
+    CHECK(come_set_log_callback(nullptr, nullptr, 0) == COME_OK, "log off");
+    come_model_load("/nonexistent/model", &loaded);
+    CHECK(capture.count() == beforeFilter, "a message after logging was turned off");
+}
+
+struct LoadSeen {
+    std::vector<std::pair<int32_t, int32_t>> calls;
+    int32_t abortAt = -1;
+};
+
+int32_t onLoad(int32_t done, int32_t total, void* userData) {
+    auto* seen = static_cast<LoadSeen*>(userData);
+    seen->calls.emplace_back(done, total);
+    return done == seen->abortAt ? 0 : 1;
+}
+
+void modelLoad(const std::string& modelDir) {
+    come_model_load_params params;
+    CHECK(come_model_load_params_init(&params, sizeof params) == COME_OK, "init");
+    LoadSeen seen;
+    params.progress = onLoad;
+    params.user_data = &seen;
+    come_model* model = nullptr;
+    CHECK(come_model_load_with_params(modelDir.c_str(), &params, &model) == COME_OK, "load: %s",
+          come_last_error());
+    come_model_free(model);
+    // Manifest, MoCMAE, ccDIT, ControlNet, text encoder, statistics: 1..6 of 6, in order.
+    bool ordered = seen.calls.size() == 6;
+    for (size_t i = 0; ordered && i < seen.calls.size(); ++i)
+        ordered = seen.calls[i] == std::make_pair(static_cast<int32_t>(i + 1), 6);
+    CHECK(ordered, "load progress: %zu calls", seen.calls.size());
+
+    LoadSeen aborting;
+    aborting.abortAt = 2;
+    params.user_data = &aborting;
+    model = reinterpret_cast<come_model*>(1);
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_CANCELLED,
+                "load aborted at 2 of 6");
+    CHECK(model == nullptr && aborting.calls.size() == 2, "abort: %zu calls",
+          aborting.calls.size());
+    CHECK(std::strstr(come_last_error(), "abort") != nullptr, "message: %s", come_last_error());
+
+    params.progress = nullptr;
+    for (const char* device : {"cpu", "auto", ""}) {
+        params.device = device;
+        CHECK(come_model_load_with_params(modelDir.c_str(), &params, &model) == COME_OK,
+              "device '%s': %s", device, come_last_error());
+        come_model_free(model);
+    }
+    params.device = "cuda:0";
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model),
+                COME_ERR_UNSUPPORTED, "device cuda:0");
+    CHECK(std::strstr(come_last_error(), "cuda:0") != nullptr, "message: %s", come_last_error());
+    params.device = nullptr;
+    params.struct_size = 16;
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_ARG,
+                "load: struct_size 16");
+    CHECK(come_model_load_with_params(modelDir.c_str(), nullptr, &model) == COME_OK,
+          "load: NULL params: %s", come_last_error());
+    come_model_free(model);
+}
+
+// Threads polling a job while another frees it: the calls see the live job or a refusal, never
+// freed memory, and the progress callback never runs after come_job_free returns.
+void pollsRacingFree(come_model* model) {
+    std::mt19937 rng(11);
+    int refusedPolls = 0, livePolls = 0;
+    for (int round = 0; round < 150; ++round) {
+        std::atomic<int> callbacks{0};
+        come_generate_params p = quick("a person walks forward", static_cast<uint64_t>(round));
+        p.steps = round % 3 == 0 ? 2 : 1000;  // some finish, most are freed while running
+        p.user_data = &callbacks;
+        p.progress = [](int32_t, int32_t, void* userData) -> int32_t {
+            ++*static_cast<std::atomic<int>*>(userData);
+            return 1;
+        };
+        come_job* job = nullptr;
+        CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+        std::atomic<bool> stop{false};
+        std::atomic<int> refused{0}, live{0}, wrong{0};
+        std::vector<std::thread> pollers;
+        for (int t = 0; t < 3; ++t)
+            pollers.emplace_back([&, t] {
+                while (!stop) {
+                    const float progress = come_job_progress(job);
+                    const come_status s = t == 0   ? come_job_wait(job, 1)
+                                          : t == 1 ? come_job_clip_count(job)
+                                                   : (come_job_cancel(job), COME_OK);
+                    if (progress == -1.0f) {
+                        ++refused;
+                    } else {
+                        ++live;
+                        if (!(progress >= 0.0f && progress <= 1.0f)) ++wrong;
+                    }
+                    if (t == 0 && s != COME_OK && s != COME_PENDING && s != COME_ERR_CANCELLED &&
+                        s != COME_ERR_ARG)
+                        ++wrong;
+                }
+            });
+        std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+        come_job_free(job);
+        const int atFree = callbacks.load();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        stop = true;
+        for (auto& t : pollers) t.join();
+        CHECK(callbacks.load() == atFree, "round %d: the callback ran after come_job_free returned",
+              round);
+        CHECK(wrong == 0, "round %d: %d impossible answers", round, wrong.load());
+        refusedPolls += refused;
+        livePolls += live;
+    }
+    CHECK(refusedPolls > 0 && livePolls > 0, "polls: %d live, %d refused", livePolls, refusedPolls);
+    std::printf("[ features ] polls racing come_job_free: %d on the live job, %d refused\n",
+                livePolls, refusedPolls);
+}
+
+// Trajectory arrays are copied at come_job_start; a trajectory longer than the clip is cut.
+void trajectoryCopyAndCut(come_model* model) {
+    const int frames = 40;  // the 2-s clip
+    std::vector<float> xyz;
+    for (int f = 0; f < frames; ++f) xyz.insert(xyz.end(), {0.02f * f, 0.9f, 0.03f * f});
+    std::vector<uint8_t> mask(frames, COME_TRAJECTORY_EXACT);
+    come_generate_params p = quick("a person walks forward", 23);
+    p.trajectory_xyz = xyz.data();
+    p.trajectory_mask = mask.data();
+    p.trajectory_frames = frames;
+    const auto reference = runAsync(model, p);
+
+    std::vector<float> scratchXyz = xyz;
+    std::vector<uint8_t> scratchMask = mask;
+    p.trajectory_xyz = scratchXyz.data();
+    p.trajectory_mask = scratchMask.data();
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+    std::fill(scratchXyz.begin(), scratchXyz.end(), std::numeric_limits<float>::quiet_NaN());
+    std::fill(scratchMask.begin(), scratchMask.end(), uint8_t{0});
+    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+    come_clip* clip = nullptr;
+    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
+    come_job_free(job);
+    CHECK(reference.size() == 1 && sameBytes(featuresOf(clip), reference[0]),
+          "overwriting the arrays after come_job_start changed the clip");
+    come_clip_free(clip);
+
+    // 196 frames on a 40-frame clip: the frames past its end are ignored.
+    std::vector<float> longXyz = xyz;
+    std::vector<uint8_t> longMask = mask;
+    for (int f = frames; f < 196; ++f) {
+        longXyz.insert(longXyz.end(), {5.0f, 0.9f, -5.0f});
+        longMask.push_back(COME_TRAJECTORY_EXACT);
+    }
+    p.trajectory_xyz = longXyz.data();
+    p.trajectory_mask = longMask.data();
+    p.trajectory_frames = 196;
+    const auto cut = runAsync(model, p);
+    CHECK(reference.size() == 1 && cut.size() == 1 && sameBytes(cut[0], reference[0]),
+          "a trajectory longer than the clip is not cut at the clip's end");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: abi_features MODEL_DIR\n");
+        return 2;
+    }
+    const std::string modelDir = argv[1];
+    // One intra-op thread: exact comparisons need one summation order.
+    CHECK(come_set_num_threads(1) == COME_OK, "threads: %s", come_last_error());
+    come_model* model = nullptr;
+    CHECK(come_model_load(modelDir.c_str(), &model) == COME_OK, "load: %s", come_last_error());
+    if (!model) return 1;
+    paramsSizes(model);
+    failureValues(model);
+    modelInfo(model, modelDir);
+    batches(model);
+    syncGenerate(model);
+    logCallback(model, modelDir);
+    modelLoad(modelDir);
+    pollsRacingFree(model);
+    trajectoryCopyAndCut(model);
+    come_model_free(model);
+    if (failures)
+        std::fprintf(stderr, "%d check(s) failed\n", failures.load());
+    else
+        std::printf("abi_features: all checks passed\n");
+    return failures ? 1 : 0;
+}
