@@ -18,7 +18,7 @@ EVAL_REPEATS=${EVAL_REPEATS:-5}
 [ -x "$come" ] || tools/setup.sh
 mkdir -p "$work"
 
-data="$work/dataset"
+data="$work/bandai-namco-motion"  # its name is what shipped files record
 if [ ! -f "$data/test.txt" ]; then
     raw="$work/bandai-namco"
     if [ ! -f "$raw/.extracted" ]; then

@@ -301,4 +301,13 @@ FrameWindow evaluationWindow(int frames, int maxFrames, int minFrames) {
     return {(frames - length) / 2, length};
 }
 
+std::string datasetName(const std::filesystem::path& dir) {
+    std::filesystem::path p = dir.lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();  // a trailing separator
+    if (p.filename().empty() || p.filename() == "." || p.filename() == "..")
+        p = std::filesystem::absolute(p).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();
+    return p.filename().string();
+}
+
 }  // namespace come

@@ -179,3 +179,13 @@ TEST(DatasetSplit, StratifiedDeterministicAndDisjoint) {
 }
 
 }  // namespace
+
+TEST(Dataset, NameForShippedFilesIsTheFolderNotTheMachinePath) {
+    EXPECT_EQ(come::datasetName("/home/studio/out/train-default/bandai-namco-motion"),
+              "bandai-namco-motion");
+    EXPECT_EQ(come::datasetName("out/mocap/"), "mocap");
+    EXPECT_EQ(come::datasetName("out/mocap/./"), "mocap");
+    const std::string here = come::datasetName(".");
+    EXPECT_FALSE(here.empty());
+    EXPECT_EQ(here.find('/'), std::string::npos);
+}

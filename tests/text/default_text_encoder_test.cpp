@@ -7,6 +7,7 @@
 
 #include "support/shared_dir.hpp"
 #include "tensor/safetensors_torch.hpp"
+#include "text/caching_text_encoder.hpp"
 #include "text/default_text_encoder.hpp"
 
 namespace {
@@ -291,3 +292,32 @@ TEST(DefaultTextEncoderTest, TrainsThroughPrepare) {
 }
 
 }  // namespace
+
+TEST(CachingTextEncoderTest, EqualsTheWrappedEncoderAndEncodesEachPromptOnce) {
+    torch::manual_seed(5);
+    const auto v = vocabulary();
+    auto inner = std::make_shared<DefaultTextEncoder>(
+        v, DefaultTextModel(smallConfig(v.size(), SentencePooling::MaskedMean)));
+    come::text::CachingTextEncoder cached(inner);
+    EXPECT_EQ(cached.sentenceDim(), inner->sentenceDim());
+    EXPECT_EQ(cached.wordDim(), inner->wordDim());
+    const std::vector<std::string> first = {"a person walks", "", "a person moonwalks"};
+    const std::vector<std::string> second = {"the old man walked to the left slowly",
+                                             "a person walks", "a person walks", ""};
+    for (const auto* batch : {&first, &second, &first}) {
+        const auto want = inner->encode(*batch);
+        const auto got = cached.encode(*batch);
+        ASSERT_EQ(got.words.sizes(), want.words.sizes());
+        EXPECT_TRUE(torch::equal(got.wordMask, want.wordMask));
+        EXPECT_LT((got.sentence - want.sentence).abs().max().item<double>(), 1e-6);
+        EXPECT_LT((got.words - want.words).abs().max().item<double>(), 1e-6);
+        EXPECT_EQ(got.unknownWords, want.unknownWords);
+    }
+    EXPECT_EQ(cached.cachedPrompts(), 4u) << "each distinct prompt is kept once";
+
+    come::text::CachingTextEncoder tiny(inner, /*maxBytes=*/1);  // nothing fits: still correct
+    const auto want = inner->encode(second);
+    EXPECT_LT((tiny.encode(second).words - want.words).abs().max().item<double>(), 1e-6);
+    EXPECT_EQ(tiny.cachedPrompts(), 0u);
+    EXPECT_THROW(cached.encode({}), std::runtime_error);
+}

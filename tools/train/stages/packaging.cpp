@@ -101,12 +101,15 @@ ModelDirectoryContents packageContents(const PackageInputs& inputs) {
     const MotionClips data = loadMotionClips(inputs.data, "train");
     m.examplePrompts = frequentCaptions(data, 8);
     m.name = "come-" + ccditStage.value("base", std::string("custom"));
-    m.description = "COME text-to-motion model trained on " + fs::absolute(inputs.data).string();
+    // Shipped files name the dataset, never the folder of the machine that trained them.
+    const std::string dataName = datasetName(inputs.data);
+    m.description = "COME text-to-motion model trained on " + std::to_string(data.size()) +
+                    " clips of the dataset '" + dataName + "'";
     c.storeHalf = inputs.storeHalf;
 
     std::string card = "# " + m.name + "\n\n";
     card += "COME (MoCMAE + embedded text encoder + ccDIT) trained with `come train`.\n\n";
-    card += "## Data\n\nDataset folder: `" + fs::absolute(inputs.data).string() + "` (" +
+    card += "## Data\n\nDataset: `" + dataName + "` (" +
             std::to_string(data.size()) +
             " training clips). State its source and licence here "
             "(the Bandai Namco Research Motion Dataset is CC BY-NC 4.0: non-commercial use).\n\n";

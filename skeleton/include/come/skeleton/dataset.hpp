@@ -65,6 +65,10 @@ struct MotionDataset {
 MotionDataset loadMotionDataset(const std::filesystem::path& dir, const std::string& split,
                                 const DatasetOptions& options = {});
 
+// A dataset folder's name for shipped files (model.json, cards, evaluator.json): its last path
+// component ("out/dataset/" -> "dataset"), never the machine's absolute path.
+std::string datasetName(const std::filesystem::path& dir);
+
 // One texts/ID.txt file's lines; errors name `nameForErrors` and the line.
 std::vector<DatasetText> parseTexts(const std::string& text, const std::string& nameForErrors);
 // Ids of a split file: one per line, [A-Za-z0-9_.-]{1,128}, blank lines ignored, duplicates
