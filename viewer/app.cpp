@@ -99,7 +99,9 @@ void App::playDatasetItem(size_t index) {
 }
 
 void App::setPrompt(const std::string& text) {
-    if (text.size() > 64 * 1024) throw std::runtime_error("prompt: longer than 64 KiB");
+    if (text.size() > GeneratorLimits{}.maxPromptBytes)
+        throw std::runtime_error("prompt: longer than " +
+                                 std::to_string(GeneratorLimits{}.maxPromptBytes) + " bytes");
     prompt_ = text;
     unknownWords_ = generation_.hasModel() ? generation_.generator()->unknownWords(prompt_)
                                            : std::vector<std::string>{};
@@ -111,9 +113,7 @@ GenerationRequest App::buildRequest() const {
     request.seconds = seconds_;
     request.cfgScale = cfg_;
     request.steps = steps_;
-    static const SamplerChoice kSamplers[] = {SamplerChoice::kDpmppSde, SamplerChoice::kDpmppOde,
-                                              SamplerChoice::kDdim, SamplerChoice::kDdpm};
-    request.sampler = kSamplers[std::clamp(sampler_, 0, 3)];
+    request.sampler = samplerChoiceAt(sampler_);
     request.seed = seed_;
     request.samplesPerPrompt = samples_;
     if (useTrajectory_ && generation_.hasModel() && generation_.generator()->hasControlNet())

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "runtime/request_validation.hpp"
+
 namespace come::viewer {
 
 void GenerationSession::loadModel(const std::string& dir) {
@@ -18,6 +20,7 @@ void GenerationSession::loadModel(const std::string& dir) {
 void GenerationSession::start(const GenerationRequest& request) {
     if (!generator_) throw std::runtime_error("generate: " + reason_);
     if (running()) throw std::runtime_error("generate: a generation is already running");
+    validateRequest(request, *generator_);  // refused here, not later on the worker
     job_.reset();
     auto generator = generator_;
     auto result = std::make_shared<std::vector<GeneratedClip>>();

@@ -4,6 +4,8 @@
 #include <cinttypes>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <imgui.h>
 #include <imgui_stdlib.h>
@@ -68,8 +70,17 @@ void App::promptPanel(int, int height) {
                        "%.1f");
     ImGui::SliderFloat("CFG scale", &cfg_, 0.0f, 10.0f, "%.2f");
     ImGui::SliderInt("steps", &steps_, 1, 100);
-    const char* samplers[] = {"dpmpp-sde", "dpmpp-ode", "ddim", "ddpm"};
-    ImGui::Combo("sampler", &sampler_, samplers, 4);
+    static const std::vector<std::string> samplerNames = [] {
+        std::vector<std::string> names;
+        for (SamplerChoice c : kSamplerChoices) names.push_back(samplerChoiceName(c));
+        return names;
+    }();
+    static const std::vector<const char*> samplerItems = [] {
+        std::vector<const char*> items;
+        for (const auto& name : samplerNames) items.push_back(name.c_str());
+        return items;
+    }();
+    ImGui::Combo("sampler", &sampler_, samplerItems.data(), int(samplerItems.size()));
     ImGui::InputScalar("seed", ImGuiDataType_U64, &seed_);
     ImGui::SameLine();
     if (ImGui::Button("re-roll"))

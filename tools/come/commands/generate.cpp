@@ -1,6 +1,8 @@
 // `come generate`: prompts -> clips with a model directory (come::Generator). Writes features
 // (.npy, T x 263) or BVH; --joints also writes joint positions (T x 22 x 3). Several clips
 // (prompts x samples) get _N suffixes before the extension.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include "come/skeleton/trajectory.hpp"
 #include "come/threads_option.hpp"
 #include "runtime/generator.hpp"
+#include "runtime/request_validation.hpp"
 
 #if __has_include("come/skeleton/export_clip.hpp")
 #include "come/skeleton/export_clip.hpp"
@@ -57,17 +60,22 @@ int runGenerate(const std::vector<std::string>& argv) {
     request.prompts = prompts;
     request.seconds = static_cast<float>(args.number("seconds", 6.0));
     request.cfgScale = static_cast<float>(args.number("cfg", 2.5));
-    const int64_t steps = args.integer("steps", 10);
-    if (steps < 1 || steps > 1000) throw come::cli::UsageError("--steps must be in 1..1000");
-    request.steps = static_cast<int>(steps);
+    // Ranges are come::validateRequest's (below); here only what fits an int.
+    const auto toInt = [](int64_t v) {
+        return static_cast<int>(std::clamp<int64_t>(v, INT32_MIN, INT32_MAX));
+    };
+    request.steps = toInt(args.integer("steps", 10));
     request.sampler =
         come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     const int64_t seed = args.integer("seed", 1);
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
-    const int64_t samples = args.integer("samples", 1);
-    if (samples < 1 || samples > 64) throw come::cli::UsageError("--samples must be in 1..64");
-    request.samplesPerPrompt = static_cast<int>(samples);
+    request.samplesPerPrompt = toInt(args.integer("samples", 1));
+    try {
+        come::validateRequest(request);  // before the model loads: a bad option fails at once
+    } catch (const std::invalid_argument& e) {
+        throw come::cli::UsageError(e.what());
+    }
     come::cli::applyThreadsOption(args);
 
     // Without --model: the embedded default model ($COME_MODEL_DIR overrides its place).
@@ -78,9 +86,6 @@ int runGenerate(const std::vector<std::string>& argv) {
     }
     const auto generator = come::Generator::load(modelDir);
     if (auto file = args.optional("trajectory")) {
-        if (!generator->hasControlNet())
-            throw std::runtime_error(modelDir +
-                                     ": this model has no ControlNet, so --trajectory cannot be used");
         // Parsed for the clip's real length, so keyframes past its end are named errors.
         const auto constraint =
             come::readTrajectory(*file, generator->framesFor(request.seconds));
@@ -95,6 +100,11 @@ int runGenerate(const std::vector<std::string>& argv) {
         const int64_t fit = args.integer("fit-trajectory", 1);
         if (fit != 0 && fit != 1) throw come::cli::UsageError("--fit-trajectory must be 0 or 1");
         request.fitTrajectory = fit == 1;
+    }
+    try {
+        come::validateRequest(request, *generator);
+    } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(modelDir + ": " + e.what());
     }
     const auto clips = generator->generate(request, [&](int step, int total) {
         std::fprintf(stderr, "\rdenoising %d/%d", step, total);
