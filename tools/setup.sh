@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian 12, apt-get), then configures and builds COME (Release).
-# Safe to re-run. Usage: tools/setup.sh [--deps-only] [extra CMake arguments...]
-# Environment: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS (default nproc).
+# Safe to re-run. Usage: tools/setup.sh [--deps-only] [--with-test-tools] [--target T]...
+#   [extra CMake arguments...]
+# --with-test-tools: also the independent checkers the tests run (Blender, Node.js with the Khronos
+#   glTF validator); --target: build only these targets (default: everything, tests included).
+# Environment: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS (default nproc),
+# COME_SHARED_DIR (default ../shared: the validator's npm tarball, for machines without the npm
+# registry).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,16 +22,22 @@ packages=(
 )
 
 deps_only=0
+test_tools=0
+targets=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --deps-only) deps_only=1; shift ;;
-        --with-test-tools) packages+=(blender); shift ;;
+        --with-test-tools) test_tools=1; shift ;;
+        --target) targets+=(--target "$2"); shift 2 ;;
         *) break ;;
     esac
 done
 
-# Node.js runs the Khronos glTF validator (npm package gltf-validator); machines here have it.
-command -v npm >/dev/null || packages+=(nodejs npm)
+if ((test_tools)); then
+    packages+=(blender)
+    # Node.js runs the Khronos glTF validator (npm package gltf-validator).
+    command -v npm >/dev/null || packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -40,11 +51,25 @@ if ((${#missing[@]})); then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-# The glTF validator, installed once into tools/node_modules (npm registry).
-if [ ! -f tools/node_modules/gltf-validator/package.json ] && command -v npm >/dev/null; then
-    echo "setup: installing gltf-validator (npm)"
-    (cd tools && npm install --no-audit --no-fund --silent gltf-validator@2.0.0-dev.3.10 >/dev/null) ||
-        echo "setup: warning: npm could not install gltf-validator; its tests will skip"
+# The glTF validator, installed once into tools/node_modules: from the packed tarball in the shared
+# folder where there is one (machines without the npm registry), else from the registry, under a
+# timeout because npm waits for minutes on a registry that does not answer.
+validator_version=2.0.0-dev.3.10
+validator_tgz=$(realpath -m "${COME_SHARED_DIR:-../shared}/tools/npm/gltf-validator-$validator_version.tgz")
+if ((test_tools)) &&
+    ! grep -qs "\"version\": *\"$validator_version\"" tools/node_modules/gltf-validator/package.json; then
+    npm_install=(timeout 120 npm install --prefix tools --no-save --no-package-lock --no-audit --no-fund --silent)
+    if [ -f "$validator_tgz" ]; then
+        echo "setup: installing gltf-validator from $validator_tgz"
+        installed=("${npm_install[@]}" --offline "$validator_tgz")
+    else
+        echo "setup: installing gltf-validator (npm registry)"
+        installed=("${npm_install[@]}" --fetch-timeout=30000 --fetch-retries=1
+            "gltf-validator@$validator_version")
+    fi
+    "${installed[@]}" >/dev/null ||
+        echo "setup: warning: could not install gltf-validator; the GLB validation tests skip" \
+            "(and fail under CI=true)"
 fi
 
 if ((deps_only)); then
@@ -53,4 +78,4 @@ fi
 
 build_dir=${BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" "$@"
-cmake --build "$build_dir" -j"${JOBS:-$(nproc)}"
+cmake --build "$build_dir" -j"${JOBS:-$(nproc)}" "${targets[@]}"

@@ -1,6 +1,6 @@
 #!/usr/bin/env node
-// Validates a .glb/.gltf file with the Khronos glTF-Validator (npm package gltf-validator,
-// installed with `cd tools && npm install gltf-validator@2.0.0-dev.3.10`). Prints
+// Validates a .glb/.gltf file with the Khronos glTF-Validator (npm package gltf-validator
+// 2.0.0-dev.3.10, installed into tools/node_modules by `tools/setup.sh --with-test-tools`). Prints
 // "errors N warnings N infos N hints N" and each error; exits 0 when there are no errors,
 // 1 when there are, 2 when the validator or the file cannot be loaded.
 'use strict';
@@ -11,7 +11,7 @@ let validator;
 try {
   validator = require('gltf-validator');
 } catch (e) {
-  console.error('gltf-validator is not installed (cd tools && npm install gltf-validator@2.0.0-dev.3.10)');
+  console.error('gltf-validator is not installed (tools/setup.sh --with-test-tools installs it)');
   process.exit(2);
 }
 const file = process.argv[2];

@@ -38,6 +38,12 @@ glm::mat4 nodeLocal(const Context& ctx, const tinygltf::Node& node, int index) {
     if (!node.scale.empty()) {
         if (node.scale.size() != 3) ctx.fail(where, "scale must have 3 numbers");
         s = glm::vec3(node.scale[0], node.scale[1], node.scale[2]);
+        // A zero scale collapses the bone and everything below it (its matrix has no inverse).
+        for (int k = 0; k < 3; ++k)
+            if (!(std::isfinite(s[k]) && std::fabs(s[k]) > 1e-12f))
+                ctx.fail(where, "scale component " + std::to_string(k) + " is " +
+                                    std::to_string(node.scale[size_t(k)]) +
+                                    " (must be finite and non-zero)");
     }
     return composeTrs(t, r, s);
 }

@@ -1,5 +1,6 @@
 // A file written by writeBvh, imported headless by Blender's own BVH importer: bone count, bone
-// names and frame range. Runs only where `blender` is on PATH (it is large; CI may skip it).
+// names and frame range. Skips where `blender` is not on PATH (it is large); fails so under
+// CI=true (tools/test.sh installs it).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include "bandai_files.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/bvh.hpp"
+#include "support/independent_checker.hpp"
 #include "support/shared_dir.hpp"
 
 namespace {
@@ -20,7 +22,7 @@ bool blenderOnPath() {
 }
 
 TEST(BvhBlender, ImportsWrittenBandaiClip) {
-    if (!blenderOnPath()) GTEST_SKIP() << "blender not on PATH; skipping the Blender import check";
+    COME_REQUIRE_CHECKER(blenderOnPath(), "blender not on PATH (the Blender import check)");
     COME_REQUIRE_BANDAI_CLIPS(dir);
     const auto clip = come::readBvh(dir / (come::test::bandaiClipNames()[1] + ".bvh"));
     const auto scratch = come::test::scratchDir("bvh_blender");

@@ -5,8 +5,10 @@ come_add_test(NAME test_export_unit LABEL unit
     LIBS come_skeleton)
 # Assimp's own exporters write the COLLADA and FBX files these tests read back.
 come_add_test(NAME test_export_assimp LABEL unit SOURCES assimp_test.cpp LIBS come_skeleton assimp::assimp)
+# On the HumanML3D reference clip and on real Bandai takes of other contents (tests/bvh).
 come_add_test(NAME test_export_data LABEL data
     SOURCES retarget_test.cpp export_files_test.cpp foot_lock_test.cpp test_rigs.cpp
+        ../bvh/bandai_files.cpp
     LIBS come_skeleton)
 target_compile_definitions(test_export_data PRIVATE
     COME_GLTF_VALIDATOR_SCRIPT="${PROJECT_SOURCE_DIR}/tools/validate_gltf.js")

@@ -1,5 +1,6 @@
-// Exported GLB and BVH files: the Khronos validator (when installed), reloads with Assimp and
-// with the project's own readers (joint positions within 1 mm), frame rates, the CLI.
+// Exported GLB and BVH files: the Khronos validator (skipped where it is not installed, required
+// under CI=true), reloads with Assimp and with the project's own readers (joint positions within
+// 1 mm), frame rates, the CLI.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "come/skeleton/mannequin.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/resample.hpp"
+#include "support/independent_checker.hpp"
 #include "support/shared_dir.hpp"
 #include "test_rigs.hpp"
 
@@ -29,7 +31,7 @@ constexpr const char* kClip = "data/humanml3d-reference/new_joint_vecs/012314.np
 struct Exported {
     Character character;
     Animation animation;  // as written (after resampling)
-    float unitsPerMm;
+    float unitsPerMm = 0.0f;
 };
 
 Exported retargeted(Character character, float fps, bool inPlace, float unitsPerMetre) {
@@ -66,23 +68,30 @@ double maxPositionDifference(const Skeleton& ours, const Animation& a, const Ske
     return worst;
 }
 
-// Runs the validator script; returns false (and says why) when node or the package is missing.
-bool validate(const std::string& file, std::string& output, int& errors) {
+// What the validator script said about one file; `available` is false (and `output` says why)
+// when node or the gltf-validator package is missing.
+struct ValidatorRun {
+    bool available = false;
+    std::string output;
+    int errors = -1;
+    int status = -1;
+};
+
+ValidatorRun runValidator(const std::string& file) {
+    ValidatorRun run;
     if (std::system("node --version > /dev/null 2>&1") != 0) {
-        output = "node not found";
-        return false;
+        run.output = "node not found (tools/setup.sh --with-test-tools installs Node.js)";
+        return run;
     }
     const std::string log = file + ".validator.txt";
     const std::string cmd =
         "node '" COME_GLTF_VALIDATOR_SCRIPT "' '" + file + "' > '" + log + "' 2>&1";
-    const int rc = std::system(cmd.c_str());
+    run.status = std::system(cmd.c_str());
     std::ifstream in(log);
-    output.assign(std::istreambuf_iterator<char>(in), {});
-    if (output.find("not installed") != std::string::npos) return false;
-    errors = -1;
-    std::sscanf(output.c_str(), "errors %d", &errors);
-    EXPECT_TRUE(rc == 0 || errors > 0) << output;
-    return true;
+    run.output.assign(std::istreambuf_iterator<char>(in), {});
+    run.available = run.output.find("not installed") == std::string::npos;
+    std::sscanf(run.output.c_str(), "errors %d", &run.errors);
+    return run;
 }
 
 struct Case {
@@ -110,25 +119,43 @@ Character bandai() {
 const Case kCases[] = {
     {"mannequin", mannequin, 1.0f}, {"mixamo", mixamo, 1.0f}, {"bandai", bandai, 100.0f}};
 
-TEST(ExportGlb, ValidatesAndReloads) {
+// The GLB of one case at one rate (in place at 30 fps), written to `dir`.
+std::string writeCaseGlb(const std::filesystem::path& dir, const Case& c, float fps, Exported& e) {
+    e = retargeted(c.make(), fps, fps == 30.0f, c.unitsPerMetre);
+    const std::string file =
+        (dir / (std::string(c.name) + "_" + std::to_string(int(fps)) + ".glb")).string();
+    writeGlb(file, e.character, &e.animation);
+    return file;
+}
+
+constexpr float kRates[] = {20.0f, 30.0f, 60.0f};
+
+TEST(ExportGlb, KhronosValidatorFindsNoErrors) {
+    COME_REQUIRE_SHARED(clip, kClip);
+    const auto dir = test::scratchDir("glb_validator");
+    int validated = 0;
+    for (const Case& c : kCases)
+        for (float fps : kRates) {
+            Exported e;
+            const std::string file = writeCaseGlb(dir, c, fps, e);
+            const ValidatorRun run = runValidator(file);
+            COME_REQUIRE_CHECKER(run.available, "the Khronos glTF validator: " + run.output);
+            EXPECT_EQ(run.errors, 0) << file << "\n" << run.output;
+            EXPECT_EQ(run.status, 0) << file << "\n" << run.output;
+            std::printf("[validator] %s: %s", file.c_str(),
+                        run.output.substr(0, run.output.find('\n') + 1).c_str());
+            ++validated;
+        }
+    EXPECT_EQ(validated, 9);
+}
+
+TEST(ExportGlb, ReloadsWithOwnReaderAndAssimp) {
     COME_REQUIRE_SHARED(clip, kClip);
     const auto dir = test::scratchDir("glb");
     for (const Case& c : kCases)
-        for (float fps : {20.0f, 30.0f, 60.0f}) {
-            const bool inPlace = fps == 30.0f;
-            const Exported e = retargeted(c.make(), fps, inPlace, c.unitsPerMetre);
-            const std::string file =
-                (dir / (std::string(c.name) + "_" + std::to_string(int(fps)) + ".glb")).string();
-            writeGlb(file, e.character, &e.animation);
-            std::string report;
-            int errors = -1;
-            if (validate(file, report, errors)) {
-                EXPECT_EQ(errors, 0) << file << "\n" << report;
-                std::printf("[validator] %s: %s", file.c_str(),
-                            report.substr(0, report.find('\n') + 1).c_str());
-            } else {
-                std::printf("[validator] skipped: %s\n", report.c_str());
-            }
+        for (float fps : kRates) {
+            Exported e;
+            const std::string file = writeCaseGlb(dir, c, fps, e);
             // Our own reader.
             const GltfAnimated own = loadAnimatedGltf(file, fps);
             int n = 0;

@@ -1,6 +1,7 @@
 // The glTF loader on our own GLBs (round trip) and on damaged ones: truncations, accessors and
 // buffer views pointing past the data, huge counts, bad indices, cycles, deep nesting, random
-// byte damage. Every failure must be a std::runtime_error naming the file, never a crash.
+// byte damage. Every failure must be a std::runtime_error naming the file, never a crash, and
+// for the targeted damage also the element and field (or the external file) at fault.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -64,7 +65,9 @@ std::string outcome(const std::string& bytes) {
     }
 }
 
+// The loader refuses `g` with a message holding `needle` (the element and field at fault).
 void expectError(const Glb& g, const std::string& needle) {
+    ASSERT_FALSE(needle.empty());
     const std::string what = outcome(join(g));
     EXPECT_NE(what, "ok");
     EXPECT_NE(what.find(needle), std::string::npos) << what;
@@ -144,37 +147,40 @@ TEST(GltfLoader, BadAccessorsAndViews) {
     {
         Glb g = good;
         g.doc["bufferViews"][1]["byteOffset"] = 1u << 30;
-        expectError(g, "");
+        expectError(g, "bufferView 1 runs past the end of its buffer");
     }
     {
         Glb g = good;
         g.doc["accessors"][2]["byteOffset"] = 4000000000u;
-        expectError(g, "");
+        expectError(g,
+                    "accessor 2 (mesh 0 'mannequin' primitive 0 NORMAL): runs past the end of "
+                    "bufferView 2");
     }
     {
         Glb g = good;
         for (auto& v : g.doc["bufferViews"]) v["byteLength"] = 4;
-        expectError(g, "");
+        expectError(g, "runs past the end of bufferView 0");
     }
     {
         Glb g = good;
         g.doc["accessors"][1]["bufferView"] = 999;
-        expectError(g, "");
+        expectError(
+            g, "accessor 1 (mesh 0 'mannequin' primitive 0 POSITION): bufferView 999 out of range");
     }
     {
         Glb g = good;
         g.doc["accessors"][1]["componentType"] = 5130;  // double: not glTF
-        expectError(g, "");
+        expectError(g, "accessor 1 (mesh 0 'mannequin' primitive 0 POSITION): component type 5130");
     }
     {
         Glb g = good;
         g.doc["bufferViews"][2]["byteStride"] = 2;
-        expectError(g, "");
+        expectError(g, "`byteStride' must be the multiple of 4");
     }
     {
         Glb g = good;
         g.doc["meshes"][0]["primitives"][0]["indices"] = 1;  // a float VEC3 accessor as indices
-        expectError(g, "");
+        expectError(g, "accessor 1 (mesh 0 'mannequin' primitive 0 indices): has 3 components");
     }
     {
         Glb g = good;
@@ -182,7 +188,7 @@ TEST(GltfLoader, BadAccessorsAndViews) {
             {"count", 1},
             {"indices", {{"bufferView", 0}, {"componentType", 5125}}},
             {"values", {{"bufferView", 0}}}};
-        expectError(g, "");
+        expectError(g, "sparse accessors are not supported");
     }
 }
 
@@ -191,33 +197,33 @@ TEST(GltfLoader, BadHierarchyAndSkin) {
     {
         Glb g = good;
         g.doc["nodes"][3]["children"].push_back(0);  // a cycle through the pelvis
-        expectError(g, "");
+        expectError(g, "node 0: hierarchy deeper than 256 (or a cycle)");
     }
     {
         Glb g = good;
         g.doc["nodes"][1]["children"] = {9999};
-        expectError(g, "");
+        expectError(g, "node 1: child 9999 invalid");
     }
     {
         Glb g = good;
         g.doc["skins"][0]["joints"][3] = 12345;
-        expectError(g, "");
+        expectError(g, "joint node 12345 out of range");
     }
     {
         Glb g = good;
         g.doc["nodes"][4]["rotation"] = {0, 0, 0, 0};
-        expectError(g, "");
+        expectError(g, "node 4 'L_Knee': rotation is not a unit quaternion");
     }
     {
         Glb g = good;
         g.doc["nodes"][4]["scale"] = {0, 0, 0};
-        expectError(g, "");
+        expectError(g, "node 4 'L_Knee': scale component 0 is 0");
     }
     {
         Glb g = good;
         g.doc["buffers"][0]["uri"] =
             "/etc/passwd";  // external files are refused without a base folder
-        expectError(g, "");
+        expectError(g, "/etc/passwd");
     }
     {
         Glb g = good;

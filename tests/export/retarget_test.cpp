@@ -1,10 +1,14 @@
-// Retargeting real HumanML3D motion (012314) onto the mannequin and onto rigs with other
-// namings, axes, units and bone counts; forward kinematics back must land on the source joints.
+// Retargeting real motion (HumanML3D's 012314 and Bandai takes of a run, a turn and a kick) onto
+// the mannequin and onto rigs with other namings, axes, units and bone counts; forward kinematics
+// back must land on the source joints.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
+#include "bvh/bandai_files.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
@@ -18,6 +22,8 @@ namespace {
 
 struct Errors {
     double mean = 0.0, max = 0.0;
+    int worstJoint = -1;                         // where the max is
+    std::array<double, kNumJoints> jointMean{};  // per joint, over the frames
 };
 
 // Mean and max distance (metres) between the character's joints (scaled back) and the clip's,
@@ -32,7 +38,10 @@ Errors roundTripErrors(const Skeleton& s, const JointMap& map, const JointClip& 
             if (map.bone[j] < 0) continue;
             const double d = glm::distance(back.at(f, j), clip.at(f, j));
             e.mean += d;
-            e.max = std::max(e.max, d);
+            if (d > e.max) {
+                e.max = d;
+                e.worstJoint = j;
+            }
             ++n;
         }
     e.mean /= n;
@@ -75,9 +84,11 @@ TEST(Retarget, RoundTripOnReferenceJoints) {
     }
 }
 
-TEST(Retarget, RoundTripFromFeatures) {
-    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
-    const FeatureClip features = readFeatureClip(path);
+// Joints and rotations recovered from features, with both twist sources, on every rig; the mean
+// joint error must stay below `meanBound` metres.
+void checkRoundTripFromFeatures(const std::string& name, const FeatureClip& features,
+                                double meanBound) {
+    SCOPED_TRACE(name);
     const JointClip clip = jointsFromFeatures(features);
     for (const Rig& rig : rigs()) {
         const JointMap map = autoJointMap(rig.skeleton, rig.name);
@@ -91,18 +102,37 @@ TEST(Retarget, RoundTripFromFeatures) {
             const Errors e = roundTripErrors(rig.skeleton, map, clip, r);
             const float jump = test::maxTwistJumpDegrees(rig.skeleton, map, r.animation);
             std::printf(
-                "[retarget features, twist %s] %-13s mean %.2f mm  max %.2f mm  jump %.1f deg\n",
-                twist == TwistSource::kMinimal ? "minimal" : "clip   ", rig.name, e.mean * 1000,
-                e.max * 1000, jump);
-            EXPECT_LT(e.mean, 0.02) << rig.name;
+                "[retarget features, twist %s] %-36s %-13s mean %.2f mm  max %.2f mm (%s)  jump "
+                "%.1f deg\n",
+                twist == TwistSource::kMinimal ? "minimal" : "clip   ", name.c_str(), rig.name,
+                e.mean * 1000, e.max * 1000,
+                e.worstJoint < 0 ? "-" : std::string(jointName(e.worstJoint)).c_str(), jump);
+            EXPECT_LT(e.mean, meanBound) << rig.name;
             EXPECT_LT(jump, 90.0f) << rig.name;
         }
     }
 }
 
-TEST(Retarget, FacingBackwardsStaysContinuous) {
-    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joints/012314.npy");
-    const JointClip original = readJointClip(path);
+TEST(Retarget, RoundTripFromFeatures) {
+    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    checkRoundTripFromFeatures("012314", readFeatureClip(path), 0.02);
+}
+
+// Real Bandai takes of other contents than 012314 (which the mannequin was measured on). Their
+// hips sit elsewhere around the pelvis than 012314's (the rig map's pelvis is Bandai's Hips
+// joint), so a rig with 012314's pelvis-to-hip offsets misses both hips by 69 mm on every frame
+// and the legs carry part of it: measured mean 13.7 to 19.6 mm over all joints (max 69 mm, the
+// hips), where 012314 itself gives 0.00 mm. The bound leaves room for that and no more.
+TEST(Retarget, RoundTripOnBandaiTakes) {
+    COME_REQUIRE_BANDAI_MOTIONS(motions, kMaxFrames);
+    ASSERT_EQ(motions.size(), 3u);
+    for (const auto& m : motions) checkRoundTripFromFeatures(m.name, m.features, 0.025);
+}
+
+// The clip turned about the vertical by several angles, retargeted onto the mannequin (mean joint
+// error below `meanBound` metres).
+void checkRotatedClips(const std::string& name, const JointClip& original, double meanBound) {
+    SCOPED_TRACE(name);
     const Skeleton s = makeMannequin().skeleton;
     const JointMap map = autoJointMap(s, "mannequin");
     for (float degrees : {180.0f, 90.0f, -135.0f}) {
@@ -112,11 +142,26 @@ TEST(Retarget, FacingBackwardsStaysContinuous) {
         const RetargetResult r = retarget(s, map, input);
         const Errors e = roundTripErrors(s, map, clip, r);
         const float jump = test::maxTwistJumpDegrees(s, map, r.animation);
-        std::printf("[retarget rotated %.0f] mean %.2f mm  jump %.1f deg\n", degrees, e.mean * 1000,
-                    jump);
-        EXPECT_LT(e.mean, 0.02);
+        std::printf("[retarget rotated %.0f] %s mean %.2f mm  jump %.1f deg\n", degrees,
+                    name.c_str(), e.mean * 1000, jump);
+        EXPECT_LT(e.mean, meanBound);
         EXPECT_LT(jump, 90.0f);
     }
+}
+
+TEST(Retarget, FacingBackwardsStaysContinuous) {
+    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joints/012314.npy");
+    checkRotatedClips("012314", readJointClip(path), 0.02);
+}
+
+// The Bandai turn (a real change of heading while walking), started from other headings too.
+TEST(Retarget, TurningTakeStaysContinuousFromAnyHeading) {
+    COME_REQUIRE_BANDAI_MOTIONS(motions, kMaxFrames);
+    const auto turn = std::find_if(motions.begin(), motions.end(), [](const auto& m) {
+        return m.name.find("turn") != std::string::npos;
+    });
+    ASSERT_NE(turn, motions.end());
+    checkRotatedClips(turn->name, jointsFromFeatures(turn->features), 0.025);  // as above
 }
 
 // A left arm sweeping from hanging down through forward to straight up while the elbow folds to
