@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -87,6 +88,17 @@ std::vector<std::vector<float>> runSync(come_model* model, const come_generate_p
         come_clip_free(clips[static_cast<size_t>(i)]);
     }
     return out;
+}
+
+// One version: the library's string and ABI number are the header's.
+void versions() {
+    char expected[64];
+    std::snprintf(expected, sizeof expected, "come %d.%d.%d", COME_VERSION_MAJOR,
+                  COME_VERSION_MINOR, COME_VERSION_PATCH);
+    CHECK(std::strcmp(come_version_string(), expected) == 0, "version '%s', header '%s'",
+          come_version_string(), expected);
+    CHECK(come_abi_version() == COME_ABI_VERSION && COME_VERSION_MAJOR == COME_ABI_VERSION,
+          "ABI %u", come_abi_version());
 }
 
 void paramsSizes(come_model* model) {
@@ -640,6 +652,7 @@ int main(int argc, char** argv) {
     come_model* model = nullptr;
     CHECK(come_model_load(modelDir.c_str(), &model) == COME_OK, "load: %s", come_last_error());
     if (!model) return 1;
+    versions();
     paramsSizes(model);
     failureValues(model);
     modelInfo(model, modelDir);

@@ -2,6 +2,6 @@
 # build would. Built by the test suite against a staged install.
 cmake_minimum_required(VERSION 3.16)
 project(come_minimal_host C)
-find_package(come 0.1 REQUIRED CONFIG)
+find_package(come 1.1 REQUIRED CONFIG)
 add_executable(minimal_host main.c)
 target_link_libraries(minimal_host PRIVATE come::come)

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
         fprintf(stderr, "load: %s\n", come_last_error());
         return 1;
     }
-    come_generate_params params = come_generate_default_params();
+    come_generate_params params;
+    come_generate_params_init(&params, (uint32_t)sizeof params); /* this header's size */
     params.prompt = argv[2];
     params.seconds = 4.0f;
     params.seed = 1;
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
     int rc = 1;
     if (come_job_start(model, &params, &job) == COME_OK && come_job_wait(job, -1) == COME_OK &&
         come_job_take_clip(job, &clip) == COME_OK) {
-        come_retarget_params export_params = come_retarget_default_params();
+        come_retarget_params export_params;
+        come_retarget_params_init(&export_params, (uint32_t)sizeof export_params);
         if (come_clip_export(clip, NULL, &export_params, argv[3]) == COME_OK) {
             printf("\n%d frames written to %s\n", come_clip_frames(clip), argv[3]);
             rc = 0;

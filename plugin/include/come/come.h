@@ -35,9 +35,11 @@
  *     come_job_free returns;
  *   - come_job_free cancels the job and blocks until its worker has stopped. The worker checks
  *     for cancellation between diffusion steps, so the worst case is one step, or the text
- *     encoding before the first step, or the decoding after the last (for the default model at
- *     9.8 s on one CPU core each is tens of milliseconds; a batch of N clips multiplies it by
- *     about N). After come_job_free returns the progress callback is never called again;
+ *     encoding before the first step, or the decoding after the last. For the default model at
+ *     9.8 s on one thread of a 2-core x86-64 CPU: a step took up to 33 ms, the encoding 7 ms,
+ *     the decoding 3 ms (a batch of 8 clips: 233 ms a step); a step grows with the clip's
+ *     length and the batch. After come_job_free returns the progress callback is never called
+ *     again;
  *   - a clip taken from a job is the caller's and outlives the job.
  *
  * Units: metres, seconds, Y up, HumanML3D's 22-joint skeleton at 20 frames per second unless a
