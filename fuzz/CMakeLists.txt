@@ -5,7 +5,9 @@
 #   cmake -S fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang
 # builds fuzz_<target> with libFuzzer, ASan and UBSan.
 # Inside the main build (tests on): replay_<target> feeds corpus/ and regressions/ to the same
-# code without libFuzzer, as the ctest tests fuzz_replay_<target> (label unit).
+# code without libFuzzer, as the ctest tests fuzz_replay_<target> (label unit). A target's corpus
+# folder must hold seeds and its regressions folder must exist (replay_main.cpp), so a renamed or
+# emptied folder fails the test rather than replaying nothing.
 cmake_minimum_required(VERSION 3.18)
 
 set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf joint_map
@@ -94,8 +96,8 @@ foreach(target IN LISTS COME_FUZZ_TARGETS)
         target_link_libraries(replay_${target} PRIVATE ${libs})
         come_target_warnings(replay_${target})
         add_test(NAME fuzz_replay_${target}
-            COMMAND replay_${target} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}"
-                    "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}"
+            COMMAND replay_${target} --corpus "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}"
+                    --regressions "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}"
                     ${COME_FUZZ_ASSET_SEEDS_${target}})
         set_tests_properties(fuzz_replay_${target} PROPERTIES LABELS unit TIMEOUT 300)
     endif()

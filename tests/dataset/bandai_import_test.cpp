@@ -157,6 +157,7 @@ TEST(BandaiImport, WalkTravelsForwardAlongPlusZ) {
 
 TEST(BandaiImport, WalkTurnLeftTurnsTowardPlusX) {
     REQUIRE_SUBSET();
+    int mirrors = 0;
     for (const char* id : {"b2_walk-turn-left_normal_001", "b2_walk-turn-left_normal_002"}) {
         const come::JointClip j =
             come::readJointClip(data.out / "new_joints" / (std::string(id) + ".npy"));
@@ -168,14 +169,18 @@ TEST(BandaiImport, WalkTurnLeftTurnsTowardPlusX) {
         EXPECT_GT(turn, 0.9f) << id;  // more than ~50 degrees to the left
         const glm::vec3 travel = j.at(j.frames - 1, come::kPelvis) - j.at(0, come::kPelvis);
         EXPECT_GT(travel.x, 0.3f) << id;
-        // Its mirror (if it is a training clip) turns right.
+        // Its mirror (only training clips have one) turns right.
         const fs::path mirror = data.out / "new_joints" / ("M" + std::string(id) + ".npy");
         if (fs::exists(mirror)) {
+            ++mirrors;
             const come::JointClip m = come::readJointClip(mirror);
             const glm::vec3 g1 = come::facingDirection(m, m.frames - 1);
             EXPECT_LT(g1.x, -0.5f) << id;
         }
     }
+    // The two takes form one pool (too few for a stratum): 40% test puts one in test and the
+    // other in training, which is mirrored.
+    EXPECT_EQ(mirrors, 1);
 }
 
 TEST(BandaiImport, RaiseRightHandLiftsTheRightWristAboveTheHead) {
@@ -222,14 +227,15 @@ TEST(BandaiImport, SplitsAreDisjointByTakeAndOnlyTrainingClipsAreMirrored) {
             EXPECT_NE(id[0], 'M');
             EXPECT_FALSE(fs::exists(data.out / ("new_joint_vecs/M" + id + ".npy"))) << id;
         }
-    // The dataset-1 clip is there too, and the mirrored caption swaps sides.
+    // The dataset-1 clip is there too, and the mirrored caption swaps sides. It is alone in
+    // its pool, and a pool of one take always trains (a test split needs a take left over).
     EXPECT_TRUE(fs::exists(data.out / "texts/b1_bye_old_001.txt"));
-    if (trainSet.count("Mb1_bye_old_001")) {
-        const auto mirrored =
-            come::readFileLimited(data.out / "texts/Mb1_bye_old_001.txt", 1 << 16);
-        EXPECT_NE(mirrored.find("left"), std::string::npos);
-        EXPECT_EQ(mirrored.find("right"), std::string::npos);
-    }
+    ASSERT_TRUE(trainSet.count("Mb1_bye_old_001"));
+    const auto original = come::readFileLimited(data.out / "texts/b1_bye_old_001.txt", 1 << 16);
+    const auto mirrored = come::readFileLimited(data.out / "texts/Mb1_bye_old_001.txt", 1 << 16);
+    EXPECT_NE(original.find("right"), std::string::npos) << original;
+    EXPECT_NE(mirrored.find("left"), std::string::npos) << mirrored;
+    EXPECT_EQ(mirrored.find("right"), std::string::npos) << mirrored;
 }
 
 TEST(BandaiImport, EveryFileParsesAndShapesMatch) {
