@@ -11,7 +11,7 @@
 cmake_minimum_required(VERSION 3.18)
 
 set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf joint_map
-    clip_tokenizer word_vocabulary model_config)
+    clip_tokenizer word_vocabulary model_config bert_tokenizer)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     project(come_fuzz LANGUAGES C CXX)
@@ -57,6 +57,9 @@ endif()
 # The LibTorch-free part of the text and model areas, compiled on its own (come_text and
 # come_model link LibTorch as a whole).
 add_library(come_fuzz_text STATIC
+    "${COME_ROOT}/plugin/src/text/bert_tokenizer.cpp"
+    "${COME_ROOT}/plugin/src/text/bert_unicode.cpp"
+    "${COME_ROOT}/plugin/src/text/bert_unicode_tables.cpp"
     "${COME_ROOT}/plugin/src/text/clip_tokenizer.cpp"
     "${COME_ROOT}/plugin/src/text/html_unescape.cpp"
     "${COME_ROOT}/plugin/src/text/unicode.cpp"
@@ -72,7 +75,7 @@ set(COME_FUZZ_ASSET_SEEDS_rig_map "${COME_ROOT}/assets/rigs/bandai.json")
 set(COME_FUZZ_ASSET_SEEDS_gltf "${COME_ROOT}/assets/characters/mannequin.glb")
 
 foreach(target IN LISTS COME_FUZZ_TARGETS)
-    if(target MATCHES "^(clip_tokenizer|word_vocabulary|model_config)$")
+    if(target MATCHES "^(clip_tokenizer|word_vocabulary|model_config|bert_tokenizer)$")
         set(libs come_fuzz_text)
     elseif(target MATCHES "^(safetensors|gzip)$")
         set(libs come_io)

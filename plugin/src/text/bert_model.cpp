@@ -12,9 +12,9 @@ namespace come::text {
 
 namespace {
 
-constexpr size_t kMaxConfigBytes = size_t(1) << 20;
+constexpr size_t kMaxBertConfigBytes = size_t(1) << 20;
 
-torch::nn::LayerNorm layerNorm(int64_t width, double eps) {
+torch::nn::LayerNorm bertLayerNorm(int64_t width, double eps) {
     return torch::nn::LayerNorm(torch::nn::LayerNormOptions({width}).eps(eps));
 }
 
@@ -24,7 +24,7 @@ BertConfig BertConfig::fromFile(const std::filesystem::path& path) {
     const std::string source = path.string();
     nlohmann::json doc;
     try {
-        doc = nlohmann::json::parse(come::readFileLimited(path, kMaxConfigBytes));
+        doc = nlohmann::json::parse(come::readFileLimited(path, kMaxBertConfigBytes));
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(source + ": not valid JSON: " + e.what());
     }
@@ -92,13 +92,13 @@ BertLayerImpl::BertLayerImpl(const BertConfig& c) : heads_(c.heads) {
     attentionDense_ =
         attentionOutput->register_module("dense", torch::nn::Linear(c.hidden, c.hidden));
     attentionNorm_ =
-        attentionOutput->register_module("LayerNorm", layerNorm(c.hidden, c.layerNormEps));
+        attentionOutput->register_module("LayerNorm", bertLayerNorm(c.hidden, c.layerNormEps));
     auto intermediate = register_module("intermediate", std::make_shared<ModuleGroup>());
     intermediateDense_ =
         intermediate->register_module("dense", torch::nn::Linear(c.hidden, c.intermediate));
     auto output = register_module("output", std::make_shared<ModuleGroup>());
     outputDense_ = output->register_module("dense", torch::nn::Linear(c.intermediate, c.hidden));
-    outputNorm_ = output->register_module("LayerNorm", layerNorm(c.hidden, c.layerNormEps));
+    outputNorm_ = output->register_module("LayerNorm", bertLayerNorm(c.hidden, c.layerNormEps));
 }
 
 torch::Tensor BertLayerImpl::forward(const torch::Tensor& x, const torch::Tensor& keyBias) {
@@ -125,8 +125,8 @@ BertModelImpl::BertModelImpl(const BertConfig& config) : config_(config) {
         "position_embeddings", torch::nn::Embedding(config_.maxPositions, config_.hidden));
     tokenTypeEmbeddings_ = embeddings->register_module(
         "token_type_embeddings", torch::nn::Embedding(config_.typeVocabSize, config_.hidden));
-    embeddingNorm_ =
-        embeddings->register_module("LayerNorm", layerNorm(config_.hidden, config_.layerNormEps));
+    embeddingNorm_ = embeddings->register_module(
+        "LayerNorm", bertLayerNorm(config_.hidden, config_.layerNormEps));
     auto encoder = register_module("encoder", std::make_shared<ModuleGroup>());
     layers_ = encoder->register_module("layer", torch::nn::ModuleList());
     for (int64_t i = 0; i < config_.layers; ++i) layers_->push_back(BertLayer(config_));

@@ -10,11 +10,11 @@ namespace come::text {
 
 namespace {
 
-constexpr std::string_view kSpecialTokens[] = {"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]"};
-constexpr std::string_view kContinuation = "##";
+constexpr std::string_view kBertSpecialTokens[] = {"[PAD]", "[UNK]", "[CLS]", "[SEP]", "[MASK]"};
+constexpr std::string_view kBertContinuation = "##";
 
 // BertNormalizer on text without special tokens, as code points.
-std::u32string normalize(std::u32string_view text) {
+std::u32string bertNormalize(std::u32string_view text) {
     std::u32string cleaned;
     cleaned.reserve(text.size());
     for (char32_t c : text) {
@@ -33,7 +33,7 @@ std::u32string normalize(std::u32string_view text) {
 }
 
 // BertPreTokenizer: split at whitespace (dropped) and around each punctuation character.
-void splitWords(std::u32string_view text, std::vector<std::string>& out) {
+void bertSplitWords(std::u32string_view text, std::vector<std::string>& out) {
     size_t start = 0;
     auto flush = [&](size_t end) {
         if (end > start) out.push_back(io::encodeUtf8(text.substr(start, end - start)));
@@ -51,8 +51,8 @@ void splitWords(std::u32string_view text, std::vector<std::string>& out) {
     flush(text.size());
 }
 
-bool isSpecial(std::string_view word) {
-    for (auto s : kSpecialTokens)
+bool isBertSpecialToken(std::string_view word) {
+    for (auto s : kBertSpecialTokens)
         if (word == s) return true;
     return false;
 }
@@ -84,11 +84,11 @@ BertTokenizer BertTokenizer::fromVocabText(std::string_view text, const std::str
     }
     for (size_t i = 0; i < tok.vocab_.size(); ++i) tok.ids_[tok.vocab_[i]] = int32_t(i);
     int32_t* specialIds[] = {&tok.pad_, &tok.unk_, &tok.cls_, &tok.sep_, &tok.mask_};
-    for (size_t k = 0; k < std::size(kSpecialTokens); ++k) {
-        const auto it = tok.ids_.find(std::string(kSpecialTokens[k]));
+    for (size_t k = 0; k < std::size(kBertSpecialTokens); ++k) {
+        const auto it = tok.ids_.find(std::string(kBertSpecialTokens[k]));
         if (it == tok.ids_.end())
             throw std::runtime_error(name + ": vocabulary has no " +
-                                     std::string(kSpecialTokens[k]) + " token");
+                                     std::string(kBertSpecialTokens[k]) + " token");
         *specialIds[k] = it->second;
     }
     return tok;
@@ -112,11 +112,11 @@ std::vector<std::string> BertTokenizer::words(std::string_view text) const {
     size_t start = 0;
     auto addSegment = [&](size_t end) {
         if (end > start)
-            splitWords(normalize(io::decodeUtf8(text.substr(start, end - start))), out);
+            bertSplitWords(bertNormalize(io::decodeUtf8(text.substr(start, end - start))), out);
     };
     for (size_t i = 0; i < text.size(); ++i) {
         if (text[i] != '[') continue;
-        for (auto s : kSpecialTokens) {
+        for (auto s : kBertSpecialTokens) {
             if (text.compare(i, s.size(), s) != 0) continue;
             addSegment(i);
             out.emplace_back(s);
@@ -139,7 +139,7 @@ void BertTokenizer::wordPiece(std::string_view word, std::vector<int32_t>& out,
         int32_t found = -1;
         size_t end = chars.size();
         for (; end > start; --end) {
-            piece.assign(start > 0 ? kContinuation : std::string_view());
+            piece.assign(start > 0 ? kBertContinuation : std::string_view());
             piece += io::encodeUtf8(std::u32string_view(chars).substr(start, end - start));
             const auto it = ids_.find(piece);
             if (it != ids_.end()) {
@@ -165,7 +165,7 @@ std::vector<int32_t> BertTokenizer::encode(std::string_view text,
                                            std::vector<std::string>* unknownWords) const {
     std::vector<int32_t> ids;
     for (const auto& word : words(text)) {
-        if (isSpecial(word))
+        if (isBertSpecialToken(word))
             ids.push_back(ids_.at(word));
         else
             wordPiece(word, ids, unknownWords);

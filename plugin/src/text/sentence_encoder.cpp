@@ -9,65 +9,66 @@ namespace come::text {
 
 namespace {
 
-constexpr size_t kMaxConfigBytes = size_t(1) << 20;
+constexpr size_t kMaxSentenceConfigBytes = size_t(1) << 20;
 
-nlohmann::json readJson(const std::filesystem::path& path) {
+nlohmann::json readSentenceConfig(const std::filesystem::path& path) {
     try {
-        return nlohmann::json::parse(come::readFileLimited(path, kMaxConfigBytes));
+        return nlohmann::json::parse(come::readFileLimited(path, kMaxSentenceConfigBytes));
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
     }
 }
 
-[[noreturn]] void failField(const std::filesystem::path& path, const std::string& what) {
+[[noreturn]] void failSentenceConfig(const std::filesystem::path& path, const std::string& what) {
     throw std::runtime_error(path.string() + ": " + what);
 }
 
 // modules.json must list exactly Transformer, Pooling (1_Pooling) and Normalize, in that order.
-void checkModules(const std::filesystem::path& path) {
-    const auto doc = readJson(path);
+void checkSentenceModules(const std::filesystem::path& path) {
+    const auto doc = readSentenceConfig(path);
     static const char* kExpected[] = {"sentence_transformers.models.Transformer",
                                       "sentence_transformers.models.Pooling",
                                       "sentence_transformers.models.Normalize"};
     if (!doc.is_array() || doc.size() != std::size(kExpected))
-        failField(path, "expected 3 modules (Transformer, Pooling, Normalize)");
+        failSentenceConfig(path, "expected 3 modules (Transformer, Pooling, Normalize)");
     for (size_t i = 0; i < doc.size(); ++i) {
         const auto& m = doc[i];
         if (!m.is_object() || !m.contains("type") || !m["type"].is_string() ||
             m["type"].get<std::string>() != kExpected[i])
-            failField(path, "module " + std::to_string(i) + " must be of type " + kExpected[i]);
+            failSentenceConfig(path,
+                               "module " + std::to_string(i) + " must be of type " + kExpected[i]);
     }
     if (!doc[1].contains("path") || doc[1]["path"] != "1_Pooling")
-        failField(path, "module 1 (Pooling) must have path \"1_Pooling\"");
+        failSentenceConfig(path, "module 1 (Pooling) must have path \"1_Pooling\"");
 }
 
-void checkPooling(const std::filesystem::path& path, int64_t hidden) {
-    const auto doc = readJson(path);
-    if (!doc.is_object()) failField(path, "expected a JSON object");
+void checkMeanPooling(const std::filesystem::path& path, int64_t hidden) {
+    const auto doc = readSentenceConfig(path);
+    if (!doc.is_object()) failSentenceConfig(path, "expected a JSON object");
     const auto dim = doc.find("word_embedding_dimension");
     if (dim == doc.end() || !dim->is_number_integer() || dim->get<int64_t>() != hidden)
-        failField(path, "'word_embedding_dimension' must be " + std::to_string(hidden));
+        failSentenceConfig(path, "'word_embedding_dimension' must be " + std::to_string(hidden));
     // Mean pooling only; every other mode must be absent or false.
     for (const auto& [key, value] : doc.items()) {
         if (key.rfind("pooling_mode_", 0) != 0) continue;
-        if (!value.is_boolean()) failField(path, "'" + key + "' must be true or false");
+        if (!value.is_boolean()) failSentenceConfig(path, "'" + key + "' must be true or false");
         if (value.get<bool>() != (key == "pooling_mode_mean_tokens"))
-            failField(path, "only mean pooling is supported ('" + key + "' is " +
-                                (value.get<bool>() ? "true" : "false") + ")");
+            failSentenceConfig(path, "only mean pooling is supported ('" + key + "' is " +
+                                         (value.get<bool>() ? "true" : "false") + ")");
     }
     if (!doc.value("pooling_mode_mean_tokens", false))
-        failField(path, "'pooling_mode_mean_tokens' must be true");
+        failSentenceConfig(path, "'pooling_mode_mean_tokens' must be true");
 }
 
 int64_t readMaxSeqLength(const std::filesystem::path& path, int64_t maxPositions) {
-    const auto doc = readJson(path);
+    const auto doc = readSentenceConfig(path);
     const auto it = doc.is_object() ? doc.find("max_seq_length") : doc.end();
     if (it == doc.end() || !it->is_number_integer())
-        failField(path, "'max_seq_length' missing or not an integer");
+        failSentenceConfig(path, "'max_seq_length' missing or not an integer");
     const int64_t n = it->get<int64_t>();
     if (n < 2 || n > maxPositions)
-        failField(path, "'max_seq_length' = " + std::to_string(n) + " outside 2.." +
-                            std::to_string(maxPositions));
+        failSentenceConfig(path, "'max_seq_length' = " + std::to_string(n) + " outside 2.." +
+                                     std::to_string(maxPositions));
     return n;
 }
 
@@ -92,8 +93,8 @@ std::unique_ptr<SentenceEncoder> SentenceEncoder::load(const std::filesystem::pa
                                  ": sentence encoder folder not found (run "
                                  "tools/text/fetch_sentence_encoder.py)");
     const auto config = BertConfig::fromFile(dir / "config.json");
-    checkModules(dir / "modules.json");
-    checkPooling(dir / "1_Pooling" / "config.json", config.hidden);
+    checkSentenceModules(dir / "modules.json");
+    checkMeanPooling(dir / "1_Pooling" / "config.json", config.hidden);
     const int64_t maxSeqLength =
         readMaxSeqLength(dir / "sentence_bert_config.json", config.maxPositions);
     auto tokenizer = BertTokenizer::fromFile(dir / "vocab.txt");
