@@ -7,3 +7,8 @@ come_add_test(NAME test_default_text_encoder LABEL unit SOURCES default_text_enc
     LIBS come_text nlohmann_json::nlohmann_json)
 come_add_test(NAME test_sentence_encoder LABEL model SOURCES sentence_encoder_test.cpp
     LIBS come_text nlohmann_json::nlohmann_json)
+# Not a test (it measures time): bench_sentence_encoder prints the encode time per prompt.
+add_executable(bench_sentence_encoder sentence_encoder_bench.cpp)
+target_link_libraries(bench_sentence_encoder PRIVATE come_text)
+come_target_warnings(bench_sentence_encoder)
+come_use_torch_pch(bench_sentence_encoder)
