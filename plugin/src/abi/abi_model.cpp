@@ -1,6 +1,7 @@
 // Model loading and queries.
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 
 #include "abi/abi_guard.hpp"
 #include "abi/abi_handles.hpp"
@@ -37,7 +38,9 @@ come_model* loadModel(const char* modelDir, const come_model_load_params& p) {
     if (p.progress)
         progress = [&p](int done, int total) { return p.progress(done, total, p.user_data) != 0; };
     try {
-        model->generator = come::Generator::load(dir, progress);
+        // The caller's bytes are UTF-8: u8path keeps them so on Windows too (a std::string
+        // there would be read in the ANSI code page).
+        model->generator = come::Generator::load(std::filesystem::u8path(dir), progress);
     } catch (const come::Cancelled&) {
         throw AbiError(COME_ERR_CANCELLED, dir + ": model load aborted by the progress callback");
     } catch (const std::exception& e) {
