@@ -580,13 +580,25 @@ void pollsRacingFree(come_model* model) {
                 }
             });
         std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+        // Every other round a second thread frees the job at the same moment: whichever free
+        // returns, the worker has stopped.
+        std::atomic<int> atSecondFree{-1};
+        std::thread second;
+        if (round % 2)
+            second = std::thread([&] {
+                come_job_free(job);
+                atSecondFree = callbacks.load();
+            });
         come_job_free(job);
         const int atFree = callbacks.load();
+        if (second.joinable()) second.join();
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
         stop = true;
         for (auto& t : pollers) t.join();
         CHECK(callbacks.load() == atFree, "round %d: the callback ran after come_job_free returned",
               round);
+        CHECK(round % 2 == 0 || callbacks.load() == atSecondFree,
+              "round %d: the callback ran after the second come_job_free returned", round);
         CHECK(wrong == 0, "round %d: %d impossible answers", round, wrong.load());
         refusedPolls += refused;
         livePolls += live;

@@ -292,8 +292,10 @@ COME_API come_status come_model_load_params_init(come_model_load_params* params,
  * at min_level and above. fn NULL: logging off (the default; LibTorch then prints its warnings
  * to stderr as usual). The callback runs on the thread that logs, never two calls at once (the
  * library serialises them); it may call come functions, but those do not log from inside it,
- * and come_set_log_callback is refused there. After come_set_log_callback returns, the previous
- * callback is never called again. message is valid during the call only. */
+ * and come_set_log_callback is refused there. Do not wait there for work that logs
+ * (come_job_wait, come_job_free, come_generate, come_model_load*): its thread may be waiting to
+ * log. come_set_log_callback waits for a callback running on another thread to return; after it
+ * returns, the previous callback is never called again. message is valid during the call only. */
 COME_API come_status come_set_log_callback(come_log_fn fn, void* user_data, int32_t min_level);
 
 /* Loads a model with options (params NULL: the defaults): progress with abort

@@ -266,11 +266,12 @@ COME_API void come_job_free(come_job* job) {
             throw AbiError(COME_ERR_ARG,
                            "come_job_free: called from the job's own progress callback (a job "
                            "cannot join itself); return 0 there to cancel, free it elsewhere");
-        if (!registry.remove(job)) return COME_OK;  // another thread's free won the race
-        // Stop the worker before returning, even while other threads still hold the job for
-        // their calls: after this the progress callback is never called again.
+        // Stop the worker first, with the handle still live: a free racing this one on another
+        // thread waits too, and after either returns the progress callback is never called
+        // again. Threads inside other calls keep the object until they return.
         held->job->cancel();
         held->job->wait(std::chrono::milliseconds(-1));
+        registry.remove(job);  // nullptr when a racing free removed it first
         return COME_OK;
     });
 }
