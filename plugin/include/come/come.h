@@ -100,8 +100,8 @@ typedef int32_t come_status;
 #define COME_SAMPLER_DDPM 3
 
 /* Log levels (come_set_log_callback). */
-#define COME_LOG_DEBUG 0
-#define COME_LOG_INFO 1
+#define COME_LOG_DEBUG 0   /* nothing logs at this level yet */
+#define COME_LOG_INFO 1    /* model loads, finished generations, cancellations */
 #define COME_LOG_WARNING 2 /* refused arguments, unknown words, LibTorch's warnings */
 #define COME_LOG_ERROR 3   /* failed loads, I/O errors, internal errors */
 
