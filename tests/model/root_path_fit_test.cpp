@@ -1,4 +1,5 @@
-// The root path fit on a real reference clip: the fitted clip is the same motion moved over the
+// The root path fit on real clips (HumanML3D's 012314, its mirror, and Bandai takes of a run, a
+// turn and a kick): the fitted clip is the same motion moved over the
 // ground by the offsets (every joint, every frame), its pelvis passes exactly through the
 // constraints in x and z, heights stay the motion's own, and its velocity columns are those of
 // the moved joints (checked with the skeleton library's own root rotations, not the fit's
@@ -6,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include <glm/gtc/quaternion.hpp>
 
+#include "bvh/bandai_files.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/mirror.hpp"
 #include "come/skeleton/npy.hpp"
@@ -45,50 +48,62 @@ torch::Tensor pathPlusDetour(const torch::Tensor& pelvis, int frames, float lift
     return target;
 }
 
+// A dense fit of `clip` onto its own path plus a detour.
+void checkDenseFit(const std::string& name, const FeatureClip& clip) {
+    SCOPED_TRACE(name);
+    const int frames = clip.frames;
+    const auto features = model::test::featuresAsTensor(clip);
+    const auto pelvis = model::rootPositionsFromFeatures(features);
+    const auto target = pathPlusDetour(pelvis, frames, 0.3f);
+    const auto all = torch::ones({1, frames}, torch::kBool);
+    const FeatureClip fitted = asClip(model::fitRootPath(features, all, target, all));
+
+    const JointClip before = jointsFromFeatures(clip), after = jointsFromFeatures(fitted);
+    for (int f = 0; f < frames; ++f)
+        for (int j = 0; j < kNumJoints; ++j) {
+            const glm::vec3 expected = before.at(f, j) + detour(f, frames);
+            ASSERT_NEAR(glm::length(after.at(f, j) - expected), 0.0f, 2e-4)
+                << "frame " << f << " joint " << j;
+        }
+    // Local joint velocities are the moved joints' displacements in frame t's heading.
+    std::vector<glm::quat> heading;
+    std::vector<glm::vec3> root;
+    recoverRoot(clip, heading, root);
+    for (int f = 0; f + 1 < frames; ++f) {
+        const glm::vec3 step = detour(f + 1, frames) - detour(f, frames);
+        const glm::vec3 local = heading[size_t(f)] * step;
+        for (int j = 0; j < kNumJoints; ++j)
+            for (int k = 0; k < 3; ++k) {
+                const int c = columns::kJointVelocities + 3 * j + k;
+                ASSERT_NEAR(fitted.frame(f)[c] - clip.frame(f)[c], local[k], 1e-5)
+                    << "frame " << f << " joint " << j << " axis " << k;
+            }
+    }
+    // Facing, heights, poses, rotations and contacts are the motion's own.
+    for (int f = 0; f < frames; ++f) {
+        EXPECT_EQ(fitted.frame(f)[columns::kRootAngularVelocity],
+                  clip.frame(f)[columns::kRootAngularVelocity]);
+        for (int c = columns::kRootHeight; c < columns::kJointVelocities; ++c)
+            ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
+        for (int c = columns::kFootContacts; c < kFeatureDim; ++c)
+            ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
+    }
+}
+
 }  // namespace
 
 TEST(RootPathFit, DenseFitMovesTheWholeMotionOntoThePath) {
     COME_REQUIRE_SHARED(clipPath, "data/humanml3d-reference/new_joint_vecs/012314.npy");
-    for (const FeatureClip& clip :
-         {readFeatureClip(clipPath), mirrorFeatures(readFeatureClip(clipPath))}) {
-        const int frames = clip.frames;
-        const auto features = model::test::featuresAsTensor(clip);
-        const auto pelvis = model::rootPositionsFromFeatures(features);
-        const auto target = pathPlusDetour(pelvis, frames, 0.3f);
-        const auto all = torch::ones({1, frames}, torch::kBool);
-        const FeatureClip fitted = asClip(model::fitRootPath(features, all, target, all));
+    checkDenseFit("012314", readFeatureClip(clipPath));
+    checkDenseFit("M012314", mirrorFeatures(readFeatureClip(clipPath)));
+}
 
-        const JointClip before = jointsFromFeatures(clip), after = jointsFromFeatures(fitted);
-        for (int f = 0; f < frames; ++f)
-            for (int j = 0; j < kNumJoints; ++j) {
-                const glm::vec3 expected = before.at(f, j) + detour(f, frames);
-                ASSERT_NEAR(glm::length(after.at(f, j) - expected), 0.0f, 2e-4)
-                    << "frame " << f << " joint " << j;
-            }
-        // Local joint velocities are the moved joints' displacements in frame t's heading.
-        std::vector<glm::quat> heading;
-        std::vector<glm::vec3> root;
-        recoverRoot(clip, heading, root);
-        for (int f = 0; f + 1 < frames; ++f) {
-            const glm::vec3 step = detour(f + 1, frames) - detour(f, frames);
-            const glm::vec3 local = heading[size_t(f)] * step;
-            for (int j = 0; j < kNumJoints; ++j)
-                for (int k = 0; k < 3; ++k) {
-                    const int c = columns::kJointVelocities + 3 * j + k;
-                    ASSERT_NEAR(fitted.frame(f)[c] - clip.frame(f)[c], local[k], 1e-5)
-                        << "frame " << f << " joint " << j << " axis " << k;
-                }
-        }
-        // Facing, heights, poses, rotations and contacts are the motion's own.
-        for (int f = 0; f < frames; ++f) {
-            EXPECT_EQ(fitted.frame(f)[columns::kRootAngularVelocity],
-                      clip.frame(f)[columns::kRootAngularVelocity]);
-            for (int c = columns::kRootHeight; c < columns::kJointVelocities; ++c)
-                ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
-            for (int c = columns::kFootContacts; c < kFeatureDim; ++c)
-                ASSERT_EQ(fitted.frame(f)[c], clip.frame(f)[c]);
-        }
-    }
+// Real Bandai takes of other contents (a run, a turn, a kick), whose heading changes and fast
+// root motion the reference walk lacks.
+TEST(RootPathFit, DenseFitOnBandaiTakes) {
+    COME_REQUIRE_BANDAI_MOTIONS(motions, kMaxFrames);
+    ASSERT_EQ(motions.size(), 3u);
+    for (const auto& m : motions) checkDenseFit(m.name, m.features);
 }
 
 TEST(RootPathFit, KeyframesAreHitAndTheOffsetIsLinearBetweenThem) {
