@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "come/skeleton/captions.hpp"
@@ -126,40 +128,96 @@ TEST_F(DefaultModel, ControlNetActsOnTheClipAndTheFitFollowsThePath) {
 }
 
 // The shipped evaluator (assets/evaluator, trained on the training split only) judges the shipped
-// model: a clip generated from a known prompt (fixed seed) lies nearer that prompt than the same
-// style's caption of every other content in the caption table. (Not every content passes this
-// for every seed: the model card's R-precision says how often.)
-TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirst) {
+// model over every content of the caption table, in three styles (normal, dataset 2's elderly,
+// dataset 1's happy) and four seeds: a clip generated from a content's caption should lie nearer
+// that caption than the same style's caption of every other content (top 1 of 25; chance is 4%).
+// Seed k uses each content's k-th sentence, for the prompt and the candidates alike.
+// The model is only as good as its data: dataset 2's ten contents have about 40 takes per style
+// and are recognised almost always, dataset 1's fifteen others at most one take per style, far less
+// often (in a longer run of 600 clips, 8 seeds, every content came first at least once except
+// dash). Measured here (LibTorch 1.13, this CPU) on these 300 clips: top 1 in 107 of 120 (0.89)
+// for dataset 2's contents and 33 of 180 (0.18, four times chance) for the others; top 3 in 228
+// of 300 (0.76). The bounds sit 6 to 9 points below, so that another LibTorch build's rounding
+// may flip a dozen close calls (walk / walk-left / walk-right, bye / byebye); the model card's
+// R-precision is the full measure.
+TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
     const fs::path evaluatorDir = test::sourceDir() / "assets/evaluator";
     ASSERT_TRUE(fs::exists(evaluatorDir / "evaluator.json")) << evaluatorDir;
     eval::TrainedEvaluator evaluator = eval::TrainedEvaluator::load(evaluatorDir);
     const CaptionTable table = readCaptionTable(test::sourceDir() / "assets/captions/bandai.json");
-    const std::string promptContent = "wave-right-hand";
-    std::vector<DatasetText> candidates;  // [0]: the prompt
-    for (const auto& entry : table.contents) {
-        const std::string sentence = composeCaptions(table, entry.first, "normal")[0];
-        DatasetText text;
-        text.caption = sentence;
-        std::stringstream tags(posTags(table, sentence));
-        for (std::string t; tags >> t;) text.tokens.push_back(t);
-        candidates.insert(entry.first == promptContent ? candidates.begin() : candidates.end(),
-                          text);
-    }
-    ASSERT_EQ(candidates.size(), table.contents.size());
-    ASSERT_EQ(candidates[0].caption,
-              "A person waves the right hand above the head in a normal way.");
-
-    GenerationRequest request;
-    request.prompts = {candidates[0].caption};
-    request.seconds = 6.0f;
-    request.seed = 11;
-    const GeneratedClip clip = generator_->generate(request).at(0);
-    std::vector<const DatasetText*> texts;
-    for (const auto& t : candidates) texts.push_back(&t);
-    const torch::Tensor distances =
-        (evaluator.embedTexts(texts) - evaluator.embedMotions({&clip.features})).norm(2, 1);
-    const int64_t nearest = distances.argmin().item<int64_t>();
-    EXPECT_EQ(nearest, 0) << "nearest caption: " << candidates[size_t(nearest)].caption;
-    std::printf("prompt distance %.4f, nearest other caption %.4f\n", distances[0].item<double>(),
-                distances.narrow(0, 1, distances.size(0) - 1).min().item<double>());
+    ASSERT_EQ(table.contents.size(), 25u);
+    constexpr int kSeeds = 4;
+    const std::vector<std::string> styles = {"normal", "elderly", "happy"};
+    const std::set<std::string> richContents = {"walk",
+                                                "run",
+                                                "walk-turn-left",
+                                                "walk-turn-right",
+                                                "wave-both-hands",
+                                                "wave-left-hand",
+                                                "wave-right-hand",
+                                                "raise-up-both-hands",
+                                                "raise-up-left-hand",
+                                                "raise-up-right-hand"};
+    struct Tally {
+        int clips = 0, top1 = 0, top3 = 0;
+        double rate(int n) const { return double(n) / std::max(clips, 1); }
+    };
+    Tally all, rich, sparse;
+    std::map<std::string, int> top1ByContent;
+    for (const std::string& style : styles)
+        for (int seed = 1; seed <= kSeeds; ++seed) {
+            std::vector<DatasetText> candidates;  // one per content, in table order
+            std::vector<std::string> contents;
+            for (const auto& entry : table.contents) {
+                const auto sentences = composeCaptions(table, entry.first, style);
+                DatasetText text;
+                text.caption = sentences[size_t(seed) % sentences.size()];
+                std::stringstream tags(posTags(table, text.caption));
+                for (std::string t; tags >> t;) text.tokens.push_back(t);
+                candidates.push_back(text);
+                contents.push_back(entry.first);
+            }
+            GenerationRequest request;
+            for (const auto& c : candidates) request.prompts.push_back(c.caption);
+            request.seconds = 6.0f;
+            request.seed = uint64_t(seed);
+            const auto generated = generator_->generate(request);
+            ASSERT_EQ(generated.size(), candidates.size());
+            std::vector<const DatasetText*> texts;
+            for (const auto& t : candidates) texts.push_back(&t);
+            std::vector<const FeatureClip*> motions;
+            for (const auto& g : generated) motions.push_back(&g.features);
+            const torch::Tensor textEmbeddings = evaluator.embedTexts(texts);
+            const torch::Tensor motionEmbeddings = evaluator.embedMotions(motions);
+            for (size_t i = 0; i < generated.size(); ++i) {
+                const torch::Tensor distances =
+                    (textEmbeddings - motionEmbeddings[int64_t(i)]).norm(2, 1);
+                const int64_t rank =  // 0 = nearest
+                    (distances < distances[int64_t(i)]).sum().item<int64_t>();
+                for (Tally* t : {&all, richContents.count(contents[i]) ? &rich : &sparse}) {
+                    ++t->clips;
+                    t->top1 += rank == 0;
+                    t->top3 += rank < 3;
+                }
+                top1ByContent[contents[i]] += rank == 0;
+                if (rank != 0)
+                    std::printf(
+                        "[ranking] %s seed %d: \"%s\" ranked %lld, nearest \"%s\"\n", style.c_str(),
+                        seed, candidates[i].caption.c_str(), static_cast<long long>(rank) + 1,
+                        candidates[size_t(distances.argmin().item<int64_t>())].caption.c_str());
+            }
+        }
+    for (const auto& [content, n] : top1ByContent)
+        std::printf("[ranking] %-20s top 1 in %d of %zu\n", content.c_str(), n,
+                    kSeeds * styles.size());
+    for (const auto& [name, t] : {std::pair<const char*, const Tally&>{"all", all},
+                                  {"dataset 2's contents", rich},
+                                  {"dataset 1's other contents", sparse}})
+        std::printf("[ranking] %s: %d clips, top 1 %d (%.3f), top 3 %d (%.3f)\n", name, t.clips,
+                    t.top1, t.rate(t.top1), t.top3, t.rate(t.top3));
+    ASSERT_EQ(all.clips, int(25 * kSeeds * styles.size()));
+    ASSERT_EQ(rich.clips, int(10 * kSeeds * styles.size()));
+    EXPECT_GE(rich.rate(rich.top1), 0.80);
+    EXPECT_GE(sparse.rate(sparse.top1), 0.12);
+    EXPECT_GE(all.rate(all.top3), 0.68);
 }
