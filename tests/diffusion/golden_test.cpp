@@ -87,12 +87,14 @@ TEST(GoldenDiffusion, ConfigProbes) {
     COME_REQUIRE_SHARED(path, "golden/diffusion/dpmsolver_sde_karras.json");
     const auto doc = readJsonFile(path);
     const auto& base = doc.at("common_config");
+    int accepts = 0, rejects = 0;
     for (const auto& probe : doc.at("config_probes")) {
         if (probe.contains("set_timesteps_call")) continue;  // custom timesteps: not an API here
         nlohmann::json config = base;
         for (const auto& [k, v] : probe.at("kwargs").items()) config[k] = v;
         const std::string cls = probe.at("class");
         const bool accepted = probe.at("accepted");
+        ++(accepted ? accepts : rejects);
         if (accepted) {
             EXPECT_NO_THROW(samplerConfigFromDiffusers(cls, config, 10, nlohmann::json(), "probe"))
                 << probe.at("description");
@@ -102,4 +104,7 @@ TEST(GoldenDiffusion, ConfigProbes) {
                 << probe.at("description");
         }
     }
+    // Probes of both kinds were checked (not all skipped as custom timesteps).
+    EXPECT_GT(accepts, 0);
+    EXPECT_GT(rejects, 0);
 }

@@ -17,6 +17,7 @@
 #include "come/skeleton/character_gltf.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/npy.hpp"
+#include "support/independent_checker.hpp"
 #include "support/shared_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -83,7 +84,7 @@ bool isTrajectoryOrange(const glm::ivec3& c) {
 class ViewerTest : public ::testing::Test {
   protected:
     void SetUp() override {
-        if (!haveXvfb()) GTEST_SKIP() << "xvfb-run not installed; skipping the viewer tests";
+        COME_REQUIRE_CHECKER(haveXvfb(), "xvfb-run not installed (the viewer tests)");
         ASSERT_TRUE(fs::exists(viewerBinary())) << viewerBinary() << " missing (build come_viewer)";
     }
 };

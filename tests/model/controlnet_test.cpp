@@ -53,12 +53,15 @@ TEST(ControlNet, AtInitialisationTheControlledOutputEqualsCcdit) {
     EXPECT_TRUE(torch::equal(f.denoise(&r), plain));
     // The trunk is an exact copy of the ccDIT's.
     const auto source = f.ccdit->named_parameters();
+    int trunkParameters = 0;
     for (const auto& p : net->named_parameters()) {
         if (p.key().rfind("trunk.", 0) != 0) continue;
+        ++trunkParameters;
         const torch::Tensor* s = source.find(p.key().substr(6));
         ASSERT_NE(s, nullptr) << p.key();
         EXPECT_TRUE(torch::equal(*s, p.value())) << p.key();
     }
+    EXPECT_GT(trunkParameters, 10) << "no trunk parameters compared";
     EXPECT_EQ(net->named_parameters().find("trunk.output_proj.weight"), nullptr);
 }
 
