@@ -6,10 +6,11 @@
 # Usage: tools/demo.sh ["PROMPT"] (default: the model's first example prompt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh
+tools/setup.sh --target come_apps # libcome, `come`, the viewer (tools/test.sh builds the rest)
 
 out=${COME_OUT_DIR:-out}/demo
-come=build/bin/come
+bin=${BUILD_DIR:-build}/bin
+come=$bin/come
 model=${COME_MODEL_DIR:-assets/models/default}
 mkdir -p "$out"
 [ -f "$model/model.json" ] || { echo "demo: no model at $model" >&2; exit 1; }
@@ -25,8 +26,8 @@ echo "demo: \"$prompt\""
 "$come" render --clip "$out/generated.npy" --out "$out/generated.png" --title "$prompt"
 echo "demo: wrote $out/generated.bvh, $out/generated.glb and $out/generated.png"
 
-if [ -n "${DISPLAY:-}" ] && [ -x build/bin/come-viewer ]; then
-    exec build/bin/come-viewer --model "$model" --clip "$out/generated.npy"
+if [ -n "${DISPLAY:-}" ] && [ -x "$bin/come-viewer" ]; then
+    exec "$bin/come-viewer" --model "$model" --clip "$out/generated.npy"
 else
     echo "demo: no display (or no viewer build): open the files above in Blender or any glTF viewer"
 fi

@@ -55,10 +55,12 @@ fi
 # folder where there is one (machines without the npm registry), else from the registry, under a
 # timeout because npm waits for minutes on a registry that does not answer.
 validator_version=2.0.0-dev.3.10
-validator_tgz=$(realpath -m "${COME_SHARED_DIR:-../shared}/tools/npm/gltf-validator-$validator_version.tgz")
-if ((test_tools)) &&
-    ! grep -qs "\"version\": *\"$validator_version\"" tools/node_modules/gltf-validator/package.json; then
-    npm_install=(timeout 120 npm install --prefix tools --no-save --no-package-lock --no-audit --no-fund --silent)
+validator_tgz=${COME_SHARED_DIR:-../shared}/tools/npm/gltf-validator-$validator_version.tgz
+validator_tgz=$(realpath -m "$validator_tgz")
+installed_validator=tools/node_modules/gltf-validator/package.json
+if ((test_tools)) && ! grep -qs "\"version\": *\"$validator_version\"" "$installed_validator"; then
+    npm_install=(timeout 120 npm install --prefix tools --no-save --no-package-lock --no-audit
+        --no-fund --silent)
     if [ -f "$validator_tgz" ]; then
         echo "setup: installing gltf-validator from $validator_tgz"
         installed=("${npm_install[@]}" --offline "$validator_tgz")
