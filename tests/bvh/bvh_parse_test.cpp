@@ -6,6 +6,7 @@
 #include <string>
 
 #include "come/skeleton/bvh.hpp"
+#include "support/expect_error.hpp"
 
 namespace {
 
@@ -254,7 +255,8 @@ TEST(BvhParse, SizeLimits) {
 }
 
 TEST(BvhParse, ReadFileNamesPathAndBoundsSize) {
-    EXPECT_THROW(come::readBvh("/nonexistent/x.bvh"), std::runtime_error);
+    come::test::expectThrowNaming([] { come::readBvh("/nonexistent/x.bvh"); },
+                                  "/nonexistent/x.bvh");
     come::BvhLimits limits;
     limits.maxFileBytes = 10;
     const auto path = std::filesystem::temp_directory_path() /

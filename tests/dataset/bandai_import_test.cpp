@@ -16,6 +16,7 @@
 #include "come/skeleton/dataset.hpp"
 #include "come/skeleton/dataset_split.hpp"
 #include "come/skeleton/npy.hpp"
+#include "support/expect_error.hpp"
 #include "support/shared_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -284,7 +285,7 @@ TEST(BandaiImport, RefusesToOverwriteAFolderThatIsNotAnImport) {
     options.captions = come::test::sourceDir() / "assets/captions/bandai.json";
     options.overwrite = true;
     options.progress = false;
-    EXPECT_THROW(come::importBandai(options), std::runtime_error);
+    come::test::expectThrowNaming([&] { come::importBandai(options); }, out.string());
     EXPECT_TRUE(fs::exists(out / "precious.txt"));
 }
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "support/expect_error.hpp"
 #include "support/shared_dir.hpp"
 
 namespace {
@@ -124,7 +125,8 @@ TEST(Captions, MalformedTablesNameTheField) {
     EXPECT_TRUE(has(errorAfter([](J& j) { j["styles"]["old"]["manners"][0] = "Slowly#"; }),
                     "field styles.old.manners[0]"));
     EXPECT_TRUE(has(errorAfter([](J& j) { j.erase("lexicon"); }), "field lexicon: missing"));
-    EXPECT_THROW(come::parseCaptionTable("[1, 2", "broken.json"), std::runtime_error);
+    come::test::expectThrowNaming([] { come::parseCaptionTable("[1, 2", "broken.json"); },
+                                  "broken.json");
 }
 
 // A plain JSON parse keeps the last of two equal keys, silently dropping the first.
@@ -136,7 +138,8 @@ TEST(Captions, DuplicateKeysAreErrors) {
         FAIL() << "a duplicate key was accepted";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("dup.json: duplicate key \"styles\""),
-                  std::string::npos) << e.what();
+                  std::string::npos)
+            << e.what();
     }
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "support/expect_error.hpp"
 #include "support/shared_dir.hpp"
 
 namespace {
@@ -107,8 +108,10 @@ TEST(RigMap, MalformedMapsNameTheField) {
               std::string::npos);
     EXPECT_NE(errorAfter([](J& j) { j["joints"]["pelvis"] = "Hips"; }).find("field joints.pelvis"),
               std::string::npos);
-    EXPECT_THROW(come::parseRigMap("{ not json", "broken.json"), std::runtime_error);
-    EXPECT_THROW(come::parseRigMap(std::string(70000, ' '), "big.json"), std::runtime_error);
+    come::test::expectThrowNaming([] { come::parseRigMap("{ not json", "broken.json"); },
+                                  "broken.json");
+    come::test::expectThrowNaming([] { come::parseRigMap(std::string(70000, ' '), "big.json"); },
+                                  "big.json");
 }
 
 TEST(RigMap, DuplicateKeysAreErrors) {
@@ -119,7 +122,8 @@ TEST(RigMap, DuplicateKeysAreErrors) {
         FAIL() << "a duplicate key was accepted";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("dup.json: duplicate key \"pelvis\""),
-                  std::string::npos) << e.what();
+                  std::string::npos)
+            << e.what();
     }
 }
 

@@ -13,6 +13,7 @@
 #include "come/skeleton/glb_export.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
+#include "support/expect_error.hpp"
 #include "support/shared_dir.hpp"
 
 namespace come {
@@ -93,7 +94,8 @@ TEST(AssimpCharacter, DamagedFilesAreErrors) {
             EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
         }
     }
-    EXPECT_THROW(loadCharacterAssimp((dir / "missing.fbx").string()), std::runtime_error);
+    test::expectThrowNaming([&] { loadCharacterAssimp((dir / "missing.fbx").string()); },
+                            "missing.fbx");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
+#include "support/expect_error.hpp"
 #include "test_rigs.hpp"
 
 namespace come {
@@ -199,8 +200,8 @@ TEST(JointMap, JsonOverridesAndUnmaps) {
 TEST(JointMap, JsonFromScratch) {
     const Skeleton s = named({{"a", ""}, {"b", "a"}, {"c", "b"}});
     // Every required joint must be covered; a three-bone rig cannot be.
-    EXPECT_THROW(jointMapFromJson(R"({"pelvis": "a", "l_hip": "b"})", s, "map.json"),
-                 std::runtime_error);
+    test::expectThrowNaming(
+        [&] { jointMapFromJson(R"({"pelvis": "a", "l_hip": "b"})", s, "map.json"); }, "map.json");
 }
 
 void expectJsonError(const std::string& text, const std::string& needle) {
