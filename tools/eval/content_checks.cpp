@@ -20,7 +20,8 @@ constexpr float kLeanDegrees = 30.0f;   // a bow's (arms down) or a call's (arms
 constexpr float kAboveHead = 0.10f;     // fraction of frames with a wrist above the head
 constexpr int kWaveSwings = 3;          // side-to-side swings of a waving wrist
 constexpr float kReach = 0.15f;         // fraction of frames with the arm held out (guide)
-constexpr int kPunches = 2;
+constexpr int kPunches = 3;
+constexpr int kSlashMaxSwings = 10;
 constexpr float kKickHeight = 0.45f;  // metres of ankle above the floor, in front of the body
 constexpr float kDanceWrists = 1.0f, kDanceAnkles = 0.6f;  // m/s relative to the pelvis
 constexpr float kDanceStraightness = 0.6f;
@@ -96,7 +97,8 @@ bool kick(const ContentMeasures& m) {
     return m.kickHeight >= kKickHeight;
 }
 bool slash(const ContentMeasures& m) {
-    return m.slashes >= 1;
+    // Hands waving above the head can brush together and drop: a sword does not swing 10 times.
+    return m.slashes >= 1 && m.swingsRight < kSlashMaxSwings && m.swingsLeft < kSlashMaxSwings;
 }
 bool dance(const ContentMeasures& m) {
     return m.wristActivity >= kDanceWrists && m.ankleActivity >= kDanceAnkles &&
@@ -159,7 +161,8 @@ const std::vector<ContentCheck>& contentChecks() {
          "chest (hands at the mouth), the pelvis staying within 1 m",
          call},
         {"punch",
-         "a single wrist shoots 30 cm in front of the chest at 1.5 m/s or more at least twice, the "
+         "a single wrist shoots 30 cm in front of the chest at 1.5 m/s or more at least 3 times, "
+         "the "
          "pelvis staying within 1 m",
          punch},
         {"kick",
@@ -168,7 +171,7 @@ const std::vector<ContentCheck>& contentChecks() {
          kick},
         {"slash",
          "both wrists, above the head and within 20 cm of each other, come down 50 cm within half "
-         "a second",
+         "a second, fewer than 10 side swings of either wrist (not a wave)",
          slash},
         {"dance",
          "wrists and ankles move fast relative to the pelvis (1.0 and 0.6 m/s on average) and the "

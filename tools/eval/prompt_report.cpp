@@ -122,10 +122,12 @@ std::string promptReportMarkdown(const PromptReportInfo& info, const std::vector
     t.rows.push_back(total);
     md += toMarkdown(t);
 
+    if (realAll) real = realAll;  // the calibration table over every take
     if (real) {
         md +=
             "\n## The checks on real takes\n\nEach check alone on the takes of its own "
-            "contents, and the contents of other takes it passes most often.\n\n";
+            "contents, and the contents of other takes it passes most often (" +
+            std::string(realAll ? "every take" : info.split + " split") + ").\n\n";
         MarkdownTable c;
         c.header = {"check", "meaning", "own contents", "other contents", "most passed other"};
         for (const auto& check : contentChecks()) {
