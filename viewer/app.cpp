@@ -37,7 +37,7 @@ App::App(GLFWwindow* window, const AppOptions& options)
         const auto examples = generation_.generator()->examplePrompts();
         if (!examples.empty()) prompt_ = examples.front();
     }
-    if (prompt_.empty()) prompt_ = "a person walks forward and waves";
+    setPrompt(prompt_.empty() ? "a person walks forward and waves" : prompt_);
     if (!options.data.empty()) openDataset(options.data, options.split);
     if (!options.clip.empty()) loadClip(options.clip);
 }
@@ -105,6 +105,7 @@ void App::setPrompt(const std::string& text) {
     prompt_ = text;
     unknownWords_ = generation_.hasModel() ? generation_.generator()->unknownWords(prompt_)
                                            : std::vector<std::string>{};
+    familiarity_.request(generation_.sharedGenerator(), prompt_);
 }
 
 GenerationRequest App::buildRequest() const {

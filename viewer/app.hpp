@@ -8,6 +8,7 @@
 
 #include "camera.hpp"
 #include "come/skeleton/dataset.hpp"
+#include "familiarity_watcher.hpp"
 #include "generation_session.hpp"
 #include "motion_take.hpp"
 #include "renderer.hpp"
@@ -96,6 +97,7 @@ class App {
     std::string prompt_;
     std::vector<std::string> history_;
     std::vector<std::string> unknownWords_;
+    FamiliarityWatcher familiarity_;  // the nearest training captions of the prompt
     float seconds_ = 6.0f, cfg_ = 2.5f;
     // sampler_ indexes the panel list, which is in SamplerChoice order.
     int steps_ = 10, sampler_ = static_cast<int>(kDefaultSampler), samples_ = 1;

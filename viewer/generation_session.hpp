@@ -19,6 +19,7 @@ class GenerationSession {
     bool hasModel() const { return generator_ != nullptr; }
     const std::string& unavailableReason() const { return reason_; }
     const Generator* generator() const { return generator_.get(); }
+    std::shared_ptr<const Generator> sharedGenerator() const { return generator_; }
 
     // Starts a job; throws when a job is running or no model is loaded (the message says why).
     void start(const GenerationRequest& request);

@@ -56,6 +56,16 @@ void App::promptPanel(int, int height) {
         for (const auto& w : unknownWords_) words += (words.empty() ? "" : ", ") + w;
         ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "unknown words: %s", words.c_str());
     }
+    familiarity_.poll();
+    const PromptFamiliarity& known = familiarity_.shown();
+    if (familiarity_.shownPrompt() == prompt_ && !known.nearest.empty()) {
+        if (!known.familiar)
+            ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1),
+                               "nothing like this was in the training data");
+        ImGui::TextDisabled("closest training captions:");
+        for (const auto& m : known.nearest)
+            ImGui::TextWrapped("%.2f  %s", static_cast<double>(m.similarity), m.caption.c_str());
+    }
     if (!history_.empty() && ImGui::BeginCombo("history", "(previous prompts)")) {
         for (auto it = history_.rbegin(); it != history_.rend(); ++it)
             if (ImGui::Selectable(it->c_str())) setPrompt(*it);
@@ -183,7 +193,6 @@ void App::exportPanel(int width, int) {
     ImGui::Checkbox("in place", &exportOptions_.inPlace);
     ImGui::SameLine();
     ImGui::Checkbox("foot lock", &exportOptions_.footLock);
-    Disabled off(currentTake() == nullptr);
     const auto save = [this](const char* extension) {
         std::string path = exportPath_;
         const auto dot = path.find_last_of('.');
@@ -195,9 +204,13 @@ void App::exportPanel(int width, int) {
             exportMessage_ = std::string("export failed: ") + e.what();
         }
     };
-    if (ImGui::Button("Export GLB")) save(".glb");
-    ImGui::SameLine();
-    if (ImGui::Button("Export BVH")) save(".bvh");
+    {
+        // Ends before ImGui::End: a disabled block must not outlive its window.
+        Disabled off(currentTake() == nullptr);
+        if (ImGui::Button("Export GLB")) save(".glb");
+        ImGui::SameLine();
+        if (ImGui::Button("Export BVH")) save(".bvh");
+    }
     ImGui::TextWrapped("%s", exportMessage_.c_str());
     ImGui::End();
 }

@@ -287,6 +287,45 @@ void modelInfo(come_model* model, const std::string& modelDir) {
           "wrapper strings");
 }
 
+// The training captions nearest to a prompt: an exact training caption finds itself first.
+void nearestCaptions(come_model* model, const std::string& modelDir) {
+    const char* caption = "a person bows politely";  // one of the random model's captions
+    char lines[1024];
+    float similarity[3] = {-2.0f, -2.0f, -2.0f};
+    int32_t familiar = -1;
+    const int64_t n =
+        come_model_nearest_captions(model, caption, 3, lines, 1024, similarity, &familiar);
+    CHECK(n > 0 && n < 1024, "nearest captions: %lld (%s)", static_cast<long long>(n),
+          come_last_error());
+    if (n <= 0) return;
+    const std::string text = lines;
+    CHECK(text.rfind(std::string(caption) + "\n", 0) == 0, "the caption itself first: '%s'", lines);
+    CHECK(std::count(text.begin(), text.end(), '\n') == 2, "three captions: '%s'", lines);
+    CHECK(similarity[0] > 0.999f && similarity[0] <= 1.0001f, "self similarity %f", similarity[0]);
+    CHECK(
+        similarity[0] >= similarity[1] && similarity[1] >= similarity[2] && similarity[2] >= -1.0f,
+        "similarities %f %f %f", similarity[0], similarity[1], similarity[2]);
+    CHECK(familiar == 1, "a training caption is familiar (%d)", familiar);
+    char small[6];
+    CHECK(come_model_nearest_captions(model, caption, 3, small, 6, nullptr, nullptr) == n &&
+              std::strlen(small) == 5,
+          "truncated copy");
+    CHECK(come_model_nearest_captions(model, caption, 0, lines, 1024, similarity, &familiar) == 1 &&
+              lines[0] == '\0',
+          "count 0: no captions");
+    expectError(come_model_nearest_captions(model, nullptr, 3, lines, 1024, nullptr, nullptr),
+                COME_ERR_ARG, "prompt is NULL");
+    expectError(come_model_nearest_captions(model, caption, 101, lines, 1024, nullptr, nullptr),
+                COME_ERR_ARG, "count 101");
+    expectError(come_model_nearest_captions(nullptr, caption, 3, lines, 1024, nullptr, nullptr),
+                COME_ERR_ARG, "model");
+    come::api::Model wrapped(modelDir);
+    const auto nearest = wrapped.nearestCaptions(caption, 3);
+    CHECK(nearest.captions.size() == 3 && nearest.captions[0] == caption && nearest.familiar &&
+              nearest.similarities.size() == 3 && nearest.similarities[0] > 0.999f,
+          "wrapper nearest captions");
+}
+
 void batches(come_model* model) {
     const char* const prompts[] = {"a person walks forward", "someone jumps in place",
                                    "a man waves with his right hand"};
@@ -668,6 +707,7 @@ int main(int argc, char** argv) {
     paramsSizes(model);
     failureValues(model);
     modelInfo(model, modelDir);
+    nearestCaptions(model, modelDir);
     batches(model);
     syncGenerate(model);
     logCallback(model, modelDir);

@@ -17,6 +17,7 @@
 #include "come/skeleton/trajectory.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/model_directory.hpp"
+#include "support/sentence_encoder_dir.hpp"
 #include "support/shared_dir.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
@@ -371,7 +372,16 @@ TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
         EXPECT_TRUE(fs::exists(model / f)) << f;
     const std::string card = readFileLimited(model / "MODEL_CARD.md", 1 << 20);
     EXPECT_NE(card.find("| ccDIT | 400 |"), std::string::npos) << card;
+    EXPECT_EQ(card.find(fs::absolute(*dir_).string()), std::string::npos)
+        << "the card names the machine's folder";
     const auto generator = Generator::load(model);
+    // The training captions travel with the model: a training caption is its own nearest.
+    const auto familiar = generator->familiarity(kMirrored, 2);
+    ASSERT_EQ(familiar.nearest.size(), 2u);
+    EXPECT_EQ(familiar.nearest[0].caption, kMirrored);
+    EXPECT_GT(familiar.nearest[0].similarity, 0.999f);
+    EXPECT_GE(familiar.nearest[0].similarity, familiar.nearest[1].similarity);
+    EXPECT_TRUE(familiar.familiar);
     const auto examples = generator->examplePrompts();
     EXPECT_EQ(examples.size(), 2u);
     GenerationRequest request;
@@ -465,6 +475,56 @@ TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("Mean.npy/Std.npy"), std::string::npos) << e.what();
     }
+}
+
+// The ccDIT on the pretrained sentence encoder: trained with each caption encoded once, packaged
+// with the encoder's own folder inside the model (a copy of the folder is a complete model), it
+// generates each caption's own clip and tells a familiar prompt from an unrelated one.
+TEST_F(Pipeline, SentenceEncoderCcditGeneratesEachCaptionsOwnClip) {
+    COME_REQUIRE_SENTENCE_ENCODER(encoder);
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "ccdit-sentence";
+    auto c = stages::CcditStageConfig::byName("tiny");
+    c.model.dropout = 0.0;
+    c.train.steps = 400;
+    c.train.progress = false;
+    c.train.threads = 1;
+    stages::trainCcdit(c, {*dir_ / "mocmae", encoder}, o);
+    const fs::path copied = *dir_ / "sentence-model-copy";
+    fs::remove_all(copied);
+    fs::copy(o.out / "model", copied, fs::copy_options::recursive);
+    EXPECT_TRUE(fs::exists(copied / "sentence_encoder" / "model.safetensors"));
+    EXPECT_FALSE(fs::exists(copied / "text_encoder.safetensors"));
+    const auto manifest = loadModelDirectory(copied).manifest;
+    EXPECT_EQ(manifest.textEncoder.kind, "sentence");
+    EXPECT_EQ(manifest.config.ccdit.wordDim, 384);
+
+    const auto generator = Generator::load(copied);
+    GenerationRequest request;
+    request.prompts = {kOriginal, kMirrored};
+    request.seconds = 3.2f;
+    request.seed = 5;
+    request.samplesPerPrompt = 2;
+    const auto stats =
+        loadNormalizationStats(*dir_ / "data" / "Mean.npy", *dir_ / "data" / "Std.npy");
+    const auto a = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/A.npy"), stats);
+    const auto b = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/B.npy"), stats);
+    for (const auto& clip : generator->generate(request)) {
+        const auto x = normalisedTensor(clip.features, stats);
+        const double da = nearestWindowMse(x, a), db = nearestWindowMse(x, b);
+        std::printf("sentence encoder: \"%s\" sample %d: MSE original %.3f, mirrored %.3f\n",
+                    clip.prompt.c_str(), clip.sample, da, db);
+        if (clip.prompt == kOriginal)
+            EXPECT_LT(da, db);
+        else
+            EXPECT_LT(db, da);
+    }
+    EXPECT_TRUE(generator->familiarity(kOriginal, 1).familiar);
+    const auto unrelated = generator->familiarity("Stock prices fell sharply today.", 2);
+    EXPECT_FALSE(unrelated.familiar) << unrelated.nearest[0].similarity;
+    EXPECT_NE(unfamiliarPromptWarning(unrelated).find("nothing like this"), std::string::npos);
+    EXPECT_TRUE(unfamiliarPromptWarning(generator->familiarity(kOriginal, 1)).empty());
 }
 
 TEST_F(Pipeline, GenerateCommandEndToEnd) {

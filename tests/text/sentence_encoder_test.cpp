@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "support/independent_checker.hpp"
+#include "support/sentence_encoder_dir.hpp"
 #include "support/shared_dir.hpp"
 #include "tensor/safetensors_torch.hpp"
 #include "text/sentence_encoder.hpp"
@@ -23,22 +24,6 @@ using come::text::BertTokenizer;
 using come::text::SentenceEncoder;
 
 constexpr double kTolerance = 1e-4;
-
-std::optional<fs::path> encoderDir() {
-    const char* env = std::getenv("COME_SENTENCE_ENCODER_DIR");
-    const fs::path dir =
-        env ? fs::path(env) : come::test::sourceDir() / "assets/models/sentence-encoder";
-    if (!fs::exists(dir / "model.safetensors") || !fs::exists(dir / "vocab.txt"))
-        return std::nullopt;
-    return dir;
-}
-
-#define REQUIRE_ENCODER(dir)                                                                     \
-    const auto dir##_opt = encoderDir();                                                         \
-    COME_REQUIRE_CHECKER(dir##_opt.has_value(),                                                  \
-                         "sentence encoder weights not fetched (python3 "                        \
-                         "tools/text/fetch_sentence_encoder.py, or COME_SENTENCE_ENCODER_DIR)"); \
-    const fs::path dir = *dir##_opt
 
 const nlohmann::json& golden() {
     static const nlohmann::json doc = nlohmann::json::parse(
@@ -71,7 +56,7 @@ torch::Tensor toTensor(const nlohmann::json& values) {
 }
 
 TEST(BertTokenizer, MatchesTheReferenceIdsExactly) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& tok = tokenizer(dir);
     const size_t maxLength = golden().at("max_seq_length").get<size_t>();
     EXPECT_EQ(maxLength, 256u);
@@ -87,7 +72,7 @@ TEST(BertTokenizer, MatchesTheReferenceIdsExactly) {
 }
 
 TEST(BertTokenizer, SplitsAsBertDoes) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& tok = tokenizer(dir);
     using Words = std::vector<std::string>;
     EXPECT_EQ(tok.words("Crème BRÛLÉE, s'il-vous!"),
@@ -108,7 +93,7 @@ TEST(BertTokenizer, SplitsAsBertDoes) {
 }
 
 TEST(BertTokenizer, ReportsTheWordsThatBecameUnknown) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& tok = tokenizer(dir);
     std::vector<std::string> unknown;
     const std::string longWord(101, 'y');
@@ -121,7 +106,7 @@ TEST(BertTokenizer, ReportsTheWordsThatBecameUnknown) {
 }
 
 TEST(BertTokenizer, TruncatesAndRefusesBadInput) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& tok = tokenizer(dir);
     std::string words;
     for (int i = 0; i < 400; ++i) words += "walk ";
@@ -164,7 +149,7 @@ TEST(BertTokenizer, RefusesBadVocabularies) {
 }
 
 TEST(SentenceEncoder, MatchesTheReferenceEmbeddingsInOnePaddedBatch) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& enc = encoder(dir);
     EXPECT_EQ(enc.sentenceDim(), 384);
     EXPECT_EQ(enc.wordDim(), 384);
@@ -210,7 +195,7 @@ TEST(SentenceEncoder, MatchesTheReferenceEmbeddingsInOnePaddedBatch) {
 }
 
 TEST(SentenceEncoder, EachPromptIsIndependentOfItsBatch) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     const auto& enc = encoder(dir);
     const auto alone = enc.encode({"a person walks forward"});
     const auto batch =
@@ -257,7 +242,7 @@ std::string loadError(const fs::path& dir) {
 }
 
 TEST(SentenceEncoder, RefusesModelFilesItCannotComputeFaithfully) {
-    REQUIRE_ENCODER(dir);
+    COME_REQUIRE_SENTENCE_ENCODER(dir);
     EXPECT_NE(loadError(come::test::scratchDir("no_encoder") / "missing").find("not found"),
               std::string::npos);
     auto d = variantDir(dir, "cls_pooling");

@@ -325,6 +325,18 @@ COME_API int32_t come_model_example_prompt_count(const come_model* model);
 COME_API int64_t come_model_example_prompt(const come_model* model, int32_t index, char* dst,
                                            int64_t capacity);
 
+/* What the model knows of a prompt, in place of a list of unknown words: the (at most) `count`
+ * training captions nearest to it, most similar first, copied into dst one per line ('\n'
+ * between them, NUL terminated, truncated to capacity), their cosine similarities into
+ * similarities[0 .. n) (may be NULL), and into *familiar (may be NULL) 1 when the nearest is
+ * close enough for the model to count the prompt as like its training data, else 0. Returns the
+ * bytes the captions need including the NUL, or a negative come_status. A model packaged without
+ * its training captions lists none (returns 1, *familiar 1). The first call on a model embeds its
+ * captions once (about a second on 2 CPU cores). */
+COME_API int64_t come_model_nearest_captions(const come_model* model, const char* prompt,
+                                             int32_t count, char* dst, int64_t capacity,
+                                             float* similarities, int32_t* familiar);
+
 /* Batches: a finished job's clip count (prompt_count x samples_per_prompt, or 1) or a negative
  * status; clip index i is prompt i / samples_per_prompt, sample i % samples_per_prompt. Each
  * clip can be taken once. */

@@ -3,6 +3,7 @@
 // It adds no symbols to libcome: engines written in C++ get ownership and errors for free while
 // the binary interface stays the C one. It throws come::api::Error; a module built without
 // exceptions uses come.h directly.
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -185,6 +186,29 @@ class Model {
                 return come_model_example_prompt(model_.get(), i, dst, cap);
             }));
         return prompts;
+    }
+    struct NearestCaptions {
+        std::vector<std::string> captions;  // most similar first
+        std::vector<float> similarities;
+        bool familiar = true;  // the prompt is like the model's training data
+    };
+    NearestCaptions nearestCaptions(const std::string& prompt, int32_t count = 3) const {
+        NearestCaptions out;
+        std::vector<float> similarities(static_cast<size_t>(count > 0 ? count : 0));
+        int32_t familiar = 1;
+        const std::string lines = detail::copyString([&](char* dst, int64_t cap) {
+            return come_model_nearest_captions(model_.get(), prompt.c_str(), count, dst, cap,
+                                               similarities.data(), &familiar);
+        });
+        for (size_t begin = 0; !lines.empty() && begin <= lines.size();) {
+            const size_t end = std::min(lines.find('\n', begin), lines.size());
+            out.captions.push_back(lines.substr(begin, end - begin));
+            begin = end + 1;
+        }
+        similarities.resize(out.captions.size());
+        out.similarities = std::move(similarities);
+        out.familiar = familiar != 0;
+        return out;
     }
     Job start(const come_generate_params& params) {
         come_job* j = nullptr;

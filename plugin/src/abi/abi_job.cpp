@@ -99,15 +99,22 @@ come::GenerationRequest requestFor(const come_model* model, const come_generate_
     return requestFromParams(p, *generator);
 }
 
-void logGenerated(const std::vector<come::GeneratedClip>& clips, double seconds) {
+void logGenerated(const come::Generator& generator, const std::vector<come::GeneratedClip>& clips,
+                  double seconds) {
     if (!logEnabled(COME_LOG_WARNING)) return;
-    for (const auto& clip : clips)
-        if (clip.sample == 0 && !clip.unknownWords.empty()) {
+    for (const auto& clip : clips) {
+        if (clip.sample != 0) continue;
+        if (!clip.unknownWords.empty()) {
             std::string words;
             for (const auto& w : clip.unknownWords) words += (words.empty() ? "" : " ") + w;
             logMessage(COME_LOG_WARNING,
                        "words the model does not know in \"" + clip.prompt + "\": " + words);
         }
+        const std::string unfamiliar =
+            come::unfamiliarPromptWarning(generator.familiarity(clip.prompt, 3));
+        if (!unfamiliar.empty())
+            logMessage(COME_LOG_WARNING, "\"" + clip.prompt + "\": " + unfamiliar);
+    }
     if (clips.empty() || !logEnabled(COME_LOG_INFO)) return;
     logMessage(COME_LOG_INFO, "generated " + std::to_string(clips.size()) + " clip(s) of " +
                                   std::to_string(clips.front().features.frames) + " frames in " +
@@ -120,7 +127,7 @@ std::vector<come::GeneratedClip> generateLogged(const come::Generator& generator
     TorchWarningsToLog torchWarnings;
     const auto start = std::chrono::steady_clock::now();
     auto clips = generator.generate(request, onStep);
-    logGenerated(clips,
+    logGenerated(generator, clips,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     return clips;
 }

@@ -125,6 +125,27 @@ COME_API int64_t come_model_unknown_words(const come_model* model, const char* p
     });
 }
 
+COME_API int64_t come_model_nearest_captions(const come_model* model, const char* prompt,
+                                             int32_t count, char* dst, int64_t capacity,
+                                             float* similarities, int32_t* familiar) {
+    return abiCount([&]() -> int64_t {
+        const auto m = live(model, "model");
+        require(prompt != nullptr, "come_model_nearest_captions: prompt is NULL");
+        require(count >= 0 && count <= 100, "come_model_nearest_captions: count " +
+                                                std::to_string(count) + " is not in 0..100");
+        const std::string text =
+            checkedString(prompt, m->generator->limits().maxPromptBytes, "prompt");
+        const auto result = m->generator->familiarity(text, static_cast<size_t>(count));
+        std::string lines;
+        for (size_t i = 0; i < result.nearest.size(); ++i) {
+            lines += (i ? "\n" : "") + result.nearest[i].caption;
+            if (similarities) similarities[i] = result.nearest[i].similarity;
+        }
+        if (familiar) *familiar = result.familiar ? 1 : 0;
+        return copyString(lines, dst, capacity);
+    });
+}
+
 COME_API int64_t come_model_name(const come_model* model, char* dst, int64_t capacity) {
     return abiCount([&]() -> int64_t {
         return copyString(live(model, "model")->generator->name(), dst, capacity);

@@ -75,17 +75,21 @@ class ComeGenerator final : public Generator {
     }
 
     std::vector<std::string> unknownWords(const std::string& prompt) const override {
-        if (prompt.size() > limits_.maxPromptBytes)
-            throw std::invalid_argument("prompt is longer than " +
-                                        std::to_string(limits_.maxPromptBytes) + " bytes");
+        requirePromptFits(prompt);
         c10::InferenceMode inference;
         return model_.textEncoder->encode({prompt}).unknownWords.at(0);
     }
 
+    PromptFamiliarity familiarity(const std::string& prompt, size_t count) const override {
+        requirePromptFits(prompt);
+        if (!model_.captionIndex) return {};
+        return model_.captionIndex->familiarity(*model_.textEncoder, prompt, count);
+    }
+
     bool hasControlNet() const override { return static_cast<bool>(model_.controlnet); }
     int framesFor(float seconds) const override {
-        return framesForSeconds(seconds,
-                                int64_t(1) << model_.manifest.config.mocmae.downsampleLayers);
+        return framesForSeconds(seconds, int64_t(1)
+                                             << model_.manifest.config.mocmae.downsampleLayers);
     }
     std::vector<std::string> examplePrompts() const override {
         return model_.manifest.examplePrompts;
@@ -95,6 +99,12 @@ class ComeGenerator final : public Generator {
     const GeneratorLimits& limits() const override { return limits_; }
 
   private:
+    void requirePromptFits(const std::string& prompt) const {
+        if (prompt.size() > limits_.maxPromptBytes)
+            throw std::invalid_argument("prompt is longer than " +
+                                        std::to_string(limits_.maxPromptBytes) + " bytes");
+    }
+
     LoadedModel model_;
     GeneratorLimits limits_;
 };

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "come/skeleton/humanml3d.hpp"
+#include "runtime/prompt_familiarity.hpp"
 
 namespace come {
 
@@ -88,6 +89,10 @@ class Generator {
     virtual std::vector<GeneratedClip> generate(const GenerationRequest& request,
                                                 const StepCallback& onStep = {}) const = 0;
     virtual std::vector<std::string> unknownWords(const std::string& prompt) const = 0;
+    // The `count` training captions nearest to `prompt` and whether it is like any of them
+    // (nothing is listed for models packaged without training_captions.json). The first call
+    // embeds the model's captions once.
+    virtual PromptFamiliarity familiarity(const std::string& prompt, size_t count = 3) const = 0;
     virtual bool hasControlNet() const = 0;
     // Frames a request of `seconds` produces (whole latent steps within 40..196).
     virtual int framesFor(float seconds) const = 0;

@@ -6,9 +6,13 @@
 //                           statistics, example prompts
 //   mocmae.safetensors      MoCMAE weights (EMA)          ccdit.safetensors   ccDIT weights (EMA)
 //   text_encoder.safetensors + vocabulary.json            the embedded default text encoder, or
+//   sentence_encoder/                                     a pretrained sentence encoder's own
+//                                                         files (all-MiniLM-L6-v2), or
 //   clip_text.safetensors + the CLIP merges file          a user-supplied CLIP text tower
 //   controlnet.safetensors  optional COME-ControlNet
 //   Mean.npy, Std.npy       the dataset's feature statistics (normalisation inside the model)
+//   training_captions.json + .safetensors   optional: the distinct training captions and their
+//                           sentence vectors (runtime/caption_index)
 //   MODEL_CARD.md           data, licence, training, evaluation
 //
 // Loading checks every tensor against the configuration and names the first mismatch.
@@ -27,6 +31,7 @@
 #include "model/config.hpp"
 #include "model/controlnet.hpp"
 #include "model/mocmae.hpp"
+#include "runtime/caption_index.hpp"
 #include "tensor/safetensors_torch.hpp"
 #include "text/text_encoder.hpp"
 #include "text/word_vocabulary.hpp"
@@ -41,8 +46,11 @@ struct LatentStats {
 };
 
 struct TextEncoderSpec {
-    std::string kind = "default";                      // "default" | "clip"
-    nlohmann::json config = nlohmann::json::object();  // DefaultTextConfig or ClipTextConfig
+    std::string kind = "default";  // "default" | "sentence" | "clip"
+    // DefaultTextConfig, ClipTextConfig, or for "sentence" {"name", "package", "files"}: the
+    // model's name, the PyPI package its weights come from, and the folder (inside the model
+    // directory) that holds them.
+    nlohmann::json config = nlohmann::json::object();
     std::string clipMerges;  // kind "clip": path of bpe_simple_vocab_16e6.txt.gz (relative
                              // to the model directory, or absolute)
 };
@@ -60,6 +68,9 @@ struct ModelManifest {
 
 nlohmann::json manifestToJson(const ModelManifest& manifest);
 ModelManifest manifestFromJson(const nlohmann::json& json, const std::string& source);
+// The folder a "sentence" text encoder's configuration names, checked to stay inside the model
+// directory; errors name `where`.
+std::string sentenceEncoderFolder(const nlohmann::json& config, const std::string& where);
 
 // A model ready to run: modules in eval mode, weights loaded.
 struct LoadedModel {
@@ -69,11 +80,15 @@ struct LoadedModel {
     model::Ccdit ccdit{nullptr};
     model::ControlNet controlnet{nullptr};  // null without a ControlNet
     std::shared_ptr<const text::TextEncoder> textEncoder;
+    std::shared_ptr<const CaptionIndex> captionIndex;  // null without training_captions.json
     NormalizationStats featureStats;
 };
 
 // `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, text
 // encoder, statistics); returning false aborts the load with come::Cancelled.
+// Whether `dir` holds a model.json (a model directory rather than a training run).
+bool isModelDirectory(const std::filesystem::path& dir);
+
 LoadedModel loadModelDirectory(const std::filesystem::path& dir,
                                const std::function<bool(int done, int total)>& progress = {});
 
@@ -81,7 +96,9 @@ LoadedModel loadModelDirectory(const std::filesystem::path& dir,
 struct ModelDirectoryContents {
     ModelManifest manifest;
     NamedTensors mocmae, ccdit, controlnet, textEncoder;
-    std::optional<text::WordVocabulary> vocabulary;  // kind "default"
+    std::optional<text::WordVocabulary> vocabulary;    // kind "default"
+    std::filesystem::path sentenceEncoderDir;          // kind "sentence": copied in
+    std::shared_ptr<const CaptionIndex> captionIndex;  // written as training_captions.json
     NormalizationStats featureStats;
     std::string modelCard;
     bool storeHalf = false;  // float16 storage (the loader widens to float32)

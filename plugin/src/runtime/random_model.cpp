@@ -1,6 +1,7 @@
 #include "runtime/random_model.hpp"
 
 #include "tensor/module_state.hpp"
+#include "text/default_text_encoder.hpp"
 #include "text/default_text_model.hpp"
 
 namespace come {
@@ -69,6 +70,10 @@ ModelDirectoryContents makeRandomModel(const RandomModelOptions& options) {
         perturb(*controlnet, 0.02);
         c.controlnet = moduleState(*controlnet);
     }
+    textModel->eval();
+    c.captionIndex = CaptionIndex::build(text::DefaultTextEncoder(vocabulary, textModel),
+                                         std::vector<std::string>(captions.begin(), captions.end()),
+                                         defaultFamiliarSimilarity("default"));
     c.vocabulary = std::move(vocabulary);
     c.featureStats.mean.assign(kFeatureDim, 0.0f);
     c.featureStats.std.assign(kFeatureDim, 1.0f);

@@ -21,28 +21,25 @@ TextEncoding CachingTextEncoder::encode(const std::vector<std::string>& prompts)
                                  " prompts (1.." + std::to_string(kMaxPromptsPerBatch) +
                                  " allowed)");
     std::lock_guard<std::mutex> lock(mutex_);
-    // The prompts not yet known, each once, encoded together.
+    // The prompts not yet known, each once.
     std::vector<std::string> missing;
     for (const auto& p : prompts)
         if (!cache_.count(p) && std::find(missing.begin(), missing.end(), p) == missing.end())
             missing.push_back(p);
     std::map<std::string, Entry> fresh;
-    if (!missing.empty()) {
-        const TextEncoding e = inner_->encode(missing);
-        for (size_t i = 0; i < missing.size(); ++i) {
-            const auto row = static_cast<int64_t>(i);
-            const int64_t length = e.wordMask[row].sum().item<int64_t>();
-            Entry entry{e.sentence[row].to(torch::kCPU).clone(),
-                        e.words[row].narrow(0, 0, length).to(torch::kCPU).clone(),
-                        e.unknownWords[i]};
-            const size_t bytes =
-                size_t(entry.sentence.numel() + entry.words.numel()) * sizeof(float);
-            if (bytes_ + bytes <= maxBytes_) {
-                bytes_ += bytes;
-                cache_.emplace(missing[i], entry);
-            } else {
-                fresh.emplace(missing[i], std::move(entry));
-            }
+    for (const auto& prompt : missing) {
+        // Alone, so a cached encoding is a function of its prompt only, whatever batch first
+        // asked for it (resumed training draws the same numbers as an uninterrupted run).
+        const TextEncoding e = inner_->encode({prompt});
+        const int64_t length = e.wordMask[0].sum().item<int64_t>();
+        Entry entry{e.sentence[0].to(torch::kCPU).clone(),
+                    e.words[0].narrow(0, 0, length).to(torch::kCPU).clone(), e.unknownWords[0]};
+        const size_t bytes = size_t(entry.sentence.numel() + entry.words.numel()) * sizeof(float);
+        if (bytes_ + bytes <= maxBytes_) {
+            bytes_ += bytes;
+            cache_.emplace(prompt, std::move(entry));
+        } else {
+            fresh.emplace(prompt, std::move(entry));
         }
     }
     const auto entryOf = [&](const std::string& p) -> const Entry& {

@@ -3,7 +3,8 @@
 // captions for hours, so each is encoded once and training with a pretrained Transformer
 // encoder costs what it costs with the small embedded one. Each prompt's outputs do not depend
 // on the rest of its batch (the TextEncoder contract), so a batch is assembled from cached rows,
-// padded with zeros to its longest prompt, and equals what the wrapped encoder would return.
+// padded with zeros to its longest prompt, and equals what the wrapped encoder would return (to
+// rounding: each prompt is encoded alone, so its encoding never depends on a batch).
 #include <cstddef>
 #include <map>
 #include <memory>

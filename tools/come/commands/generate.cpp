@@ -65,8 +65,8 @@ int runGenerate(const std::vector<std::string>& argv) {
         return static_cast<int>(std::clamp<int64_t>(v, INT32_MIN, INT32_MAX));
     };
     request.steps = toInt(args.integer("steps", 10));
-    request.sampler =
-        come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
+    request.sampler = come::parseSamplerChoice(
+        args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     const int64_t seed = args.integer("seed", 1);
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
@@ -87,8 +87,7 @@ int runGenerate(const std::vector<std::string>& argv) {
     const auto generator = come::Generator::load(modelDir);
     if (auto file = args.optional("trajectory")) {
         // Parsed for the clip's real length, so keyframes past its end are named errors.
-        const auto constraint =
-            come::readTrajectory(*file, generator->framesFor(request.seconds));
+        const auto constraint = come::readTrajectory(*file, generator->framesFor(request.seconds));
         come::PelvisTrajectory path;
         for (int f = 0; f < constraint.frames; ++f) {
             path.positions.emplace_back(constraint.xyz[3 * f], constraint.xyz[3 * f + 1],
@@ -105,6 +104,25 @@ int runGenerate(const std::vector<std::string>& argv) {
         come::validateRequest(request, *generator);
     } catch (const std::invalid_argument& e) {
         throw std::runtime_error(modelDir + ": " + e.what());
+    }
+    // What the model knows of each prompt: its nearest training captions, or a warning when
+    // none is close.
+    for (const auto& prompt : request.prompts) {
+        const auto familiarity = generator->familiarity(prompt, 3);
+        const std::string warning = come::unfamiliarPromptWarning(familiarity);
+        if (!warning.empty()) {
+            std::printf("warning: \"%s\": %s\n", prompt.c_str(), warning.c_str());
+            continue;
+        }
+        if (familiarity.nearest.empty()) continue;
+        std::string line = "closest training captions to \"" + prompt + "\":";
+        for (const auto& m : familiarity.nearest) {
+            char similarity[32];
+            std::snprintf(similarity, sizeof similarity, " (%.2f)", m.similarity);
+            line += (&m == &familiarity.nearest.front() ? " \"" : ", \"") + m.caption + "\"" +
+                    similarity;
+        }
+        std::printf("%s\n", line.c_str());
     }
     const auto clips = generator->generate(request, [&](int step, int total) {
         std::fprintf(stderr, "\rdenoising %d/%d", step, total);

@@ -1,6 +1,6 @@
 // `come package`: finished stage runs -> a model directory that `come generate` loads; or a
 // packaged model directory with some of its parts replaced by later runs (a fine-tuned
-// decoder, a ControlNet).
+// decoder, a ControlNet, the list of training captions).
 #include <cstdio>
 #include <filesystem>
 
@@ -27,19 +27,20 @@ void quantizeControlNet(const fs::path& modelDir) {
 // --base-model DIR [--decoder RUN] [--controlnet RUN]: each part replaced in turn, every write
 // atomic, so `out` is either the old folder or the finished one.
 void repackage(const come::cli::Args& args, const fs::path& out) {
-    for (const char* runOnly : {"mocmae", "text", "ccdit", "data"})
+    for (const char* runOnly : {"mocmae", "text", "ccdit"})
         if (args.optional(runOnly))
             throw come::cli::UsageError(std::string("--") + runOnly +
-                                        " packages runs; with --base-model give --decoder and/or "
-                                        "--controlnet");
+                                        " packages runs; with --base-model give --decoder, "
+                                        "--controlnet and/or --data");
     if (args.has("half"))
         throw come::cli::UsageError(
             "--half applies to runs; --base-model keeps the storage "
             "of the model it starts from");
     fs::path from = args.str("base-model");
-    if (!args.optional("decoder") && !args.optional("controlnet") && !args.has("int8-controlnet"))
+    if (!args.optional("decoder") && !args.optional("controlnet") && !args.optional("data") &&
+        !args.has("int8-controlnet"))
         throw come::cli::UsageError(
-            "--base-model needs --decoder, --controlnet or "
+            "--base-model needs --decoder, --controlnet, --data or "
             "--int8-controlnet");
     if (auto run = args.optional("decoder")) {
         come::stages::replaceMocmaeInModel(from, *run, out);
@@ -47,6 +48,17 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
     }
     if (auto run = args.optional("controlnet")) {
         come::stages::addControlNetToModel(from, *run, out);
+        from = out;
+    }
+    if (auto data = args.optional("data")) {
+        // The training captions the model's prompts are compared with.
+        const come::LoadedModel model = come::loadModelDirectory(from);
+        const auto index =
+            come::stages::trainingCaptionIndex(come::stages::loadMotionClips(*data, "train"),
+                                               *model.textEncoder, model.manifest.textEncoder.kind);
+        come::stages::writePatchedModel(from, out,
+                                        {"training_captions.json", "training_captions.safetensors"},
+                                        [&](const fs::path& tmp) { index->save(tmp); });
         from = out;
     }
     if (from != out) come::stages::writePatchedModel(from, out, {}, {});  // --int8 only: a copy
@@ -90,6 +102,6 @@ int runPackage(const std::vector<std::string>& argv) {
 COME_COMMAND("package",
              "--mocmae RUN --text RUN --ccdit RUN [--controlnet RUN] --data DATASET --out DIR "
              "[--half] [--int8-controlnet] | --base-model DIR [--decoder RUN] [--controlnet RUN] "
-             "--out DIR [--int8-controlnet]",
+             "[--data DATASET] --out DIR [--int8-controlnet]",
              "package trained stages into a model directory, or replace parts of a packaged one",
              runPackage);

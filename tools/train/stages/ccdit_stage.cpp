@@ -14,7 +14,7 @@
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
-#include "train/stages/text_stage.hpp"
+#include "train/stages/text_source.hpp"
 
 namespace come::stages {
 
@@ -97,7 +97,8 @@ CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const st
         source + ": model");
     model::validate(c.model);
     c.train = mergedTrainConfig(c.train, json, source);
-    if (json.contains("balance")) c.balance = train::BalanceConfig::fromJson(json["balance"], source);
+    if (json.contains("balance"))
+        c.balance = train::BalanceConfig::fromJson(json["balance"], source);
     return c;
 }
 
@@ -143,7 +144,7 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
     std::optional<MotionClips> val;
     if (hasSplit(options.data, "val")) val = loadMotionClips(options.data, "val");
     FrozenMocmae mocmae = loadMocmaeRun(runs.mocmae);
-    FrozenTextEncoder text = loadTextRun(runs.text);
+    const TextSource text = loadTextSource(runs.text);
 
     // Dimensions fixed by the frozen stages.
     config.model.latentDim = mocmae.config.latentDim;

@@ -3,15 +3,17 @@
 //   latents: the frozen MoCMAE (EMA weights, eval mode) encodes each training crop on the fly;
 //            per-channel mean/std measured once over the training set's centred windows
 //            (LatentStats) standardise them
-//   text:    the frozen text encoder; 10% of the clips (conditionDropProbability) get the empty
-//            prompt "" instead of their caption: generateBatch's unconditional branch is exactly
-//            encode("")
+//   text:    the frozen text encoder (a `come train text` run or a pretrained sentence encoder
+//            folder: train/stages/text_source), each caption encoded once; 10% of the clips
+//            (conditionDropProbability) get the empty prompt "" instead of their caption:
+//            generateBatch's unconditional branch is exactly encode("")
 //   loss:    w_t * MSE(prediction, target) over valid tokens, t uniform in [0, 1000), target
 //            v / eps / x0 (model.target), w_t Stable-Min-SNR (gamma, phi) expressed for that
 //            target, or 1 with useStableMinSnr off; zeroTerminalSnr picks the schedule
 // The text dimensions (sentenceDim, wordDim, maxWords) and latentDim / maxLatentTokens always
 // come from the text encoder and MoCMAE runs, whatever the configuration says.
-// Configuration: {"base": ..., "model": {CcditConfig fields}, "train": {...}}.
+// Configuration: {"base": ..., "model": {CcditConfig fields}, "train": {...},
+// "balance": {"by": "content", "power": 1}} (train/class_balance.hpp; off by default).
 #include "model/config.hpp"
 #include "runtime/model_directory.hpp"
 #include "train/class_balance.hpp"
@@ -32,7 +34,8 @@ struct CcditStageConfig {
 };
 
 struct CcditRuns {
-    std::filesystem::path mocmae, text;
+    std::filesystem::path mocmae;
+    std::filesystem::path text;  // a `come train text` run or a sentence encoder folder
 };
 
 // Trains, then (unless stopped early) writes RUN/weights.safetensors and the complete model

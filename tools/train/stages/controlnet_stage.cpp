@@ -116,7 +116,8 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
         source + ": model");
     model::validate(c.model);
     c.train = mergedTrainConfig(c.train, json, source);
-    if (json.contains("balance")) c.balance = train::BalanceConfig::fromJson(json["balance"], source);
+    if (json.contains("balance"))
+        c.balance = train::BalanceConfig::fromJson(json["balance"], source);
     const auto number = [&](const char* key, double fallback, double lo, double hi) {
         if (!json.contains(key)) return fallback;
         if (!json[key].is_number())

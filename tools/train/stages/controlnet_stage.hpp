@@ -14,7 +14,7 @@
 // Writes RUN/weights.safetensors and RUN/model (the input model with the ControlNet added).
 // Configuration: {"base": ..., "model": {ControlNetConfig fields}, "train": {...},
 // "control_loss_weight": 1.0, "control_target": "path", "dense_fraction": 0.34,
-// "sparse_fraction": 0.33}.
+// "sparse_fraction": 0.33, "balance": {...}} (train/class_balance.hpp; off by default).
 #include <filesystem>
 
 #include "model/config.hpp"

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "model/mocmae_loss.hpp"
+#include "runtime/model_directory.hpp"
 #include "tensor/module_state.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/stage_config.hpp"
@@ -142,6 +143,14 @@ StageResult trainMocmae(const MocmaeStageConfig& configIn, const StageOptions& o
 }
 
 FrozenMocmae loadMocmaeRun(const std::filesystem::path& runDir) {
+    if (isModelDirectory(runDir)) {
+        // A packaged model's autoencoder (its decoder possibly fine-tuned): a new ccDIT learns
+        // the same latent space.
+        LoadedModel model = loadModelDirectory(runDir);
+        FrozenMocmae out{model.manifest.config.mocmae, model.mocmae};
+        for (auto& p : out.net->parameters()) p.set_requires_grad(false);
+        return out;
+    }
     const nlohmann::json stage = readRunStage(runDir, "mocmae");
     FrozenMocmae out;
     out.config = model::moCmaeConfigFromJson(stage.at("model"),

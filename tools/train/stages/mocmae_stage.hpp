@@ -44,6 +44,7 @@ struct FrozenMocmae {
     model::MoCmaeConfig config;
     model::MoCmae net{nullptr};
 };
+// A finished `come train mocmae` run, or a packaged model directory's MoCMAE.
 FrozenMocmae loadMocmaeRun(const std::filesystem::path& runDir);
 
 // Applies the options' step/thread overrides and prepares the run folder.

@@ -26,9 +26,14 @@ void writePatchedModel(const fs::path& modelDir, const fs::path& outDir,
     if (!fs::is_directory(modelDir))
         throw std::runtime_error(modelDir.string() + ": not a model directory");
     replaceDirectoryAtomically(outDir, [&](const fs::path& tmp) {
-        for (const auto& entry : fs::directory_iterator(modelDir))
-            if (entry.is_regular_file() && !replaced.count(entry.path().filename().string()))
+        // Folders too: a sentence encoder travels with the model in its own folder.
+        for (const auto& entry : fs::directory_iterator(modelDir)) {
+            if (replaced.count(entry.path().filename().string())) continue;
+            if (entry.is_regular_file())
                 fs::copy_file(entry.path(), tmp / entry.path().filename());
+            else if (entry.is_directory())
+                fs::copy(entry.path(), tmp / entry.path().filename(), fs::copy_options::recursive);
+        }
         if (writeReplacements) writeReplacements(tmp);
     });
 }

@@ -1,6 +1,7 @@
 #include "train/stages/packaging.hpp"
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,7 +12,7 @@
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/stage_config.hpp"
-#include "train/stages/text_stage.hpp"
+#include "train/stages/text_source.hpp"
 
 namespace come::stages {
 
@@ -47,6 +48,8 @@ RunSummary summarizeRun(const fs::path& runDir) {
 }
 
 std::string stageRow(const std::string& name, const fs::path& run) {
+    if (isModelDirectory(run))
+        return "| " + name + " | from the model `" + datasetName(run) + "` | | |\n";
     const RunSummary s = summarizeRun(run);
     return "| " + name + " | " + std::to_string(s.steps) + " | " + formatDuration(s.seconds) +
            " | `" + s.lastLine + "` |\n";
@@ -54,9 +57,16 @@ std::string stageRow(const std::string& name, const fs::path& run) {
 
 }  // namespace
 
+std::shared_ptr<const CaptionIndex> trainingCaptionIndex(const MotionClips& data,
+                                                         const text::TextEncoder& encoder,
+                                                         const std::string& textEncoderKind) {
+    return CaptionIndex::build(encoder, frequentCaptions(data, std::numeric_limits<size_t>::max()),
+                               defaultFamiliarSimilarity(textEncoderKind));
+}
+
 ModelDirectoryContents packageContents(const PackageInputs& inputs) {
     FrozenMocmae mocmae = loadMocmaeRun(inputs.mocmaeRun);
-    FrozenTextEncoder text = loadTextRun(inputs.textRun);
+    const TextSource text = loadTextSource(inputs.textRun);
     const nlohmann::json ccditStage = readRunStage(inputs.ccditRun, "ccdit");
     const std::string where = (inputs.ccditRun / "config.json").string();
 
@@ -76,10 +86,10 @@ ModelDirectoryContents packageContents(const PackageInputs& inputs) {
         text.encoder->wordDim() != m.config.ccdit.wordDim)
         throw std::runtime_error(inputs.textRun.string() +
                                  ": the text encoder is not the one the ccDIT run trained with");
-    m.textEncoder.kind = "default";
-    m.textEncoder.config = text.config.toJson();
-    c.vocabulary = text.encoder->vocabulary();
+    m.textEncoder = text.spec;
+    c.vocabulary = text.vocabulary;
     c.textEncoder = text.weights;
+    c.sentenceEncoderDir = text.sentenceEncoderDir;
     c.mocmae = moduleState(*mocmae.net);
     {
         model::Ccdit ccdit(m.config.ccdit);
@@ -100,6 +110,7 @@ ModelDirectoryContents packageContents(const PackageInputs& inputs) {
         loadNormalizationStats(inputs.mocmaeRun / "Mean.npy", inputs.mocmaeRun / "Std.npy");
     const MotionClips data = loadMotionClips(inputs.data, "train");
     m.examplePrompts = frequentCaptions(data, 8);
+    c.captionIndex = trainingCaptionIndex(data, *text.encoder, text.spec.kind);
     m.name = "come-" + ccditStage.value("base", std::string("custom"));
     // Shipped files name the dataset, never the folder of the machine that trained them.
     const std::string dataName = datasetName(inputs.data);
@@ -108,9 +119,13 @@ ModelDirectoryContents packageContents(const PackageInputs& inputs) {
     c.storeHalf = inputs.storeHalf;
 
     std::string card = "# " + m.name + "\n\n";
-    card += "COME (MoCMAE + embedded text encoder + ccDIT) trained with `come train`.\n\n";
-    card += "## Data\n\nDataset: `" + dataName + "` (" +
-            std::to_string(data.size()) +
+    card += "COME (MoCMAE + " +
+            std::string(m.textEncoder.kind == "sentence"
+                            ? "the pretrained sentence encoder " +
+                                  m.textEncoder.config.value("name", std::string())
+                            : "embedded text encoder") +
+            " + ccDIT) trained with `come train`.\n\n";
+    card += "## Data\n\nDataset: `" + dataName + "` (" + std::to_string(data.size()) +
             " training clips). State its source and licence here "
             "(the Bandai Namco Research Motion Dataset is CC BY-NC 4.0: non-commercial use).\n\n";
     card += "## Training\n\n| stage | steps | time | last log record |\n|---|---|---|---|\n";

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "runtime/model_directory.hpp"
+#include "train/stages/motion_batches.hpp"
 
 namespace come::stages {
 
@@ -19,6 +20,11 @@ struct PackageInputs {
 };
 
 ModelDirectoryContents packageContents(const PackageInputs& inputs);
+// The distinct training captions of `data` (most frequent first), embedded by the model's text
+// encoder, with the familiar_similarity of its kind.
+std::shared_ptr<const CaptionIndex> trainingCaptionIndex(const MotionClips& data,
+                                                         const text::TextEncoder& encoder,
+                                                         const std::string& textEncoderKind);
 void packageModel(const PackageInputs& inputs, const std::filesystem::path& outDir);
 
 }  // namespace come::stages

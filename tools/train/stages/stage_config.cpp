@@ -88,7 +88,8 @@ std::string stageBase(const nlohmann::json& json, const std::string& stage,
 train::TrainConfig mergedTrainConfig(const train::TrainConfig& defaults, const nlohmann::json& json,
                                      const std::string& source) {
     train::TrainConfig t = train::TrainConfig::fromJson(
-        mergeOverrides(defaults.toJson(), json.value("train", nlohmann::json()), source + ": train"),
+        mergeOverrides(defaults.toJson(), json.value("train", nlohmann::json()),
+                       source + ": train"),
         source + ": train");
     t.validate();
     return t;
