@@ -9,3 +9,5 @@ come_add_test(NAME test_eval_prompt_suite LABEL unit SOURCES prompt_suite_test.c
     TIMEOUT 300)
 come_add_test(NAME test_eval_content_checks LABEL data SOURCES content_checks_test.cpp
     LIBS come_eval TIMEOUT 600)
+come_add_test(NAME test_eval_prompt_suite_captured LABEL data SOURCES
+    prompt_suite_captured_test.cpp LIBS come_eval TIMEOUT 300)

@@ -1,14 +1,12 @@
-// The prompt suite of `come eval-prompts`: the shipped suite parses, its paraphrases avoid the
-// training captions' words and its unseen combinations were never captured (checked against the
-// caption table and the Bandai archives' file lists); hostile suite files are refused with an
-// error naming the field.
+// The prompt suite of `come eval-prompts`: the shipped suite parses and its paraphrases avoid
+// the training captions' words (checked against the caption table); hostile suite files are
+// refused with an error naming the field. prompt_suite_captured_test.cpp checks its unseen
+// combinations against the Bandai archives.
 #include "eval/prompt_suite.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <map>
-#include <memory>
 
 #include "come/skeleton/captions.hpp"
 #include "eval/content_checks.hpp"
@@ -127,33 +125,6 @@ TEST(PromptSuite, VocabularyRulesCatchTrainingWordsAndUnknownWords) {
         for (const auto& p : problems) found = found || p.find(e) != std::string::npos;
         EXPECT_TRUE(found) << "missing problem: " << e;
     }
-}
-
-TEST(PromptSuite, UnseenCombinationsWereNeverCaptured) {
-    COME_REQUIRE_SHARED(archives, "data/bandai-namco");
-    std::vector<std::string> files;
-    for (int dataset : {1, 2}) {
-        const std::string command =
-            "tar -tJf '" +
-            (archives / ("bandai-namco-motion-dataset-" + std::to_string(dataset) + ".tar.xz"))
-                .string() +
-            "'";
-        std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command.c_str(), "r"), ::pclose);
-        ASSERT_TRUE(pipe) << command;
-        char line[4096];
-        while (std::fgets(line, sizeof line, pipe.get())) {
-            std::string name = line;
-            while (!name.empty() && (name.back() == '\n' || name.back() == '\r')) name.pop_back();
-            files.push_back(name);
-        }
-    }
-    const auto captured = come::eval::capturedPairs(files);
-    ASSERT_GT(captured.size(), 100u);
-    EXPECT_TRUE(captured.count({"kick", "normal"}));
-    EXPECT_FALSE(captured.count({"kick", "elderly"}));
-    EXPECT_TRUE(captured.count({"raise-up-right-hand", "feminine"}));
-    const auto problems = come::eval::suiteVocabularyProblems(shippedSuite(), captions(), captured);
-    for (const auto& p : problems) ADD_FAILURE() << p;
 }
 
 TEST(PromptSuite, HostileFilesNameTheField) {
