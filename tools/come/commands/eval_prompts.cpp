@@ -2,28 +2,32 @@
 // (assets/eval/prompt_suite.json) over several samples, runs the prompt's joint-space content
 // checks on each clip, and reports per-content pass rates for in-vocabulary, paraphrased and
 // unseen-combination prompts next to real takes' rates (with --data). --real-only measures the
-// real takes alone (calibration); --measures writes every real clip's measures as TSV.
+// real takes alone (calibration); --measures writes every real clip's measures as TSV;
+// --captions checks the suite's wording against the caption table first (warnings).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
+#include <set>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
 #include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/captions.hpp"
 #include "come/skeleton/dataset.hpp"
 #include "come/skeleton/progress.hpp"
 #include "come/threads_option.hpp"
 #include "eval/prompt_evaluation.hpp"
 #include "eval/prompt_report.hpp"
 #include "eval/real_content_rates.hpp"
+#include "eval/suite_vocabulary.hpp"
 
 namespace {
 
 int runEvalPrompts(const std::vector<std::string>& argv) {
     const come::cli::Args args(argv,
                                {"model", "suite", "seeds", "seed", "data", "split", "out", "json",
-                                "measures", "cfg", "steps", "sampler", "threads"},
+                                "measures", "captions", "cfg", "steps", "sampler", "threads"},
                                {"real-only"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -34,6 +38,19 @@ int runEvalPrompts(const std::vector<std::string>& argv) {
     come::cli::applyThreadsOption(args);
     const std::string suitePath = args.str("suite");
     const come::eval::PromptSuite suite = come::eval::readPromptSuite(suitePath);
+    // With the caption table: the suite's wording rules (and, with --data, its unseen
+    // combinations against the dataset's labels) as warnings before any work.
+    if (auto captions = args.optional("captions")) {
+        std::set<std::pair<std::string, std::string>> captured;
+        if (auto data = args.optional("data"))
+            for (const auto& [id, label] : come::parseLabels(
+                     come::readFileLimited(std::filesystem::path(*data) / "labels.tsv", 64 << 20),
+                     *data + "/labels.tsv"))
+                captured.insert(label);
+        for (const auto& problem : come::eval::suiteVocabularyProblems(
+                 suite, come::readCaptionTable(*captions), captured))
+            std::fprintf(stderr, "warning: %s: %s\n", suitePath.c_str(), problem.c_str());
+    }
 
     come::eval::PromptEvaluationOptions options;
     const int64_t seeds = args.integer("seeds", 4);
@@ -110,7 +127,8 @@ int runEvalPrompts(const std::vector<std::string>& argv) {
 
 COME_COMMAND("eval-prompts",
              "--suite FILE [--model DIR] [--seeds 4] [--seed 1] [--data DATASET [--split test] "
-             "[--measures OUT.tsv] [--real-only]] [--out REPORT.md] [--json OUT.json] [--cfg 2.5] "
+             "[--measures OUT.tsv] [--real-only]] [--captions TABLE.json] [--out REPORT.md] "
+             "[--json OUT.json] [--cfg 2.5] "
              "[--steps 10] [--sampler NAME] [--threads N]",
              "per-content pass rates of joint-space checks for a prompt suite (in-vocabulary, "
              "paraphrased, unseen combinations), next to real takes' rates",
