@@ -331,19 +331,21 @@ TEST_F(Pipeline, TextEncoderRetrievesItsClips) {
     EXPECT_LT(torch::cosine_similarity(s[0], s[1], 0).item<double>(), 0.99);
 }
 
-TEST_F(Pipeline, CcditGeneratesEachCaptionsOwnClip) {
-    const auto generator = Generator::load(*dir_ / "ccdit" / "model");
+namespace {
+
+// Each caption's samples are nearer (best-matching window, normalised features) to its own
+// training clip than to the other: the model learned which caption is which motion.
+void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data) {
     GenerationRequest request;
     request.prompts = {kOriginal, kMirrored};
     request.seconds = 3.2f;
     request.seed = 5;
     request.samplesPerPrompt = 2;
-    const auto clips = generator->generate(request);
+    const auto clips = generator.generate(request);
     ASSERT_EQ(clips.size(), 4u);
-    const auto stats =
-        loadNormalizationStats(*dir_ / "data" / "Mean.npy", *dir_ / "data" / "Std.npy");
-    const auto a = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/A.npy"), stats);
-    const auto b = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/B.npy"), stats);
+    const auto stats = loadNormalizationStats(data / "Mean.npy", data / "Std.npy");
+    const auto a = normalisedTensor(readFeatureClip(data / "new_joint_vecs/A.npy"), stats);
+    const auto b = normalisedTensor(readFeatureClip(data / "new_joint_vecs/B.npy"), stats);
     for (const auto& clip : clips) {
         EXPECT_EQ(clip.features.frames, 64);
         const auto x = normalisedTensor(clip.features, stats);
@@ -355,6 +357,12 @@ TEST_F(Pipeline, CcditGeneratesEachCaptionsOwnClip) {
         else
             EXPECT_LT(db, da);
     }
+}
+
+}  // namespace
+
+TEST_F(Pipeline, CcditGeneratesEachCaptionsOwnClip) {
+    expectEachCaptionsOwnClip(*Generator::load(*dir_ / "ccdit" / "model"), *dir_ / "data");
 }
 
 TEST_F(Pipeline, PackagedModelLoadsAndIsDeterministic) {
@@ -501,25 +509,7 @@ TEST_F(Pipeline, SentenceEncoderCcditGeneratesEachCaptionsOwnClip) {
     EXPECT_EQ(manifest.config.ccdit.wordDim, 384);
 
     const auto generator = Generator::load(copied);
-    GenerationRequest request;
-    request.prompts = {kOriginal, kMirrored};
-    request.seconds = 3.2f;
-    request.seed = 5;
-    request.samplesPerPrompt = 2;
-    const auto stats =
-        loadNormalizationStats(*dir_ / "data" / "Mean.npy", *dir_ / "data" / "Std.npy");
-    const auto a = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/A.npy"), stats);
-    const auto b = normalisedTensor(readFeatureClip(*dir_ / "data/new_joint_vecs/B.npy"), stats);
-    for (const auto& clip : generator->generate(request)) {
-        const auto x = normalisedTensor(clip.features, stats);
-        const double da = nearestWindowMse(x, a), db = nearestWindowMse(x, b);
-        std::printf("sentence encoder: \"%s\" sample %d: MSE original %.3f, mirrored %.3f\n",
-                    clip.prompt.c_str(), clip.sample, da, db);
-        if (clip.prompt == kOriginal)
-            EXPECT_LT(da, db);
-        else
-            EXPECT_LT(db, da);
-    }
+    expectEachCaptionsOwnClip(*generator, *dir_ / "data");
     EXPECT_TRUE(generator->familiarity(kOriginal, 1).familiar);
     const auto unrelated = generator->familiarity("Stock prices fell sharply today.", 2);
     EXPECT_FALSE(unrelated.familiar) << unrelated.nearest[0].similarity;
