@@ -102,6 +102,15 @@ if(TARGET come_plugin)
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
     install(FILES include/come/come.h include/come/come.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/come)
+    # Binaries linked before the soname followed the ABI version asked for libcome.so.0 (the same
+    # ABI 1): that name stays, a link to this library, so they keep loading.
+    if(UNIX AND NOT APPLE)
+        add_custom_command(TARGET come_plugin POST_BUILD
+            COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_SONAME_FILE_NAME:come_plugin>
+                "$<TARGET_FILE_DIR:come_plugin>/libcome.so.0")
+        install(FILES "$<TARGET_FILE_DIR:come_plugin>/libcome.so.0"
+            DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    endif()
     install(EXPORT comeTargets NAMESPACE come:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/come)
     configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/comeConfig.cmake.in"
         "${CMAKE_CURRENT_BINARY_DIR}/comeConfig.cmake"
