@@ -2,6 +2,7 @@
 // training data is: every check passes on takes of its content and fails on takes of clearly
 // different contents. Takes are extracted once from ../shared's archives into the build tree.
 #include "eval/content_checks.hpp"
+#include "claimed_contents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -145,31 +146,7 @@ std::string describe(const Take& t) {
 }
 
 TEST(ContentChecks, EveryClaimedContentHasChecks) {
-    for (const char* content : {"walk",
-                                "run",
-                                "dash",
-                                "walk-back",
-                                "walk-left",
-                                "walk-right",
-                                "walk-turn-left",
-                                "walk-turn-right",
-                                "bow",
-                                "bye",
-                                "byebye",
-                                "guide",
-                                "respond",
-                                "call",
-                                "punch",
-                                "kick",
-                                "slash",
-                                "dance-long",
-                                "dance-short",
-                                "wave-both-hands",
-                                "wave-left-hand",
-                                "wave-right-hand",
-                                "raise-up-both-hands",
-                                "raise-up-left-hand",
-                                "raise-up-right-hand"})
+    for (const std::string& content : come::test::claimedContents())
         EXPECT_FALSE(come::eval::checksOfContent(content).empty()) << content;
     EXPECT_TRUE(come::eval::checksOfContent("sit").empty());
     EXPECT_THROW(come::eval::contentCheck("wlak"), std::invalid_argument);

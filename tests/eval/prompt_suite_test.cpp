@@ -3,6 +3,7 @@
 // refused with an error naming the field. prompt_suite_captured_test.cpp checks its unseen
 // combinations against the Bandai archives.
 #include "eval/prompt_suite.hpp"
+#include "claimed_contents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,34 +49,12 @@ TEST(PromptSuite, ShippedSuiteCoversEveryClaimedContent) {
     }
     EXPECT_GE(paraphrases, 40);
     // Every content the model card claims (dance once, for its two labels).
-    for (const char* content : {"walk",
-                                "run",
-                                "dash",
-                                "walk-back",
-                                "walk-left",
-                                "walk-right",
-                                "walk-turn-left",
-                                "walk-turn-right",
-                                "bow",
-                                "bye",
-                                "byebye",
-                                "guide",
-                                "respond",
-                                "call",
-                                "punch",
-                                "kick",
-                                "slash",
-                                "dance-short",
-                                "wave-both-hands",
-                                "wave-left-hand",
-                                "wave-right-hand",
-                                "raise-up-both-hands",
-                                "raise-up-left-hand",
-                                "raise-up-right-hand"}) {
+    for (const std::string& content : come::test::claimedContents()) {
+        if (content == "dance-long") continue;  // one suite content for both dance labels
         EXPECT_GE(counts[content][PromptKind::kInVocabulary], 1) << content;
         EXPECT_GE(counts[content][PromptKind::kParaphrase], 2) << content;
         // Walks and runs were captured in every style: no unseen combination exists for them.
-        const bool everyStyle = std::string(content) == "walk" || std::string(content) == "run";
+        const bool everyStyle = content == "walk" || content == "run";
         EXPECT_EQ(counts[content][PromptKind::kUnseenCombination] >= 1, !everyStyle) << content;
     }
 }
