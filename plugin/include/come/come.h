@@ -331,8 +331,8 @@ COME_API int64_t come_model_example_prompt(const come_model* model, int32_t inde
  * similarities[0 .. n) (may be NULL), and into *familiar (may be NULL) 1 when the nearest is
  * close enough for the model to count the prompt as like its training data, else 0. Returns the
  * bytes the captions need including the NUL, or a negative come_status. A model packaged without
- * its training captions lists none (returns 1, *familiar 1). The first call on a model embeds its
- * captions once (about a second on 2 CPU cores). */
+ * its training captions lists none (returns 1, *familiar 1). Each call is one pass of the text
+ * encoder over the prompt (the captions' vectors ship with the model); any thread. */
 COME_API int64_t come_model_nearest_captions(const come_model* model, const char* prompt,
                                              int32_t count, char* dst, int64_t capacity,
                                              float* similarities, int32_t* familiar);
