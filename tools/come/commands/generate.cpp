@@ -124,6 +124,7 @@ int runGenerate(const std::vector<std::string>& argv) {
         }
         std::printf("%s\n", line.c_str());
     }
+    std::fflush(stdout);  // before the progress on stderr
     const auto clips = generator->generate(request, [&](int step, int total) {
         std::fprintf(stderr, "\rdenoising %d/%d", step, total);
         if (step == total) std::fprintf(stderr, "\n");
