@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "support/bandai_contents.hpp"
 #include "support/expect_error.hpp"
 #include "support/shared_dir.hpp"
 
@@ -30,32 +31,7 @@ std::string errorAfter(const std::function<void(nlohmann::json&)>& edit) {
     return "no error";
 }
 
-// The labels of both Bandai Namco datasets (their cfg/*_label.txt, without the dataset prefix).
-const std::vector<std::string> kContents = {"walk",
-                                            "run",
-                                            "dash",
-                                            "walk-back",
-                                            "walk-left",
-                                            "walk-right",
-                                            "bow",
-                                            "bye",
-                                            "guide",
-                                            "byebye",
-                                            "respond",
-                                            "call",
-                                            "punch",
-                                            "kick",
-                                            "slash",
-                                            "dance-long",
-                                            "dance-short",
-                                            "walk-turn-left",
-                                            "walk-turn-right",
-                                            "wave-both-hands",
-                                            "wave-left-hand",
-                                            "wave-right-hand",
-                                            "raise-up-both-hands",
-                                            "raise-up-left-hand",
-                                            "raise-up-right-hand"};
+const std::vector<std::string>& kContents = come::test::bandaiContents();
 const std::vector<std::string> kStyles = {
     "normal",   "happy",    "sad",       "angry",     "proud",   "not-confident", "masculinity",
     "feminine", "childish", "old",       "tired",     "active",  "musical",       "giant",

@@ -2,7 +2,6 @@
 // training data is: every check passes on takes of its content and fails on takes of clearly
 // different contents. Takes are extracted once from ../shared's archives into the build tree.
 #include "eval/content_checks.hpp"
-#include "claimed_contents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,6 +15,7 @@
 #include "come/skeleton/bandai_import.hpp"
 #include "come/skeleton/dataset.hpp"
 #include "eval/real_content_rates.hpp"
+#include "support/bandai_contents.hpp"
 #include "support/shared_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -146,7 +146,7 @@ std::string describe(const Take& t) {
 }
 
 TEST(ContentChecks, EveryClaimedContentHasChecks) {
-    for (const std::string& content : come::test::claimedContents())
+    for (const std::string& content : come::test::bandaiContents())
         EXPECT_FALSE(come::eval::checksOfContent(content).empty()) << content;
     EXPECT_TRUE(come::eval::checksOfContent("sit").empty());
     EXPECT_THROW(come::eval::contentCheck("wlak"), std::invalid_argument);

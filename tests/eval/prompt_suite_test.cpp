@@ -3,7 +3,6 @@
 // refused with an error naming the field. prompt_suite_captured_test.cpp checks its unseen
 // combinations against the Bandai archives.
 #include "eval/prompt_suite.hpp"
-#include "claimed_contents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +11,7 @@
 #include "come/skeleton/captions.hpp"
 #include "eval/content_checks.hpp"
 #include "eval/suite_vocabulary.hpp"
+#include "support/bandai_contents.hpp"
 #include "support/shared_dir.hpp"
 
 namespace {
@@ -49,7 +49,7 @@ TEST(PromptSuite, ShippedSuiteCoversEveryClaimedContent) {
     }
     EXPECT_GE(paraphrases, 40);
     // Every content the model card claims (dance once, for its two labels).
-    for (const std::string& content : come::test::claimedContents()) {
+    for (const std::string& content : come::test::bandaiContents()) {
         if (content == "dance-long") continue;  // one suite content for both dance labels
         EXPECT_GE(counts[content][PromptKind::kInVocabulary], 1) << content;
         EXPECT_GE(counts[content][PromptKind::kParaphrase], 2) << content;

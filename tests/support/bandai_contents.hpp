@@ -1,12 +1,13 @@
 #pragma once
-// The Bandai Namco content labels the default model's card claims, for the tests of the checks
-// and of the prompt suite (dance is captured under two labels).
+// The content labels of both Bandai Namco datasets (their cfg/*_label.txt, without the dataset
+// prefix): what the caption table covers and the default model's card claims (dance is captured
+// under two labels).
 #include <string>
 #include <vector>
 
 namespace come::test {
 
-inline const std::vector<std::string>& claimedContents() {
+inline const std::vector<std::string>& bandaiContents() {
     static const std::vector<std::string> contents = {"walk",
                                                       "run",
                                                       "dash",
