@@ -67,6 +67,9 @@ class App {
     const GenerationSession& generation() const { return generation_; }
     const std::string& status() const { return status_; }
     const TrajectoryTool& trajectory() const { return trajectory_; }
+    // Whether every background lookup the panels show (the prompt's nearest captions) has
+    // finished, so that a screenshot shows a settled layout.
+    bool panelsSettled() const { return familiarity_.current(); }
 
   private:
     void drawScene(int width, int height);

@@ -1,8 +1,10 @@
 #include "headless_runner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -207,10 +209,20 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
 void saveScreenshot(App& app, GLFWwindow* window, const std::string& path) {
     int width = 0, height = 0;
     glfwGetFramebufferSize(window, &width, &height);
-    for (int pass = 0; pass < 2; ++pass) {
+    // Frames until the panels' background lookups are in (bounded: a stuck lookup must not hang
+    // a script), then three more: ImGui sizes windows and scrollbars from the previous frame's
+    // content, so a panel whose content just changed settles a frame or two later.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!app.panelsSettled() && std::chrono::steady_clock::now() < deadline) {
         glfwPollEvents();
         app.frame(0.0f);
-        if (pass == 0) glfwSwapBuffers(window);
+        glfwSwapBuffers(window);
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    for (int pass = 0; pass < 3; ++pass) {
+        glfwPollEvents();
+        app.frame(0.0f);
+        if (pass < 2) glfwSwapBuffers(window);
     }
     savePng(readFramebuffer(width, height), path);
     glfwSwapBuffers(window);

@@ -154,9 +154,10 @@ TEST_F(ViewerTest, ClipScreenshotShowsCharacterPanelsAndTrajectory) {
     EXPECT_LT(difference(a.at(660, 40), sky), 8);
     EXPECT_LT(difference(b.at(660, 40), sky), 8);
 
-    // The panels: the prompt panel's right margin and the timeline's top band are panel-dark.
+    // The panels: the prompt panel's left margin (its right edge holds a scrollbar when the
+    // content overflows) and the timeline's top band are panel-dark.
     int dark = 0, total = 0;
-    for (int y = 60; y < 560; y += 5, ++total) dark += isPanel(a.at(384, y));
+    for (int y = 60; y < 560; y += 5, ++total) dark += isPanel(a.at(14, y));
     EXPECT_GT(dark, total * 8 / 10) << dark << " of " << total;
     dark = total = 0;
     for (int x = 420; x < 1250; x += 10, ++total) dark += isPanel(a.at(x, kHeight - 14));
