@@ -7,6 +7,8 @@ endforeach()
 # the unseen combinations against the archives) and the content checks on real Bandai takes.
 come_add_test(NAME test_eval_prompt_suite LABEL unit SOURCES prompt_suite_test.cpp LIBS come_eval
     TIMEOUT 300)
+come_add_test(NAME test_eval_synonym_perturbation LABEL unit SOURCES
+    synonym_perturbation_test.cpp LIBS come_eval TIMEOUT 300)
 come_add_test(NAME test_eval_content_checks LABEL data SOURCES content_checks_test.cpp
     LIBS come_eval TIMEOUT 600)
 come_add_test(NAME test_eval_prompt_suite_captured LABEL data SOURCES

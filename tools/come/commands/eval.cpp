@@ -3,6 +3,8 @@
 // and (optionally) JSON.
 #include <chrono>
 #include <cstdio>
+#include <memory>
+#include <stdexcept>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
@@ -12,6 +14,7 @@
 #include "eval/control_protocol.hpp"
 #include "eval/model_source.hpp"
 #include "eval/report_json.hpp"
+#include "eval/synonym_perturbation.hpp"
 #include "eval/t2m_protocol.hpp"
 
 namespace {
@@ -68,7 +71,7 @@ int runEval(const std::vector<std::string>& argv) {
     const come::cli::Args args(
         argv,
         {"model", "data", "evaluator", "repeats", "mm-samples", "mm-captions", "split", "out",
-         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control"},
+         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control", "synonyms"},
         {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -115,11 +118,47 @@ int runEval(const std::vector<std::string>& argv) {
     gtBar.finish();
     come::ProgressBar bar("generate", protocol.generatedMotions());
     int64_t generated = 0;
-    const auto source = come::eval::modelMotionSource(model, gen, [&](int64_t n) {
+    come::eval::MotionSource source = come::eval::modelMotionSource(model, gen, [&](int64_t n) {
         generated += n;
         bar.update(generated);
     });
-    const come::eval::T2mRow row = protocol.model(model.manifest.name, source);
+    std::string rowName = model.manifest.name, perturbationNote;
+    nlohmann::json perturbationJson;
+    if (auto path = args.optional("synonyms")) {
+        // SATO: the model hears the swapped caption, the evaluator scores the original.
+        auto table = std::make_shared<const come::eval::SynonymTable>(
+            come::eval::SynonymTable::read(*path));
+        std::vector<std::string> captions;
+        for (const auto* item : items)
+            for (const auto& text : item->texts) captions.push_back(text.caption);
+        const auto coverage = come::eval::perturbationCoverage(*table, captions);
+        if (coverage.swappedWords == 0)
+            throw std::runtime_error(*path + ": no word of the " + split +
+                                     " captions is in the table");
+        source = [table, inner = std::move(source)](const std::vector<std::string>& texts,
+                                                    const std::vector<int>& frames,
+                                                    uint64_t seed) {
+            std::vector<std::string> swapped;
+            swapped.reserve(texts.size());
+            for (const auto& t : texts) swapped.push_back(table->perturb(t));
+            return inner(swapped, frames, seed);
+        };
+        rowName += " (synonym-swapped captions)";
+        const std::string example = captions.empty() ? "" : captions.front();
+        perturbationNote = " Captions perturbed with `" + *path + "` (SATO's protocol: the model " +
+                           "generates from the swapped caption, the evaluator scores against the " +
+                           "original): " + std::to_string(coverage.changedCaptions) + " of " +
+                           std::to_string(coverage.captions) + " captions changed, " +
+                           std::to_string(coverage.swappedWords) + " of " +
+                           std::to_string(coverage.words) + " words swapped; for example \"" +
+                           example + "\" becomes \"" + table->perturb(example) + "\".";
+        perturbationJson = {{"synonyms", *path},
+                            {"captions", coverage.captions},
+                            {"changed_captions", coverage.changedCaptions},
+                            {"words", coverage.words},
+                            {"swapped_words", coverage.swappedWords}};
+    }
+    const come::eval::T2mRow row = protocol.model(rowName, source);
     bar.finish();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -133,12 +172,13 @@ int runEval(const std::vector<std::string>& argv) {
           std::to_string(options.mmSamples) + " samples for up to " +
           std::to_string(options.mmCaptions) + " captions. Sampler " +
           come::samplerChoiceName(gen.sampler) + ", " + std::to_string(gen.steps) + " steps, CFG " +
-          come::eval::formatNumber(gen.cfgScale, 2) + ". Time " + come::formatDuration(seconds) +
-          ".\n\n";
+          come::eval::formatNumber(gen.cfgScale, 2) + "." + perturbationNote + " Time " +
+          come::formatDuration(seconds) + ".\n\n";
     md += come::eval::toMarkdown(come::eval::t2mTable({gt, row}));
     come::writeFileAtomically(outPath, md);
     if (auto json = args.optional("json")) {
         nlohmann::json j = come::eval::t2mReportJson(gt, row);
+        if (!perturbationJson.is_null()) j["perturbation"] = perturbationJson;
         come::writeFileAtomically(*json, j.dump(2) + "\n");
     }
     std::printf("%s", come::eval::toMarkdown(come::eval::t2mTable({gt, row})).c_str());
@@ -152,6 +192,7 @@ COME_COMMAND("eval",
              "--model DIR --data DATASET --evaluator DIR --out REPORT.md [--json OUT.json] "
              "[--repeats 20] [--mm-samples 10] [--mm-captions 100] [--split test] [--seed 0] "
              "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-ode] [--threads N] "
-             "[--control dense|sparse|end]",
-             "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1",
+             "[--control dense|sparse|end] [--synonyms TABLE.json]",
+             "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1; "
+             "with --synonyms, SATO's synonym-perturbed captions",
              runEval);

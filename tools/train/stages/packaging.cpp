@@ -50,6 +50,8 @@ RunSummary summarizeRun(const fs::path& runDir) {
 std::string stageRow(const std::string& name, const fs::path& run) {
     if (isModelDirectory(run))
         return "| " + name + " | from the model `" + datasetName(run) + "` | | |\n";
+    if (isSentenceEncoderFolder(run))
+        return "| " + name + " | pretrained `" + run.filename().string() + "`, frozen | | |\n";
     const RunSummary s = summarizeRun(run);
     return "| " + name + " | " + std::to_string(s.steps) + " | " + formatDuration(s.seconds) +
            " | `" + s.lastLine + "` |\n";
