@@ -1,23 +1,37 @@
 #!/usr/bin/env bash
 # Trains the embedded default model end to end on this machine, every stage resumable: re-run
 # the script after an interruption and each stage continues from its last checkpoint (finished
-# stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> default text encoder
+# stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> (word text encoder)
 # -> ccDIT -> MoCMAE decoder fine-tune -> ControlNet -> evaluator -> package -> evaluation
 # (INSTALL=1: into assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
-# (default: all cores). Sizes and step counts: tools/train/configs/default_*.json.
+# (default: all cores), TEXT_ENCODER: "sentence" (default: the pretrained all-MiniLM-L6-v2 that
+# tools/setup.sh fetches, frozen) or "word" (the embedded word-vocabulary encoder trained here
+# as its own stage: the card's ablation row). Sizes and step counts:
+# tools/train/configs/default_*.json (the ccDIT and ControlNet sample captions balanced by
+# content).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 source tools/train/pipeline.sh  # the dataset import and stage()
 
 stage mocmae "$work/mocmae" --config $configs/default_mocmae.json
-stage text "$work/text" --mocmae "$work/mocmae" --config $configs/default_text.json
-stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$work/text" \
+case "${TEXT_ENCODER:-sentence}" in
+    sentence)
+        text=assets/models/sentence-encoder
+        [ -f "$text/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$text"
+        ;;
+    word)
+        text="$work/text"
+        stage text "$text" --mocmae "$work/mocmae" --config $configs/default_text.json
+        ;;
+    *) echo "train-default: TEXT_ENCODER must be sentence or word" >&2; exit 2 ;;
+esac
+stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$text" \
     --config $configs/default_ccdit.json
 # The stages without the ControlNet, stored as shipped (float16): Tables 1, 2 and 7 use it.
 [ -f "$work/model-noctl/model.json" ] ||
-    "$come" package --mocmae "$work/mocmae" --text "$work/text" --ccdit "$work/ccdit" \
+    "$come" package --mocmae "$work/mocmae" --text "$text" --ccdit "$work/ccdit" \
         --data "$data" --out "$work/model-noctl" --half
 # The MoCMAE decoder fine-tuned with its encoder frozen: the latent space the ccDIT learned
 # stays, the reconstruction improves.

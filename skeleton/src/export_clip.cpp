@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/bvh_export.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/foot_lock.hpp"
@@ -95,6 +96,10 @@ ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
         retargetForExport(character.skeleton, map, joints, features, request);
     writeExportedAnimation(request.output, character, result.animation);
     ExportSummary summary;
+    summary.automaticJointMap = request.jointMap.empty();
+    summary.jointMapJson = jointMapToJson(map, character.skeleton);
+    if (!request.saveJointMap.empty())
+        writeFileAtomically(request.saveJointMap, summary.jointMapJson);
     summary.frames = result.animation.frames;
     summary.fps = result.animation.fps;
     summary.character = characterName;

@@ -11,6 +11,7 @@
 
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/json_fields.hpp"
+#include "come/skeleton/joint_map_topology.hpp"
 
 namespace come {
 namespace {
@@ -235,10 +236,54 @@ void validateJointMap(const JointMap& map, const Skeleton& s, const std::string&
     }
 }
 
+namespace {
+
+bool isValid(const JointMap& map, const Skeleton& skeleton) {
+    try {
+        validateJointMap(map, skeleton, "");
+        return true;
+    } catch (const std::runtime_error&) {
+        return false;
+    }
+}
+
+}  // namespace
+
+JointMap proposedJointMap(const Skeleton& skeleton) {
+    const JointMap byName = guessJointMap(skeleton);
+    if (isValid(byName, skeleton)) return byName;
+    const JointMap byShape = topologyJointMap(skeleton);
+    return isValid(byShape, skeleton) ? byShape : byName;
+}
+
 JointMap autoJointMap(const Skeleton& skeleton, const std::string& what) {
-    const JointMap map = guessJointMap(skeleton);
+    const JointMap map = proposedJointMap(skeleton);
     validateJointMap(map, skeleton, what);
     return map;
+}
+
+BoneSide boneSideFromName(std::string_view name) {
+    switch (parseName(name).side) {
+        case kLeft:
+            return BoneSide::kLeft;
+        case kRight:
+            return BoneSide::kRight;
+        default:
+            return BoneSide::kNone;
+    }
+}
+
+std::string jointMapToJson(const JointMap& map, const Skeleton& skeleton) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (int joint = 0; joint < kNumJoints; ++joint) {
+        const int b = map.bone[joint];
+        const std::string key(jointName(joint));
+        if (b >= 0 && b < static_cast<int>(skeleton.bones.size()))
+            j[key] = skeleton.bones[b].name;
+        else
+            j[key] = nullptr;
+    }
+    return j.dump(2) + "\n";
 }
 
 JointMap jointMapFromJson(std::string_view text, const Skeleton& skeleton,
@@ -247,7 +292,7 @@ JointMap jointMapFromJson(std::string_view text, const Skeleton& skeleton,
     // A duplicate key would silently override the first mapping of that joint.
     const nlohmann::json doc = json_fields::parseStrict(text, what, 8);
     if (!doc.is_object()) throw std::runtime_error(what + ": a joint map must be a JSON object");
-    JointMap map = guessJointMap(skeleton);
+    JointMap map = proposedJointMap(skeleton);
     for (auto it = doc.begin(); it != doc.end(); ++it) {
         int joint = -1;
         for (int j = 0; j < kNumJoints; ++j)

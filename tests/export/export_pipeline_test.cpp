@@ -9,6 +9,9 @@
 #include <string>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/bvh.hpp"
+#include "come/skeleton/glb_export.hpp"
+#include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
 #include "support/shared_dir.hpp"
 
@@ -55,6 +58,66 @@ TEST(ExportPipeline, ExportMotionIsRetargetThenWrite) {
         EXPECT_EQ(readFileLimited(again, 64 << 20), readFileLimited(request.output, 64 << 20))
             << name;
     }
+}
+
+// A third-party figure whose bone names no naming rule knows ("torso_joint_1", "arm_joint_L_2",
+// "leg_joint_R_3"): `come export` maps it from the skeleton's shape, retargets it exactly as it
+// retargets the same figure under the mannequin's own names, and saves the map it used, which
+// reads back as the same map.
+TEST(ExportPipeline, UnknownRigExportsWithAProposedMapThatSavesAndReadsBack) {
+    const fs::path dir = test::scratchDir("export_unknown_rig");
+    const Character mannequin = makeMannequin();
+    const JointMap byName = autoJointMap(mannequin.skeleton, "mannequin");
+    Character figure = mannequin;
+    for (Bone& b : figure.skeleton.bones) b.name = "extra_joint";
+    const auto nameChain = [&](std::initializer_list<int> joints, const std::string& stem) {
+        int n = 1;
+        for (int j : joints) figure.skeleton.bones[byName.bone[j]].name = stem + std::to_string(n++);
+    };
+    nameChain({kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead}, "torso_joint_");
+    nameChain({kLeftHip, kLeftKnee, kLeftAnkle, kLeftFoot}, "leg_joint_L_");
+    nameChain({kRightHip, kRightKnee, kRightAnkle, kRightFoot}, "leg_joint_R_");
+    nameChain({kLeftCollar, kLeftShoulder, kLeftElbow, kLeftWrist}, "arm_joint_L_");
+    nameChain({kRightCollar, kRightShoulder, kRightElbow, kRightWrist}, "arm_joint_R_");
+    for (size_t b = 0; b < figure.skeleton.bones.size(); ++b)
+        if (figure.skeleton.bones[b].name == "extra_joint")
+            figure.skeleton.bones[b].name += "_" + std::to_string(b);
+    const fs::path figureFile = dir / "figure.glb", namedFile = dir / "named.glb";
+    writeGlb(figureFile.string(), figure, nullptr);
+    writeGlb(namedFile.string(), mannequin, nullptr);
+
+    const JointClip clip = walkingRestPose();
+    ExportRequest request;
+    request.character = figureFile.string();
+    request.output = (dir / "figure_clip.bvh").string();
+    request.saveJointMap = (dir / "figure_map.json").string();
+    const ExportSummary s = exportMotion(clip, nullptr, request);
+    EXPECT_TRUE(s.automaticJointMap);
+    EXPECT_NE(s.jointMapJson.find("\"l_elbow\": \"arm_joint_L_3\""), std::string::npos)
+        << s.jointMapJson;
+    EXPECT_NE(s.jointMapJson.find("\"r_knee\": \"leg_joint_R_2\""), std::string::npos);
+    EXPECT_EQ(readFileLimited(request.saveJointMap, 1 << 20), s.jointMapJson);
+
+    ExportRequest named = request;
+    named.character = namedFile.string();
+    named.output = (dir / "named_clip.bvh").string();
+    named.saveJointMap.clear();
+    exportMotion(clip, nullptr, named);
+    // Same skeleton, same motion: the BVH files differ only in the bone names.
+    const BvhClip a = readBvh(request.output), b = readBvh(named.output);
+    ASSERT_EQ(a.joints.size(), b.joints.size());
+    ASSERT_EQ(a.motion.size(), b.motion.size());
+    ASSERT_GT(a.frames, 10);
+    for (size_t i = 0; i < a.motion.size(); ++i) ASSERT_NEAR(a.motion[i], b.motion[i], 1e-4) << i;
+
+    // The saved map, edited by hand, is what --joint-map reads.
+    ExportRequest again = request;
+    again.jointMap = request.saveJointMap;
+    again.saveJointMap.clear();
+    again.output = (dir / "again_clip.bvh").string();
+    const ExportSummary t = exportMotion(clip, nullptr, again);
+    EXPECT_FALSE(t.automaticJointMap);
+    EXPECT_EQ(t.jointMapJson, s.jointMapJson);
 }
 
 TEST(ExportPipeline, RefusedExportsWriteNothing) {

@@ -1,6 +1,11 @@
 // Automatic joint maps for common rig namings, and JSON maps with their errors.
 #include <gtest/gtest.h>
 
+#include <map>
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/quaternion.hpp>
+
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
 #include "support/expect_error.hpp"
@@ -187,6 +192,99 @@ TEST(JointMap, UnknownNamesNeedAMap) {
         EXPECT_NE(std::string(e.what()).find("odd.glb"), std::string::npos);
         EXPECT_NE(std::string(e.what()).find("l_hip"), std::string::npos);
     }
+}
+
+// A copy of `s` with every bone renamed by `rename(index, original name)`.
+template <class F>
+Skeleton renamed(const Skeleton& s, F rename) {
+    Skeleton out = s;
+    for (size_t b = 0; b < out.bones.size(); ++b) out.bones[b].name = rename(b, s.bones[b].name);
+    return out;
+}
+
+// The rigs the name rules know, with names that say nothing: the skeleton's shape alone must
+// give the map the names give (Mixamo: centimetres under a 0.01 armature, fingers and end
+// bones; Bandai: two spine bones, local X along the bones; SMPL; the mannequin).
+TEST(JointMap, AnonymousBonesMapByTheSkeletonsShape) {
+    const std::vector<std::pair<std::string, Skeleton>> rigs = {
+        {"mixamo", test::mixamoNamedSkeleton()},
+        {"bandai", test::bandaiNamedSkeleton()},
+        {"smpl", smplSkeleton()},
+        {"mannequin", makeMannequin().skeleton}};
+    for (const auto& [name, rig] : rigs) {
+        SCOPED_TRACE(name);
+        const JointMap byName = autoJointMap(rig, name);
+        const Skeleton anonymous =
+            renamed(rig, [](size_t b, const std::string&) { return "Bone." + std::to_string(b); });
+        EXPECT_EQ(guessJointMap(anonymous).bone[kLeftHip], -1);  // the names say nothing
+        const JointMap byShape = autoJointMap(anonymous, name + " anonymous");
+        for (int j = 0; j < kNumJoints; ++j)
+            EXPECT_EQ(mapped(anonymous, byShape, j), mapped(anonymous, byName, j)) << jointName(j);
+    }
+}
+
+// The third-party figure: body-part words the chains share, numbered down each chain,
+// with side markers; turned to face -z so that the names, not the pose, decide the sides.
+TEST(JointMap, NumberedChainsWithSideMarkersMapByShapeAndNames) {
+    const Skeleton rig = test::mixamoNamedSkeleton();
+    const JointMap byName = autoJointMap(rig, "mixamo");
+    std::map<int, std::string> names;
+    const auto nameChain = [&](std::initializer_list<int> joints, const std::string& stem) {
+        int n = 1;
+        for (int j : joints) names[byName.bone[j]] = stem + std::to_string(n++);
+    };
+    nameChain({kLeftHip, kLeftKnee, kLeftAnkle, kLeftFoot}, "leg_joint_L_");
+    nameChain({kRightHip, kRightKnee, kRightAnkle, kRightFoot}, "leg_joint_R_");
+    nameChain({kLeftCollar, kLeftShoulder, kLeftElbow, kLeftWrist}, "arm_joint_L_");
+    nameChain({kRightCollar, kRightShoulder, kRightElbow, kRightWrist}, "arm_joint_R_");
+    nameChain({kSpine1, kSpine2, kSpine3, kNeck, kHead}, "torso_joint_");
+    Skeleton figure = renamed(rig, [&](size_t b, const std::string&) {
+        const auto it = names.find(int(b));
+        return it != names.end() ? it->second : "extra_joint_" + std::to_string(b);
+    });
+    for (Bone& b : figure.bones)
+        if (b.parent < 0) b.rotation = glm::angleAxis(glm::pi<float>(), glm::vec3(0, 1, 0)) * b.rotation;
+    const JointMap m = autoJointMap(figure, "figure.glb");
+    for (int j = 0; j < kNumJoints; ++j)
+        EXPECT_EQ(mapped(figure, m, j), mapped(figure, byName, j)) << jointName(j);
+    EXPECT_EQ(mapped(figure, m, kLeftElbow), "arm_joint_L_3");
+    EXPECT_EQ(mapped(figure, m, kRightKnee), "leg_joint_R_2");
+    // Swapping the markers swaps the sides: the names decide, not the pose.
+    const Skeleton swapped = renamed(figure, [](size_t, const std::string& n) {
+        std::string out = n;
+        for (size_t i = 0; i + 2 < out.size(); ++i)
+            if (out.compare(i, 3, "_L_") == 0) out[i + 1] = 'R';
+            else if (out.compare(i, 3, "_R_") == 0) out[i + 1] = 'L';
+        return out;
+    });
+    EXPECT_EQ(mapped(swapped, autoJointMap(swapped, "swapped.glb"), kLeftElbow), "arm_joint_L_3");
+    EXPECT_EQ(autoJointMap(swapped, "swapped.glb").bone[kLeftElbow], m.bone[kRightElbow]);
+}
+
+TEST(JointMap, ProposedMapRoundTripsThroughJson) {
+    const Skeleton s = test::bandaiNamedSkeleton();
+    const JointMap m = autoJointMap(s, "bandai");
+    const std::string json = jointMapToJson(m, s);
+    EXPECT_NE(json.find("\"pelvis\": \"" + s.bones[m.bone[kPelvis]].name + "\""),
+              std::string::npos)
+        << json;
+    EXPECT_EQ(jointMapFromJson(json, s, "saved.json").bone, m.bone);
+    // An optional joint left out reads back as left out.
+    JointMap partial = m;
+    partial.bone[kLeftFoot] = -1;
+    EXPECT_NE(jointMapToJson(partial, s).find("\"l_foot\": null"), std::string::npos);
+    EXPECT_EQ(jointMapFromJson(jointMapToJson(partial, s), s, "saved.json").bone, partial.bone);
+}
+
+TEST(JointMap, ShapesThatAreNotHumanoidsStillNeedAMap) {
+    // A spider: eight identical legs and no head or arms above a spine.
+    std::vector<std::pair<std::string, std::string>> bones = {{"body", ""}};
+    for (int leg = 0; leg < 8; ++leg)
+        for (int seg = 0; seg < 3; ++seg)
+            bones.push_back({"leg" + std::to_string(leg) + "_" + std::to_string(seg),
+                             seg == 0 ? "body" : "leg" + std::to_string(leg) + "_" + std::to_string(seg - 1)});
+    come::test::expectThrowNaming([&] { autoJointMap(named(bones), "spider.glb"); },
+                                  "spider.glb: no bone found for");
 }
 
 TEST(JointMap, JsonOverridesAndUnmaps) {

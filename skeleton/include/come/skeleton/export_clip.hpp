@@ -18,6 +18,7 @@ struct ExportRequest {
     std::string character;  // file, "builtin:mannequin|smpl|bandai", or "" (mannequin for GLB,
                             // the SMPL skeleton for BVH)
     std::string jointMap;   // optional JSON joint map file
+    std::string saveJointMap;  // optional: where to write the map used, as JSON (atomically)
     float fps = 20.0f;      // output frame rate
     bool inPlace = false;
     bool footLock = false;  // needs features (their foot-contact columns)
@@ -31,6 +32,8 @@ struct ExportSummary {
     int bones = 0;
     float scale = 1.0f;
     bool footLocked = false;
+    bool automaticJointMap = false;  // no --joint-map: the map was proposed (proposedJointMap)
+    std::string jointMapJson;        // the map used (jointMapToJson)
 };
 
 enum class ExportFormat { kGlb, kBvh };

@@ -21,10 +21,22 @@ struct JointMap {
 // the toes, the collars, and one of neck/head.
 bool isOptionalJoint(int joint);
 
-// Best-effort automatic map (never throws; unmatched joints stay -1).
+// Best-effort map from the bone names (never throws; unmatched joints stay -1).
 JointMap guessJointMap(const Skeleton& skeleton);
-// guessJointMap, then validateJointMap: throws naming the joints it could not find.
+// The automatic map: from the names where that map is valid, else from the skeleton's shape
+// (topologyJointMap, for rigs named "torso_joint_1", "arm_joint_L_2", ...) where that one is,
+// else the names' partial map (never throws).
+JointMap proposedJointMap(const Skeleton& skeleton);
+// proposedJointMap, then validateJointMap: throws naming the joints it could not find.
 JointMap autoJointMap(const Skeleton& skeleton, const std::string& what);
+
+// The side a bone's name marks ("LeftArm", "thigh_l", "Hand.R", "Bip01 L Thigh").
+enum class BoneSide { kNone, kLeft, kRight };
+BoneSide boneSideFromName(std::string_view name);
+
+// The map as the JSON jointMapFromJson reads ({"pelvis": "Hips", ..., "l_foot": null}), so that
+// a user can save the proposed map, correct a bone and pass it back.
+std::string jointMapToJson(const JointMap& map, const Skeleton& skeleton);
 
 // A JSON object {"pelvis": "Hips", "l_hip": "LeftUpLeg", ..., "spine2": null} keyed by
 // HumanML3D joint names (jointName()); entries override the automatic map, null unmaps.
