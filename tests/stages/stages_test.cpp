@@ -552,6 +552,40 @@ TEST_F(Pipeline, GenerateCommandEndToEnd) {
     EXPECT_FALSE(fs::exists(out / "bad.txt"));
 }
 
+// `come package --base-model DIR --example-prompts FILE`: the model's example prompts replaced
+// (the card chooses them by its per-content checks); a bad file is refused naming it and
+// nothing is written.
+TEST_F(Pipeline, PackageReplacesTheExamplePrompts) {
+    const std::string come = comeBinary();
+    if (!fs::exists(come)) FAIL() << come << " not found";
+    const fs::path model = *dir_ / "ccdit" / "model";
+    const fs::path out = *dir_ / "examples";
+    fs::create_directories(out);
+    const auto package = [&](const std::string& json, const fs::path& target) {
+        writeFileAtomically(out / "prompts.json", json);
+        const std::string cmd = come + " package --base-model " + model.string() +
+                                " --example-prompts " + (out / "prompts.json").string() +
+                                " --out " + target.string() + " > " +
+                                (out / "log.txt").string() + " 2>&1";
+        return std::system(cmd.c_str());
+    };
+    ASSERT_EQ(package(R"(["the original clip", "A person walks forward."])", out / "model"), 0)
+        << readFileLimited(out / "log.txt", 1 << 20);
+    EXPECT_EQ(Generator::load(out / "model")->examplePrompts(),
+              (std::vector<std::string>{"the original clip", "A person walks forward."}));
+    EXPECT_NE(Generator::load(model)->examplePrompts(),
+              Generator::load(out / "model")->examplePrompts());  // the base model is untouched
+    for (const std::string bad : {std::string("{}"), std::string("[]"), std::string("[1]"),
+                                  std::string("[\"\"]"), std::string("[\"a\\u0007b\"]"),
+                                  "[\"" + std::string(70000, 'a') + "\"]"}) {
+        EXPECT_NE(package(bad, out / "refused"), 0) << bad;
+        EXPECT_NE(readFileLimited(out / "log.txt", 1 << 20).find("prompts.json"),
+                  std::string::npos)
+            << readFileLimited(out / "log.txt", 1 << 20);
+        EXPECT_FALSE(fs::exists(out / "refused"));
+    }
+}
+
 namespace {
 
 // The value `key` of the last validation record in RUN/log.jsonl.

@@ -3,9 +3,16 @@
 // decoder, a ControlNet, the list of training captions).
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/json_fields.hpp"
+#include "io/utf8.hpp"
+#include "runtime/request_validation.hpp"
 #include "tensor/row_quantization.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
@@ -24,6 +31,34 @@ void quantizeControlNet(const fs::path& modelDir) {
     come::saveTensors(file, come::quantizeRows(tensors), loaded.metadata);
 }
 
+// A JSON array of 1..16 prompts, each one a generation request accepts; errors name the file.
+std::vector<std::string> readExamplePrompts(const fs::path& file) {
+    const std::string text = come::readFileLimited(file, 1 << 20);
+    const nlohmann::json j = come::json_fields::parseStrict(text, file.string(), 4);
+    if (!j.is_array() || j.empty() || j.size() > 16)
+        throw std::runtime_error(file.string() + ": must be a JSON array of 1..16 prompts");
+    std::vector<std::string> prompts;
+    for (size_t i = 0; i < j.size(); ++i) {
+        const std::string where = file.string() + ": prompt " + std::to_string(i);
+        if (!j[i].is_string()) throw std::runtime_error(where + " must be a string");
+        prompts.push_back(j[i].get<std::string>());
+        const std::string& text = prompts.back();
+        if (text.empty()) throw std::runtime_error(where + " is empty");
+        if (!come::io::isValidUtf8(text)) throw std::runtime_error(where + " is not valid UTF-8");
+        for (char c : text)
+            if (static_cast<unsigned char>(c) < 0x20)
+                throw std::runtime_error(where + " holds a control character");
+        try {
+            come::GenerationRequest request;
+            request.prompts = {prompts.back()};
+            come::validateRequest(request);
+        } catch (const std::exception& e) {
+            throw std::runtime_error(where + ": " + e.what());
+        }
+    }
+    return prompts;
+}
+
 // --base-model DIR [--decoder RUN] [--controlnet RUN]: each part replaced in turn, every write
 // atomic, so `out` is either the old folder or the finished one.
 void repackage(const come::cli::Args& args, const fs::path& out) {
@@ -38,9 +73,9 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
             "of the model it starts from");
     fs::path from = args.str("base-model");
     if (!args.optional("decoder") && !args.optional("controlnet") && !args.optional("data") &&
-        !args.has("int8-controlnet"))
+        !args.optional("example-prompts") && !args.has("int8-controlnet"))
         throw come::cli::UsageError(
-            "--base-model needs --decoder, --controlnet, --data or "
+            "--base-model needs --decoder, --controlnet, --data, --example-prompts or "
             "--int8-controlnet");
     if (auto run = args.optional("decoder")) {
         come::stages::replaceMocmaeInModel(from, *run, out);
@@ -61,12 +96,24 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
                                         [&](const fs::path& tmp) { index->save(tmp); });
         from = out;
     }
+    if (auto file = args.optional("example-prompts")) {
+        // The prompts the viewer, the CLI and the ABI offer first: chosen by the card's
+        // per-content checks rather than by caption frequency.
+        come::ModelManifest manifest = come::stages::readModelManifest(from);
+        manifest.examplePrompts = readExamplePrompts(*file);
+        come::stages::writePatchedModel(from, out, {"model.json"}, [&](const fs::path& tmp) {
+            come::writeFileAtomically(tmp / "model.json",
+                                      come::manifestToJson(manifest).dump(2) + "\n");
+        });
+        from = out;
+    }
     if (from != out) come::stages::writePatchedModel(from, out, {}, {});  // --int8 only: a copy
 }
 
 int runPackage(const std::vector<std::string>& argv) {
     const come::cli::Args args(
-        argv, {"mocmae", "text", "ccdit", "controlnet", "data", "out", "base-model", "decoder"},
+        argv, {"mocmae", "text", "ccdit", "controlnet", "data", "out", "base-model", "decoder",
+               "example-prompts"},
         {"half", "int8-controlnet"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -102,6 +149,6 @@ int runPackage(const std::vector<std::string>& argv) {
 COME_COMMAND("package",
              "--mocmae RUN --text RUN --ccdit RUN [--controlnet RUN] --data DATASET --out DIR "
              "[--half] [--int8-controlnet] | --base-model DIR [--decoder RUN] [--controlnet RUN] "
-             "[--data DATASET] --out DIR [--int8-controlnet]",
+             "[--data DATASET] [--example-prompts PROMPTS.json] --out DIR [--int8-controlnet]",
              "package trained stages into a model directory, or replace parts of a packaged one",
              runPackage);
