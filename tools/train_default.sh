@@ -5,30 +5,29 @@
 # -> ccDIT -> MoCMAE decoder fine-tune -> ControlNet -> evaluator -> package -> evaluation
 # (INSTALL=1: into assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
-# (default: all cores), TEXT_ENCODER: "sentence" (default: the pretrained all-MiniLM-L6-v2 that
-# tools/setup.sh fetches, frozen) or "word" (the embedded word-vocabulary encoder trained here
-# as its own stage: the card's ablation row). Sizes and step counts:
-# tools/train/configs/default_*.json (the ccDIT and ControlNet sample captions balanced by
-# content).
+# (default: all cores), TEXT_ENCODER: "word" (default: the embedded word-vocabulary encoder,
+# trained here as its own stage, as the shipped model) or "sentence" (the pretrained
+# all-MiniLM-L6-v2 that tools/setup.sh fetches, frozen, with captions balanced by content: the
+# model card's open-vocabulary retrain). Sizes and step counts: tools/train/configs/*.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 source tools/train/pipeline.sh  # the dataset import and stage()
 
 stage mocmae "$work/mocmae" --config $configs/default_mocmae.json
-case "${TEXT_ENCODER:-sentence}" in
-    sentence)
-        text=assets/models/sentence-encoder
-        [ -f "$text/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$text"
-        ;;
+case "${TEXT_ENCODER:-word}" in
     word)
-        text="$work/text"
+        text="$work/text" recipe=default
         stage text "$text" --mocmae "$work/mocmae" --config $configs/default_text.json
+        ;;
+    sentence)
+        text=assets/models/sentence-encoder recipe=sentence
+        [ -f "$text/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$text"
         ;;
     *) echo "train-default: TEXT_ENCODER must be sentence or word" >&2; exit 2 ;;
 esac
 stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$text" \
-    --config $configs/default_ccdit.json
+    --config $configs/${recipe}_ccdit.json
 # The stages without the ControlNet, stored as shipped (float16): Tables 1, 2 and 7 use it.
 [ -f "$work/model-noctl/model.json" ] ||
     "$come" package --mocmae "$work/mocmae" --text "$text" --ccdit "$work/ccdit" \
@@ -40,14 +39,14 @@ stage decoder "$work/decoder" --model "$work/model-noctl" --config $configs/defa
 stage decoder "$work/decoder2" --model "$work/decoder/model" \
     --config $configs/default_decoder_2.json
 stage controlnet "$work/controlnet" --model "$work/decoder2/model" \
-    --config $configs/default_controlnet.json
+    --config $configs/${recipe}_controlnet.json
 # The evaluator judges the generator: its own networks, trained on the training split only.
 if [ ! -f "$work/evaluator/evaluator.json" ]; then
     "$come" train evaluator --data "$data" --out "$work/evaluator" --run "$work/evaluator.run" \
         --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
 fi
 "$come" package --base-model "$work/decoder2/model" --controlnet "$work/controlnet" \
-    --out "$work/model" --int8-controlnet
+    --example-prompts $configs/example_prompts.json --out "$work/model" --int8-controlnet
 echo "train-default: model directory $work/model"
 
 # The tables of the model card, on the test split.

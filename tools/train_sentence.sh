@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The open-vocabulary model, every stage resumable: the shipped model's MoCMAE (its decoder
-# fine-tuned; the latent space unchanged) kept, a new ccDIT conditioned on the pretrained
-# sentence encoder (all-MiniLM-L6-v2, fetched by tools/setup.sh) with class-balanced sampling by
-# content, a new ControlNet against it, packaged (ControlNet int8), then the card's evaluations
+# Retrains the text-conditioned stages of a packaged model on the pretrained sentence encoder
+# (all-MiniLM-L6-v2, fetched by tools/setup.sh), every stage resumable: the model's MoCMAE is
+# kept (latent space and decoder unchanged), a new ccDIT is trained with captions balanced by
+# content, packaged as shipped (float16), a new ControlNet is trained against it, and the result
+# is packaged (ControlNet int8) with the example prompts of tools/train/configs, then evaluated
 # with the shipped evaluator and the prompt suite (INSTALL=1: into assets/models/default).
-# About 80 min of training on one thread here (ccDIT 2,000 x 32, ControlNet 900 x 16).
+# About 45 min for the ccDIT and 10 min for the ControlNet on both cores here; the model card's
+# "Open-vocabulary retrain" section has what it measured. TEXT_ENCODER=sentence
+# tools/train_default.sh trains the same recipe from scratch.
 # Environment: BASE_MODEL (default assets/models/default), and those of tools/train/pipeline.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,17 +19,24 @@ encoder=assets/models/sentence-encoder
 
 stage ccdit "$work/ccdit-sentence" --mocmae "$base" --text "$encoder" \
     --config $configs/sentence_ccdit.json
-stage controlnet "$work/controlnet-sentence" --model "$work/ccdit-sentence/model" \
+[ -f "$work/model-sentence-noctl/model.json" ] ||
+    "$come" package --mocmae "$base" --text "$encoder" --ccdit "$work/ccdit-sentence" \
+        --data "$data" --out "$work/model-sentence-noctl" --half
+stage controlnet "$work/controlnet-sentence" --model "$work/model-sentence-noctl" \
     --config $configs/sentence_controlnet.json
-"$come" package --base-model "$work/ccdit-sentence/model" --controlnet "$work/controlnet-sentence" \
-    --out "$work/model-sentence" --int8-controlnet
 model="$work/model-sentence"
+"$come" package --base-model "$work/model-sentence-noctl" --controlnet "$work/controlnet-sentence" \
+    --example-prompts $configs/example_prompts.json --out "$model" --int8-controlnet
 
 reports="$work/reports-sentence"
 mkdir -p "$reports"
 "$come" eval --model "$model" --data "$data" --evaluator assets/evaluator \
     --repeats "$EVAL_REPEATS" --mm-captions 30 --threads "$threads" \
     --out "$reports/t2m.md" --json "$reports/t2m.json"
+"$come" eval --model "$model" --data "$data" --evaluator assets/evaluator \
+    --repeats "$EVAL_REPEATS" --mm-captions 0 --threads "$threads" \
+    --synonyms assets/eval/synonyms.json --out "$reports/t2m_synonyms.md" \
+    --json "$reports/t2m_synonyms.json"
 for mode in dense sparse end; do
     "$come" eval --model "$model" --data "$data" --evaluator assets/evaluator \
         --control "$mode" --threads "$threads" --out "$reports/control_$mode.md" \

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/atomic_file.hpp"
-#include "come/skeleton/json_fields.hpp"
 #include "come/skeleton/joint_map_topology.hpp"
+#include "come/skeleton/json_fields.hpp"
 
 namespace come {
 namespace {
@@ -155,6 +155,20 @@ void guessSide(const Skeleton& s, const Candidates& c, Side side, JointMap& map)
 
 }  // namespace
 
+void spreadSpine(const std::vector<int>& chain, JointMap& map) {
+    const size_t n = chain.size();
+    if (n >= 3) {
+        map.bone[kSpine1] = chain[0];
+        map.bone[kSpine2] = chain[n / 2];
+        map.bone[kSpine3] = chain[n - 1];
+    } else if (n == 2) {
+        map.bone[kSpine1] = chain[0];
+        map.bone[kSpine3] = chain[1];
+    } else if (n == 1) {
+        map.bone[kSpine3] = chain[0];
+    }
+}
+
 bool isOptionalJoint(int j) {
     return j == kSpine1 || j == kSpine2 || j == kSpine3 || j == kLeftFoot || j == kRightFoot ||
            j == kLeftCollar || j == kRightCollar || j == kNeck || j == kHead;
@@ -189,17 +203,7 @@ JointMap guessJointMap(const Skeleton& s) {
         // The chest is the deepest chain bone that is also an ancestor of the arm.
         if (armL >= 0)
             while (!chain.empty() && !s.isAncestor(chain.back(), armL)) chain.pop_back();
-        const int n = static_cast<int>(chain.size());
-        if (n >= 3) {
-            map.bone[kSpine1] = chain[0];
-            map.bone[kSpine2] = chain[n / 2];
-            map.bone[kSpine3] = chain[n - 1];
-        } else if (n == 2) {
-            map.bone[kSpine1] = chain[0];
-            map.bone[kSpine3] = chain[1];
-        } else if (n == 1) {
-            map.bone[kSpine3] = chain[0];
-        }
+        spreadSpine(chain, map);
     }
     return map;
 }

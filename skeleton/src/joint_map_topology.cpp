@@ -265,7 +265,8 @@ JointMap topologyJointMap(const Skeleton& skeleton) {
     glm::vec3 forward(0.0f);
     for (int start : {t.legs.first, t.legs.second}) {
         const Leg leg = mapLeg(sh, start, up);
-        if (leg.ankle >= 0 && leg.foot >= 0) forward += sh.position[leg.foot] - sh.position[leg.ankle];
+        if (leg.ankle >= 0 && leg.foot >= 0)
+            forward += sh.position[leg.foot] - sh.position[leg.ankle];
     }
     forward -= up * glm::dot(forward, up);
     if (glm::length(forward) < 1e-6f) forward = glm::vec3(0, 0, 1) - up * up.z;  // glTF faces +z
@@ -293,17 +294,7 @@ JointMap topologyJointMap(const Skeleton& skeleton) {
     std::vector<int> spine;
     for (int b = t.chest; b >= 0 && b != t.pelvis; b = skeleton.bones[b].parent) spine.push_back(b);
     std::reverse(spine.begin(), spine.end());
-    const size_t n = spine.size();
-    if (n >= 3) {
-        map.bone[kSpine1] = spine[0];
-        map.bone[kSpine2] = spine[n / 2];
-        map.bone[kSpine3] = spine[n - 1];
-    } else if (n == 2) {
-        map.bone[kSpine1] = spine[0];
-        map.bone[kSpine3] = spine[1];
-    } else if (n == 1) {
-        map.bone[kSpine3] = spine[0];
-    }
+    spreadSpine(spine, map);
     // Neck and head: a chain of three or more ends in an end marker (HeadTop_End, HeadNub).
     std::vector<int> head = sh.chain(t.headChild, false);
     if (head.size() >= 3) head.pop_back();

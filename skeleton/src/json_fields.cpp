@@ -41,4 +41,19 @@ nlohmann::json parseStrict(std::string_view text, const std::string& name, int m
     }
 }
 
+void checkFormat(const nlohmann::json& root, const std::string& format, int version,
+                 const std::string& name) {
+    if (!root.contains("format") || root["format"] != format)
+        fail(name, "format", "must be \"" + format + "\"");
+    if (!root.contains("version") || root["version"] != version)
+        fail(name, "version", "must be " + std::to_string(version));
+}
+
+std::string optionalString(const nlohmann::json& object, const std::string& key,
+                           const std::string& name) {
+    if (!object.contains(key)) return "";
+    if (!object[key].is_string()) fail(name, key, "must be a string");
+    return object[key].get<std::string>();
+}
+
 }  // namespace come::json_fields

@@ -29,7 +29,8 @@ const SynonymTable& shipped() {
 TEST(SynonymPerturbation, SwapsWholeWordsKeepingCaseAndPunctuation) {
     const SynonymTable t = table(R"({"person": ["individual"], "walks": ["strolls"]})");
     EXPECT_EQ(t.perturb("A person walks forward."), "A individual strolls forward.");
-    EXPECT_EQ(t.perturb("Person walks, then walks again!"), "Individual strolls, then strolls again!");
+    EXPECT_EQ(t.perturb("Person walks, then walks again!"),
+              "Individual strolls, then strolls again!");
     // Only whole words: "walkshop" and "persons" are other words.
     EXPECT_EQ(t.perturb("persons at the walkshop"), "persons at the walkshop");
     EXPECT_EQ(t.perturb(""), "");
@@ -81,8 +82,7 @@ TEST(SynonymPerturbation, HostileTablesNameTheField) {
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"[]", "must be a JSON object"},
         {R"({"format": "x", "version": 1, "synonyms": {"a": ["b"]}})", "field format"},
-        {R"({"format": "come-synonyms", "version": 3, "synonyms": {"a": ["b"]}})",
-         "field version"},
+        {R"({"format": "come-synonyms", "version": 3, "synonyms": {"a": ["b"]}})", "field version"},
         {R"({"format": "come-synonyms", "version": 1})", "field synonyms: missing"},
         {R"({"format": "come-synonyms", "version": 1, "synonyms": {}})", "field synonyms"},
         {R"({"format": "come-synonyms", "version": 1, "x": 1, "synonyms": {"a": ["b"]}})",
@@ -105,8 +105,7 @@ TEST(SynonymPerturbation, HostileTablesNameTheField) {
          "duplicate"},
     };
     for (const auto& [text, needle] : cases)
-        come::test::expectThrowNaming([&] { SynonymTable::parse(text, "t.json"); },
-                                      needle);
+        come::test::expectThrowNaming([&] { SynonymTable::parse(text, "t.json"); }, needle);
     come::test::expectThrowNaming([] { SynonymTable::read("/nonexistent/synonyms.json"); },
                                   "/nonexistent/synonyms.json");
 }

@@ -72,7 +72,8 @@ TEST(ExportPipeline, UnknownRigExportsWithAProposedMapThatSavesAndReadsBack) {
     for (Bone& b : figure.skeleton.bones) b.name = "extra_joint";
     const auto nameChain = [&](std::initializer_list<int> joints, const std::string& stem) {
         int n = 1;
-        for (int j : joints) figure.skeleton.bones[byName.bone[j]].name = stem + std::to_string(n++);
+        for (int j : joints)
+            figure.skeleton.bones[byName.bone[j]].name = stem + std::to_string(n++);
     };
     nameChain({kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead}, "torso_joint_");
     nameChain({kLeftHip, kLeftKnee, kLeftAnkle, kLeftFoot}, "leg_joint_L_");

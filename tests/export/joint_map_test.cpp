@@ -243,7 +243,8 @@ TEST(JointMap, NumberedChainsWithSideMarkersMapByShapeAndNames) {
         return it != names.end() ? it->second : "extra_joint_" + std::to_string(b);
     });
     for (Bone& b : figure.bones)
-        if (b.parent < 0) b.rotation = glm::angleAxis(glm::pi<float>(), glm::vec3(0, 1, 0)) * b.rotation;
+        if (b.parent < 0)
+            b.rotation = glm::angleAxis(glm::pi<float>(), glm::vec3(0, 1, 0)) * b.rotation;
     const JointMap m = autoJointMap(figure, "figure.glb");
     for (int j = 0; j < kNumJoints; ++j)
         EXPECT_EQ(mapped(figure, m, j), mapped(figure, byName, j)) << jointName(j);
@@ -253,8 +254,10 @@ TEST(JointMap, NumberedChainsWithSideMarkersMapByShapeAndNames) {
     const Skeleton swapped = renamed(figure, [](size_t, const std::string& n) {
         std::string out = n;
         for (size_t i = 0; i + 2 < out.size(); ++i)
-            if (out.compare(i, 3, "_L_") == 0) out[i + 1] = 'R';
-            else if (out.compare(i, 3, "_R_") == 0) out[i + 1] = 'L';
+            if (out.compare(i, 3, "_L_") == 0)
+                out[i + 1] = 'R';
+            else if (out.compare(i, 3, "_R_") == 0)
+                out[i + 1] = 'L';
         return out;
     });
     EXPECT_EQ(mapped(swapped, autoJointMap(swapped, "swapped.glb"), kLeftElbow), "arm_joint_L_3");
@@ -265,8 +268,7 @@ TEST(JointMap, ProposedMapRoundTripsThroughJson) {
     const Skeleton s = test::bandaiNamedSkeleton();
     const JointMap m = autoJointMap(s, "bandai");
     const std::string json = jointMapToJson(m, s);
-    EXPECT_NE(json.find("\"pelvis\": \"" + s.bones[m.bone[kPelvis]].name + "\""),
-              std::string::npos)
+    EXPECT_NE(json.find("\"pelvis\": \"" + s.bones[m.bone[kPelvis]].name + "\""), std::string::npos)
         << json;
     EXPECT_EQ(jointMapFromJson(json, s, "saved.json").bone, m.bone);
     // An optional joint left out reads back as left out.
@@ -281,8 +283,9 @@ TEST(JointMap, ShapesThatAreNotHumanoidsStillNeedAMap) {
     std::vector<std::pair<std::string, std::string>> bones = {{"body", ""}};
     for (int leg = 0; leg < 8; ++leg)
         for (int seg = 0; seg < 3; ++seg)
-            bones.push_back({"leg" + std::to_string(leg) + "_" + std::to_string(seg),
-                             seg == 0 ? "body" : "leg" + std::to_string(leg) + "_" + std::to_string(seg - 1)});
+            bones.push_back(
+                {"leg" + std::to_string(leg) + "_" + std::to_string(seg),
+                 seg == 0 ? "body" : "leg" + std::to_string(leg) + "_" + std::to_string(seg - 1)});
     come::test::expectThrowNaming([&] { autoJointMap(named(bones), "spider.glb"); },
                                   "spider.glb: no bone found for");
 }

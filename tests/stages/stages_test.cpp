@@ -565,8 +565,8 @@ TEST_F(Pipeline, PackageReplacesTheExamplePrompts) {
         writeFileAtomically(out / "prompts.json", json);
         const std::string cmd = come + " package --base-model " + model.string() +
                                 " --example-prompts " + (out / "prompts.json").string() +
-                                " --out " + target.string() + " > " +
-                                (out / "log.txt").string() + " 2>&1";
+                                " --out " + target.string() + " > " + (out / "log.txt").string() +
+                                " 2>&1";
         return std::system(cmd.c_str());
     };
     ASSERT_EQ(package(R"(["the original clip", "A person walks forward."])", out / "model"), 0)
@@ -575,12 +575,11 @@ TEST_F(Pipeline, PackageReplacesTheExamplePrompts) {
               (std::vector<std::string>{"the original clip", "A person walks forward."}));
     EXPECT_NE(Generator::load(model)->examplePrompts(),
               Generator::load(out / "model")->examplePrompts());  // the base model is untouched
-    for (const std::string bad : {std::string("{}"), std::string("[]"), std::string("[1]"),
-                                  std::string("[\"\"]"), std::string("[\"a\\u0007b\"]"),
-                                  "[\"" + std::string(70000, 'a') + "\"]"}) {
+    for (const std::string bad :
+         {std::string("{}"), std::string("[]"), std::string("[1]"), std::string("[\"\"]"),
+          std::string("[\"a\\u0007b\"]"), "[\"" + std::string(70000, 'a') + "\"]"}) {
         EXPECT_NE(package(bad, out / "refused"), 0) << bad;
-        EXPECT_NE(readFileLimited(out / "log.txt", 1 << 20).find("prompts.json"),
-                  std::string::npos)
+        EXPECT_NE(readFileLimited(out / "log.txt", 1 << 20).find("prompts.json"), std::string::npos)
             << readFileLimited(out / "log.txt", 1 << 20);
         EXPECT_FALSE(fs::exists(out / "refused"));
     }

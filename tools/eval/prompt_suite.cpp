@@ -116,14 +116,9 @@ PromptSuite parsePromptSuite(std::string_view jsonText, const std::string& name)
     if (!root.is_object()) fail(name, "", "must be a JSON object");
     json_fields::checkKeys(
         root, {"format", "version", "description", "seconds", "shared_words", "prompts"}, name, "");
-    if (!root.contains("format") || root["format"] != "come-prompt-suite")
-        fail(name, "format", "must be \"come-prompt-suite\"");
-    if (!root.contains("version") || root["version"] != 1) fail(name, "version", "must be 1");
+    json_fields::checkFormat(root, "come-prompt-suite", 1, name);
     PromptSuite suite;
-    if (root.contains("description")) {
-        if (!root["description"].is_string()) fail(name, "description", "must be a string");
-        suite.description = root["description"].get<std::string>();
-    }
+    suite.description = json_fields::optionalString(root, "description", name);
     if (root.contains("seconds")) suite.seconds = secondsField(root["seconds"], name, "seconds");
     if (root.contains("shared_words")) {
         const json& words = root["shared_words"];

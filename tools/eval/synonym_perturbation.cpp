@@ -76,14 +76,9 @@ SynonymTable SynonymTable::parse(std::string_view jsonText, const std::string& n
     const json root = json_fields::parseStrict(jsonText, name, kMaxDepth);
     if (!root.is_object()) fail(name, "", "must be a JSON object");
     json_fields::checkKeys(root, {"format", "version", "description", "synonyms"}, name, "");
-    if (!root.contains("format") || root["format"] != "come-synonyms")
-        fail(name, "format", "must be \"come-synonyms\"");
-    if (!root.contains("version") || root["version"] != 1) fail(name, "version", "must be 1");
+    json_fields::checkFormat(root, "come-synonyms", 1, name);
     SynonymTable table;
-    if (root.contains("description")) {
-        if (!root["description"].is_string()) fail(name, "description", "must be a string");
-        table.description_ = root["description"].get<std::string>();
-    }
+    table.description_ = json_fields::optionalString(root, "description", name);
     if (!root.contains("synonyms")) fail(name, "synonyms", "missing");
     const json& synonyms = root["synonyms"];
     if (!synonyms.is_object() || synonyms.empty() || synonyms.size() > kMaxEntries)

@@ -90,8 +90,8 @@ int runEval(const std::vector<std::string>& argv) {
     gen.batch = static_cast<int>(args.integer("batch", 32));
     gen.cfgScale = static_cast<float>(args.number("cfg", 2.5));
     gen.steps = static_cast<int>(args.integer("steps", 10));
-    gen.sampler =
-        come::parseSamplerChoice(args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
+    gen.sampler = come::parseSamplerChoice(
+        args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
     come::cli::applyThreadsOption(args);
     const std::string split = args.str("split", "test");
     const std::string outPath = args.str("out");
@@ -126,8 +126,8 @@ int runEval(const std::vector<std::string>& argv) {
     nlohmann::json perturbationJson;
     if (auto path = args.optional("synonyms")) {
         // SATO: the model hears the swapped caption, the evaluator scores the original.
-        auto table = std::make_shared<const come::eval::SynonymTable>(
-            come::eval::SynonymTable::read(*path));
+        auto table =
+            std::make_shared<const come::eval::SynonymTable>(come::eval::SynonymTable::read(*path));
         std::vector<std::string> captions;
         for (const auto* item : items)
             for (const auto& text : item->texts) captions.push_back(text.caption);
@@ -136,8 +136,7 @@ int runEval(const std::vector<std::string>& argv) {
             throw std::runtime_error(*path + ": no word of the " + split +
                                      " captions is in the table");
         source = [table, inner = std::move(source)](const std::vector<std::string>& texts,
-                                                    const std::vector<int>& frames,
-                                                    uint64_t seed) {
+                                                    const std::vector<int>& frames, uint64_t seed) {
             std::vector<std::string> swapped;
             swapped.reserve(texts.size());
             for (const auto& t : texts) swapped.push_back(table->perturb(t));

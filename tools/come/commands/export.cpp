@@ -10,8 +10,9 @@
 namespace {
 
 int runExport(const std::vector<std::string>& argv) {
-    const come::cli::Args args(argv, {"in", "character", "out", "fps", "joint-map", "save-joint-map", "twist"},
-                               {"in-place", "foot-lock"});
+    const come::cli::Args args(
+        argv, {"in", "character", "out", "fps", "joint-map", "save-joint-map", "twist"},
+        {"in-place", "foot-lock"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     come::ExportRequest request;
@@ -43,9 +44,10 @@ int runExport(const std::vector<std::string>& argv) {
     // and fixed (save it, edit one bone, pass it back with --joint-map).
     const bool builtin = s.character.rfind("builtin:", 0) == 0;
     if (s.automaticJointMap && !builtin)
-        std::printf("joint map (automatic; --save-joint-map FILE writes it, --joint-map FILE "
-                    "reads an edited one):\n%s",
-                    s.jointMapJson.c_str());
+        std::printf(
+            "joint map (automatic; --save-joint-map FILE writes it, --joint-map FILE "
+            "reads an edited one):\n%s",
+            s.jointMapJson.c_str());
     if (!request.saveJointMap.empty())
         std::printf("wrote joint map %s\n", request.saveJointMap.c_str());
     return 0;

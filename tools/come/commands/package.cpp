@@ -111,10 +111,10 @@ void repackage(const come::cli::Args& args, const fs::path& out) {
 }
 
 int runPackage(const std::vector<std::string>& argv) {
-    const come::cli::Args args(
-        argv, {"mocmae", "text", "ccdit", "controlnet", "data", "out", "base-model", "decoder",
-               "example-prompts"},
-        {"half", "int8-controlnet"});
+    const come::cli::Args args(argv,
+                               {"mocmae", "text", "ccdit", "controlnet", "data", "out",
+                                "base-model", "decoder", "example-prompts"},
+                               {"half", "int8-controlnet"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     const fs::path out = args.str("out");

@@ -13,13 +13,13 @@
 namespace come {
 
 struct ExportRequest {
-    std::string input;      // .npy: features (T, 263) or joints (T, 22, 3)
-    std::string output;     // .glb or .bvh
-    std::string character;  // file, "builtin:mannequin|smpl|bandai", or "" (mannequin for GLB,
-                            // the SMPL skeleton for BVH)
-    std::string jointMap;   // optional JSON joint map file
+    std::string input;         // .npy: features (T, 263) or joints (T, 22, 3)
+    std::string output;        // .glb or .bvh
+    std::string character;     // file, "builtin:mannequin|smpl|bandai", or "" (mannequin for GLB,
+                               // the SMPL skeleton for BVH)
+    std::string jointMap;      // optional JSON joint map file
     std::string saveJointMap;  // optional: where to write the map used, as JSON (atomically)
-    float fps = 20.0f;      // output frame rate
+    float fps = 20.0f;         // output frame rate
     bool inPlace = false;
     bool footLock = false;  // needs features (their foot-contact columns)
     TwistSource twist = TwistSource::kMinimal;

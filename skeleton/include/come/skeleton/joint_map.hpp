@@ -6,6 +6,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "come/skeleton/character.hpp"
 #include "come/skeleton/humanml3d.hpp"
@@ -48,6 +49,10 @@ JointMap readJointMap(const std::string& path, const Skeleton& skeleton);
 // Required joints present, no bone used twice, and the hierarchy agrees (each mapped joint's
 // bone descends from its nearest mapped HumanML3D ancestor's bone; left and right differ).
 void validateJointMap(const JointMap& map, const Skeleton& skeleton, const std::string& what);
+
+// The spine bones between the pelvis and the chest (bottom first) spread over spine1..spine3:
+// three or more give the first, middle and last; two give spine1 and spine3; one gives spine3.
+void spreadSpine(const std::vector<int>& chain, JointMap& map);
 
 // Nearest mapped ancestor joint in HumanML3D's tree (-1 for none).
 int mappedParentJoint(const JointMap& map, int joint);

@@ -13,6 +13,12 @@ namespace come::json_fields {
 // Refuses any key of `object` outside `allowed`, naming it as prefix + key.
 void checkKeys(const nlohmann::json& object, const std::set<std::string>& allowed,
                const std::string& name, const std::string& prefix);
+// A versioned file's header: "format" must be `format` and "version" must be `version`.
+void checkFormat(const nlohmann::json& root, const std::string& format, int version,
+                 const std::string& name);
+// The optional string field `key` of `object` ("" when absent).
+std::string optionalString(const nlohmann::json& object, const std::string& key,
+                           const std::string& name);
 // Parses `text` as JSON, refusing nesting deeper than `maxDepth` (checked before the parser
 // recurses) and duplicate keys (which a plain parse silently collapses to the last one).
 nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth);
