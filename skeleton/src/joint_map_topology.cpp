@@ -178,7 +178,8 @@ Leg mapLeg(const Shape& sh, int start, const glm::vec3& up) {
     float lowest = along(sh.position[c[0]], up);
     for (int b : c) lowest = std::min(lowest, along(sh.position[b], up));
     const float length = along(sh.position[c[0]], up) - lowest;
-    // The ankle sits under a tenth of the leg's height; nothing above the shin's lower part does.
+    // The ankle is the first bone in the lowest fifth of the leg (it sits at about a tenth;
+    // twist bones of the shin sit higher).
     size_t ankle = c.size() - 1;
     for (size_t i = 2; i < c.size(); ++i)
         if (along(sh.position[c[i]], up) - lowest < 0.2f * length) {

@@ -75,6 +75,8 @@ int runEval(const std::vector<std::string>& argv) {
         {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
+    if (args.optional("control") && args.optional("synonyms"))
+        throw come::cli::UsageError("--synonyms applies to the T2M protocol, not to --control");
     come::eval::T2mOptions options;
     options.repeats = static_cast<int>(args.integer("repeats", 20));
     options.mmSamples = static_cast<int>(args.integer("mm-samples", 10));
