@@ -149,10 +149,6 @@ std::optional<Trunk> findTrunk(const Shape& sh) {
     return std::nullopt;
 }
 
-float along(const glm::vec3& v, const glm::vec3& axis) {
-    return glm::dot(v, axis);
-}
-
 // The bone of chain[from..to) whose cumulative distance from chain[0] is nearest half the
 // distance to chain[to] (the knee between hip and ankle, the elbow between shoulder and wrist).
 int middleBone(const Shape& sh, const std::vector<int>& c, size_t from, size_t to) {
@@ -175,14 +171,14 @@ Leg mapLeg(const Shape& sh, int start, const glm::vec3& up) {
     const std::vector<int> c = sh.chain(start, false);
     Leg leg;
     if (c.size() < 3) return leg;
-    float lowest = along(sh.position[c[0]], up);
-    for (int b : c) lowest = std::min(lowest, along(sh.position[b], up));
-    const float length = along(sh.position[c[0]], up) - lowest;
+    float lowest = glm::dot(sh.position[c[0]], up);
+    for (int b : c) lowest = std::min(lowest, glm::dot(sh.position[b], up));
+    const float length = glm::dot(sh.position[c[0]], up) - lowest;
     // The ankle is the first bone in the lowest fifth of the leg (it sits at about a tenth;
     // twist bones of the shin sit higher).
     size_t ankle = c.size() - 1;
     for (size_t i = 2; i < c.size(); ++i)
-        if (along(sh.position[c[i]], up) - lowest < 0.2f * length) {
+        if (glm::dot(sh.position[c[i]], up) - lowest < 0.2f * length) {
             ankle = i;
             break;
         }
@@ -241,7 +237,7 @@ std::pair<int, int> leftRight(const Shape& sh, std::pair<int, int> pair, const g
         glm::vec3 sum(0.0f);
         const auto c = sh.chain(start, false);
         for (int bone : c) sum += sh.position[bone];
-        return along(sum / float(c.size()), left);
+        return glm::dot(sum / float(c.size()), left);
     };
     return lateral(pair.first) >= lateral(pair.second) ? pair
                                                        : std::make_pair(pair.second, pair.first);
@@ -263,22 +259,22 @@ JointMap topologyJointMap(const Skeleton& skeleton) {
     glm::vec3 up = tip(t.headChild) - feet;
     if (glm::length(up) < 1e-6f) return map;
     up = glm::normalize(up);
+    // Each leg mapped once; which one is left is decided below.
+    const Leg legA = mapLeg(sh, t.legs.first, up), legB = mapLeg(sh, t.legs.second, up);
     glm::vec3 forward(0.0f);
-    for (int start : {t.legs.first, t.legs.second}) {
-        const Leg leg = mapLeg(sh, start, up);
+    for (const Leg& leg : {legA, legB})
         if (leg.ankle >= 0 && leg.foot >= 0)
             forward += sh.position[leg.foot] - sh.position[leg.ankle];
-    }
     forward -= up * glm::dot(forward, up);
     if (glm::length(forward) < 1e-6f) forward = glm::vec3(0, 0, 1) - up * up.z;  // glTF faces +z
     if (glm::length(forward) < 1e-6f) return map;
     const glm::vec3 left = glm::normalize(glm::cross(up, glm::normalize(forward)));
 
     map.bone[kPelvis] = t.pelvis;
-    const auto [legL, legR] = leftRight(sh, t.legs, left);
+    const bool legsSwapped = leftRight(sh, t.legs, left).first != t.legs.first;
     const auto [armL, armR] = leftRight(sh, t.arms, left);
-    for (const auto& [start, isLeft] : {std::pair{legL, true}, std::pair{legR, false}}) {
-        const Leg leg = mapLeg(sh, start, up);
+    for (const auto& [leg, isLeft] : {std::pair{legsSwapped ? legB : legA, true},
+                                      std::pair{legsSwapped ? legA : legB, false}}) {
         map.bone[isLeft ? kLeftHip : kRightHip] = leg.hip;
         map.bone[isLeft ? kLeftKnee : kRightKnee] = leg.knee;
         map.bone[isLeft ? kLeftAnkle : kRightAnkle] = leg.ankle;

@@ -15,6 +15,7 @@
 #include "come/skeleton/features.hpp"
 #include "eval/evaluator.hpp"
 #include "runtime/generator.hpp"
+#include "support/bandai_contents.hpp"
 #include "support/shared_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -164,16 +165,8 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
     ASSERT_EQ(table.contents.size(), 25u);
     constexpr int kSeeds = 4;
     const std::vector<std::string> styles = {"normal", "elderly", "happy"};
-    const std::set<std::string> richContents = {"walk",
-                                                "run",
-                                                "walk-turn-left",
-                                                "walk-turn-right",
-                                                "wave-both-hands",
-                                                "wave-left-hand",
-                                                "wave-right-hand",
-                                                "raise-up-both-hands",
-                                                "raise-up-left-hand",
-                                                "raise-up-right-hand"};
+    const std::set<std::string> richContents(test::bandaiDataset2Contents().begin(),
+                                             test::bandaiDataset2Contents().end());
     struct Tally {
         int clips = 0, top1 = 0, top3 = 0;
         double rate(int n) const { return double(n) / std::max(clips, 1); }

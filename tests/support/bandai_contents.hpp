@@ -36,4 +36,20 @@ inline const std::vector<std::string>& bandaiContents() {
     return contents;
 }
 
+// Dataset 2's ten contents, captured in every style with hundreds of takes each; dataset 1's
+// other contents have one to fifteen.
+inline const std::vector<std::string>& bandaiDataset2Contents() {
+    static const std::vector<std::string> contents = {"walk",
+                                                      "run",
+                                                      "walk-turn-left",
+                                                      "walk-turn-right",
+                                                      "wave-both-hands",
+                                                      "wave-left-hand",
+                                                      "wave-right-hand",
+                                                      "raise-up-both-hands",
+                                                      "raise-up-left-hand",
+                                                      "raise-up-right-hand"};
+    return contents;
+}
+
 }  // namespace come::test
