@@ -2,7 +2,8 @@
 // params sizes (come_*_params_init, the version-1 size and too small or too large sizes),
 // getters' failure values, model information against the model's own model.json, batches
 // (prompts x samples clips), come_generate against come_job_start bit for bit, the log callback,
-// model-load progress, abort and device, polls racing a free, and the trajectory's copy and cut.
+// model-load progress, abort and device, polls racing a free, the trajectory's copy and cut, and
+// (1.2) a character's joint map and bone names.
 // Usage: abi_features MODEL_DIR   (exit 0 when every check passes)
 #include <algorithm>
 #include <atomic>
@@ -692,6 +693,67 @@ void trajectoryCopyAndCut(come_model* model) {
 
 }  // namespace
 
+// 1.2: an engine skeleton named like HumanML3D's joints maps each joint onto its own bone, the
+// map comes back as the JSON joint_map_json_path reads, and bone names are copied out.
+void characterJointMap(come_model* model) {
+    const int32_t joints = come_model_joint_count(model);
+    CHECK(joints == 22, "joint_count %d", joints);
+    if (joints != 22) return;
+    std::vector<std::string> names(22);
+    std::vector<const char*> namePointers(22);
+    char text[64];
+    for (int32_t j = 0; j < 22; ++j) {
+        CHECK(come_model_joint_name(model, j, text, sizeof text) > 0, "joint_name %d", j);
+        names[static_cast<size_t>(j)] = text;
+        namePointers[static_cast<size_t>(j)] = names[static_cast<size_t>(j)].c_str();
+    }
+    std::vector<int32_t> parents(22);
+    CHECK(come_model_copy_joint_parents(model, parents.data(), 22) == 22, "parents");
+    // A T-pose in metres, Y up, facing +Z, the character's left at +X.
+    const float offsets[22][3] = {
+        {0, 0.95f, 0}, {0.1f, -0.05f, 0}, {-0.1f, -0.05f, 0}, {0, 0.1f, 0},
+        {0, -0.4f, 0}, {0, -0.4f, 0},     {0, 0.12f, 0},      {0, -0.4f, 0},
+        {0, -0.4f, 0}, {0, 0.1f, 0},      {0, -0.05f, 0.12f}, {0, -0.05f, 0.12f},
+        {0, 0.15f, 0}, {0.07f, 0.1f, 0},  {-0.07f, 0.1f, 0},  {0, 0.12f, 0},
+        {0.1f, 0, 0},  {-0.1f, 0, 0},     {0.26f, 0, 0},      {-0.26f, 0, 0},
+        {0.25f, 0, 0}, {-0.25f, 0, 0}};
+    std::vector<float> trs(22 * 10, 0.0f);
+    for (size_t j = 0; j < 22; ++j) {
+        for (size_t k = 0; k < 3; ++k) trs[10 * j + k] = offsets[j][k];
+        trs[10 * j + 6] = 1.0f;                                      // w
+        trs[10 * j + 7] = trs[10 * j + 8] = trs[10 * j + 9] = 1.0f;  // scale
+    }
+    come_character* character = nullptr;
+    CHECK(come_character_create(22, namePointers.data(), parents.data(), trs.data(), nullptr,
+                                &character) == COME_OK,
+          "character_create: %s", come_last_error());
+    if (!character) return;
+    const int64_t needed = come_character_joint_map(character, nullptr, 0);
+    CHECK(needed > 1, "joint_map size: %s", come_last_error());
+    std::string json(static_cast<size_t>(std::max<int64_t>(needed, 1)), '\0');
+    CHECK(come_character_joint_map(character, json.data(), needed) == needed, "joint_map copy");
+    const auto map = nlohmann::json::parse(json.c_str(), nullptr, false);
+    CHECK(map.is_object() && map.size() == 22, "joint_map is an object of 22 joints: %s",
+          json.c_str());
+    for (size_t j = 0; j < 22 && map.is_object(); ++j)
+        CHECK(map.value(names[j], std::string()) == names[j], "joint %s mapped to '%s'",
+              names[j].c_str(), map.value(names[j], std::string("?")).c_str());
+    CHECK(come_character_bone_name(character, 21, text, sizeof text) == 8 &&
+              std::strcmp(text, "r_wrist") == 0,
+          "bone_name(21) '%s'", text);
+    CHECK(come_character_bone_name(character, 0, text, 4) == 7 && std::strcmp(text, "pel") == 0,
+          "bone_name truncates to the capacity: '%s'", text);
+    expectError(come_character_bone_name(character, 22, text, sizeof text), COME_ERR_ARG,
+                "bone_name(22)");
+    expectError(come_character_bone_name(character, -1, text, sizeof text), COME_ERR_ARG,
+                "bone_name(-1)");
+    expectError(come_character_joint_map(nullptr, text, sizeof text), COME_ERR_ARG,
+                "joint_map(NULL)");
+    come_character_free(character);
+    expectError(come_character_joint_map(character, text, sizeof text), COME_ERR_ARG,
+                "joint_map(freed)");
+}
+
 int main(int argc, char** argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: abi_features MODEL_DIR\n");
@@ -714,6 +776,7 @@ int main(int argc, char** argv) {
     modelLoad(modelDir);
     pollsRacingFree(model);
     trajectoryCopyAndCut(model);
+    characterJointMap(model);
     come_model_free(model);
     if (failures)
         std::fprintf(stderr, "%d check(s) failed\n", failures.load());

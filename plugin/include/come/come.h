@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 1
+#define COME_VERSION_MINOR 2
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -350,6 +350,19 @@ COME_API come_status come_job_take_clip_at(come_job* job, int32_t index, come_cl
  * allocated and *clip_count is 0. */
 COME_API come_status come_generate(come_model* model, const come_generate_params* params,
                                    come_clip** clips, int32_t clip_capacity, int32_t* clip_count);
+
+/* ---- Since 1.2 ---- */
+
+/* The joint map the character retargets with (the automatic one, or the JSON map it was given)
+ * as the JSON a joint_map_json_path reads: one key per HumanML3D joint ("pelvis" .. "r_wrist"),
+ * each the character's bone name or null. Copied into dst (NUL terminated, truncated to
+ * capacity); returns the bytes needed including the NUL, or a negative come_status. A tool shows
+ * it for editing and passes the edited file back to come_character_load / _create. */
+COME_API int64_t come_character_joint_map(const come_character* character, char* dst,
+                                          int64_t capacity);
+/* The name of bone `bone` (0 .. bone count - 1), copied as above. */
+COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone,
+                                          char* dst, int64_t capacity);
 
 #ifdef __cplusplus
 }

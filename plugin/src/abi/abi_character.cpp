@@ -174,6 +174,26 @@ COME_API int32_t come_character_bone_count(const come_character* character) {
     });
 }
 
+COME_API int64_t come_character_joint_map(const come_character* character, char* dst,
+                                          int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto held = live(character, "character");
+        return copyString(come::jointMapToJson(held->map, held->character.skeleton), dst, capacity);
+    });
+}
+
+COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone, char* dst,
+                                          int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto held = live(character, "character");
+        const auto& bones = held->character.skeleton.bones;
+        require(bone >= 0 && bone < static_cast<int32_t>(bones.size()),
+                "bone " + std::to_string(bone) + " is out of range [0, " +
+                    std::to_string(bones.size()) + ")");
+        return copyString(bones[static_cast<size_t>(bone)].name, dst, capacity);
+    });
+}
+
 COME_API void come_character_free(come_character* character) {
     abiCall([&]() -> come_status {
         HandleRegistry<come_character>::instance().remove(character);

@@ -1,0 +1,200 @@
+"""The C ABI of libcome (plugin/include/come/come.h) declared for ctypes, and where the library is.
+
+Only come.h is bound: every struct here mirrors its published layout (64-bit), and each function
+carries its argument and return types so ctypes converts and checks them.
+"""
+
+import ctypes
+import ctypes.util
+import os
+import threading
+from pathlib import Path
+
+ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
+MIN_MINOR = 2  # needs come_character_joint_map (since 1.2)
+
+OK = 0
+PENDING = 1
+ERR_ARG = -1
+ERR_IO = -2
+ERR_MODEL = -3
+ERR_CANCELLED = -4
+ERR_INTERNAL = -5
+ERR_UNSUPPORTED = -6
+
+TRAJECTORY_FREE = 0
+TRAJECTORY_EXACT = 1
+TRAJECTORY_GUIDE = 2
+
+SAMPLERS = {"dpmpp-sde": 0, "dpmpp-ode": 1, "ddim": 2, "ddpm": 3}
+
+PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int32, ctypes.c_int32, ctypes.c_int32, ctypes.c_void_p)
+LOAD_PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int32, ctypes.c_int32, ctypes.c_int32,
+                                    ctypes.c_void_p)
+LOG_FN = ctypes.CFUNCTYPE(None, ctypes.c_int32, ctypes.c_char_p, ctypes.c_void_p)
+
+
+class GenerateParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("reserved0", ctypes.c_uint32),
+        ("prompt", ctypes.c_char_p),
+        ("seconds", ctypes.c_float),
+        ("cfg_scale", ctypes.c_float),
+        ("steps", ctypes.c_int32),
+        ("sampler", ctypes.c_int32),
+        ("seed", ctypes.c_uint64),
+        ("trajectory_xyz", ctypes.POINTER(ctypes.c_float)),
+        ("trajectory_mask", ctypes.POINTER(ctypes.c_uint8)),
+        ("trajectory_frames", ctypes.c_int32),
+        ("control_scale", ctypes.c_float),
+        ("progress", PROGRESS_FN),
+        ("user_data", ctypes.c_void_p),
+        ("prompts", ctypes.POINTER(ctypes.c_char_p)),
+        ("prompt_count", ctypes.c_int32),
+        ("samples_per_prompt", ctypes.c_int32),
+    ]
+
+
+class RetargetParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("fps", ctypes.c_int32),
+        ("in_place", ctypes.c_int32),
+        ("foot_lock", ctypes.c_int32),
+    ]
+
+
+class ModelLoadParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("reserved0", ctypes.c_uint32),
+        ("device", ctypes.c_char_p),
+        ("progress", LOAD_PROGRESS_FN),
+        ("user_data", ctypes.c_void_p),
+    ]
+
+
+assert ctypes.sizeof(GenerateParams) == 96, "come_generate_params is 96 bytes (64-bit)"
+assert ctypes.sizeof(RetargetParams) == 16
+assert ctypes.sizeof(ModelLoadParams) == 32
+
+_p = ctypes.c_void_p  # opaque handles
+_i32, _i64, _u32, _f32 = ctypes.c_int32, ctypes.c_int64, ctypes.c_uint32, ctypes.c_float
+_char_p, _fp = ctypes.c_char_p, ctypes.POINTER(ctypes.c_float)
+_out = ctypes.POINTER(ctypes.c_void_p)
+
+# name: (return type, argument types)
+_PROTOTYPES = {
+    "come_abi_version": (_u32, []),
+    "come_version_string": (_char_p, []),
+    "come_set_num_threads": (_i32, [_i32]),
+    "come_last_error": (_char_p, []),
+    "come_set_log_callback": (_i32, [LOG_FN, _p, _i32]),
+    "come_model_load_params_init": (_i32, [ctypes.POINTER(ModelLoadParams), _u32]),
+    "come_model_load_with_params": (_i32, [_char_p, ctypes.POINTER(ModelLoadParams), _out]),
+    "come_model_free": (None, [_p]),
+    "come_model_has_controlnet": (_i32, [_p]),
+    "come_model_name": (_i64, [_p, _char_p, _i64]),
+    "come_model_description": (_i64, [_p, _char_p, _i64]),
+    "come_model_min_seconds": (_f32, [_p]),
+    "come_model_max_seconds": (_f32, [_p]),
+    "come_model_fps": (_f32, [_p]),
+    "come_model_max_clips_per_job": (_i32, [_p]),
+    "come_model_joint_count": (_i32, [_p]),
+    "come_model_joint_name": (_i64, [_p, _i32, _char_p, _i64]),
+    "come_model_copy_joint_parents": (_i64, [_p, ctypes.POINTER(_i32), _i64]),
+    "come_model_example_prompt_count": (_i32, [_p]),
+    "come_model_example_prompt": (_i64, [_p, _i32, _char_p, _i64]),
+    "come_model_nearest_captions": (
+        _i64, [_p, _char_p, _i32, _char_p, _i64, _fp, ctypes.POINTER(_i32)]),
+    "come_generate_params_init": (_i32, [ctypes.POINTER(GenerateParams), _u32]),
+    "come_job_start": (_i32, [_p, ctypes.POINTER(GenerateParams), _out]),
+    "come_job_progress": (_f32, [_p]),
+    "come_job_cancel": (None, [_p]),
+    "come_job_wait": (_i32, [_p, _i32]),
+    "come_job_clip_count": (_i32, [_p]),
+    "come_job_take_clip_at": (_i32, [_p, _i32, _out]),
+    "come_job_free": (None, [_p]),
+    "come_generate": (_i32, [_p, ctypes.POINTER(GenerateParams), _out, _i32,
+                             ctypes.POINTER(_i32)]),
+    "come_clip_load_features": (_i32, [_char_p, _out]),
+    "come_clip_frames": (_i32, [_p]),
+    "come_clip_fps": (_f32, [_p]),
+    "come_clip_copy_joints": (_i64, [_p, _fp, _i64]),
+    "come_clip_copy_features": (_i64, [_p, _fp, _i64]),
+    "come_clip_free": (None, [_p]),
+    "come_character_load": (_i32, [_char_p, _char_p, _out]),
+    "come_character_create": (_i32, [_i32, ctypes.POINTER(_char_p), ctypes.POINTER(_i32), _fp,
+                                     _char_p, _out]),
+    "come_character_bone_count": (_i32, [_p]),
+    "come_character_bone_name": (_i64, [_p, _i32, _char_p, _i64]),
+    "come_character_joint_map": (_i64, [_p, _char_p, _i64]),
+    "come_character_free": (None, [_p]),
+    "come_retarget_params_init": (_i32, [ctypes.POINTER(RetargetParams), _u32]),
+    "come_clip_retarget": (_i32, [_p, _p, ctypes.POINTER(RetargetParams), _out]),
+    "come_animation_frames": (_i32, [_p]),
+    "come_animation_fps": (_f32, [_p]),
+    "come_animation_bone_count": (_i32, [_p]),
+    "come_animation_copy_rotations": (_i64, [_p, _fp, _i64]),
+    "come_animation_copy_root_translation": (_i64, [_p, _fp, _i64]),
+    "come_animation_free": (None, [_p]),
+    "come_clip_export": (_i32, [_p, _p, ctypes.POINTER(RetargetParams), _char_p]),
+}
+
+_lock = threading.Lock()
+_lib = None
+
+
+def _candidates(explicit):
+    if explicit:
+        yield Path(explicit)
+        return
+    env = os.environ.get("COME_LIBRARY")
+    if env:
+        yield Path(env)
+        return
+    here = Path(__file__).resolve().parent
+    yield from sorted(here.glob("lib/libcome.so*"))  # a copy shipped inside the package
+    found = ctypes.util.find_library("come")  # an installed libcome (cmake --install)
+    if found:
+        yield Path(found)
+
+
+def load(path=None):
+    """Loads libcome once: `path`, else $COME_LIBRARY, else a copy inside this package, else an
+    installed one. Later calls return the library already loaded."""
+    global _lib
+    with _lock:
+        if _lib is not None:
+            return _lib
+        tried = []
+        for candidate in _candidates(path):
+            tried.append(str(candidate))
+            try:
+                lib = ctypes.CDLL(str(candidate))
+            except OSError as error:
+                tried[-1] += f" ({error})"
+                continue
+            _declare(lib, candidate)
+            _lib = lib
+            return lib
+        where = ", ".join(tried) if tried else "nowhere (set COME_LIBRARY to libcome.so)"
+        raise OSError(f"come: could not load libcome; tried {where}")
+
+
+def _declare(lib, path):
+    version = lib.come_abi_version
+    version.restype = ctypes.c_uint32
+    if version() != ABI_VERSION:
+        raise OSError(f"come: {path} has ABI version {version()}, this binding needs "
+                      f"{ABI_VERSION}")
+    lib.come_version_string.restype = ctypes.c_char_p
+    minor = int(lib.come_version_string().decode().split()[1].split(".")[1])
+    if minor < MIN_MINOR:
+        raise OSError(f"come: {path} is libcome 1.{minor}; this binding needs 1.{MIN_MINOR} "
+                      f"or later")
+    for name, (restype, argtypes) in _PROTOTYPES.items():
+        function = getattr(lib, name)
+        function.restype = restype
+        function.argtypes = argtypes

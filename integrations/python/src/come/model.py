@@ -1,0 +1,248 @@
+"""Models and generation: load a model directory, start jobs, or generate synchronously."""
+
+import ctypes
+import math
+import os
+
+from . import _library as L
+from ._handle import Handle
+from .clip import Clip
+from .errors import Cancelled, check, copied_string, error_for
+
+
+def _progress_callback(progress):
+    """A C progress function calling progress(step, steps); a False return cancels."""
+    if progress is None:
+        return L.PROGRESS_FN()
+
+    def call(step, steps, _user_data):
+        try:
+            return 0 if progress(step, steps) is False else 1
+        except Exception:  # an exception cannot cross the C boundary: cancel instead
+            return 0
+
+    return L.PROGRESS_FN(call)
+
+
+class _Request:
+    """come_generate_params filled from keyword arguments, with the memory it points to."""
+
+    def __init__(self, lib, prompt, seconds, cfg_scale, steps, sampler, seed, trajectory,
+                 trajectory_mask, control_scale, samples_per_prompt, progress):
+        p = L.GenerateParams()
+        check(lib.come_generate_params_init(ctypes.byref(p), ctypes.sizeof(p)),
+              "come_generate_params_init")
+        if isinstance(prompt, str):
+            self._prompt = prompt.encode("utf-8")
+            p.prompt = self._prompt
+        else:
+            prompts = [str(text).encode("utf-8") for text in prompt]
+            if not prompts:
+                raise ValueError("prompt: an empty list of prompts")
+            self._prompts = (ctypes.c_char_p * len(prompts))(*prompts)
+            p.prompts = self._prompts
+            p.prompt_count = len(prompts)
+        if sampler not in L.SAMPLERS:
+            raise ValueError(f"sampler {sampler!r} is not one of {', '.join(L.SAMPLERS)}")
+        p.seconds = float(seconds)
+        p.cfg_scale = float(cfg_scale)
+        p.steps = int(steps)
+        p.sampler = L.SAMPLERS[sampler]
+        if not 0 <= int(seed) < 2**64:
+            raise ValueError(f"seed {seed} is not in 0 .. 2^64 - 1")
+        p.seed = int(seed)
+        p.control_scale = float(control_scale)
+        p.samples_per_prompt = int(samples_per_prompt)
+        if trajectory is not None:
+            self._set_trajectory(p, trajectory, trajectory_mask)
+        self._progress = _progress_callback(progress)
+        p.progress = self._progress
+        self.params = p
+
+    def _set_trajectory(self, p, trajectory, mask):
+        frames = len(trajectory)
+        if frames == 0:
+            return
+        xyz = (ctypes.c_float * (3 * frames))()
+        for i, point in enumerate(trajectory):
+            values = [float(v) for v in point]
+            if len(values) != 3 or not all(math.isfinite(v) for v in values):
+                raise ValueError(f"trajectory[{i}] must be three finite numbers (x, y, z)")
+            xyz[3 * i:3 * i + 3] = values
+        if mask is None:
+            mask = [L.TRAJECTORY_EXACT] * frames
+        if len(mask) != frames:
+            raise ValueError(f"trajectory_mask has {len(mask)} entries, trajectory {frames}")
+        self._xyz = xyz
+        self._mask = (ctypes.c_uint8 * frames)(*[int(m) & 0xFF for m in mask])
+        p.trajectory_xyz = self._xyz
+        p.trajectory_mask = self._mask
+        p.trajectory_frames = frames
+
+
+class Job(Handle):
+    """One generation running on libcome's worker thread. Poll `progress`, `cancel()` from any
+    thread, `wait()`, then take the clips."""
+
+    _free_name = "come_job_free"
+
+    def __init__(self, pointer, lib, model, request):
+        super().__init__(pointer, lib)
+        self._model = model  # the model and the request's memory outlive the job
+        self._request = request
+
+    @property
+    def progress(self):
+        """0 .. 1."""
+        return float(self._lib.come_job_progress(self._h))
+
+    def cancel(self):
+        self._lib.come_job_cancel(self._h)
+
+    def wait(self, timeout=None):
+        """True when the job has finished; False when `timeout` seconds passed first. A failed
+        or cancelled job raises (Cancelled, InvalidArgument, ...)."""
+        milliseconds = -1 if timeout is None else max(0, int(timeout * 1000))
+        status = self._lib.come_job_wait(self._h, milliseconds)
+        if status == L.PENDING:
+            return False
+        check(status, "job")
+        return True
+
+    def clips(self):
+        """The finished job's clips (prompts x samples, prompt-major); each can be taken once."""
+        self.wait()
+        count = check(self._lib.come_job_clip_count(self._h), "come_job_clip_count")
+        taken = []
+        for i in range(count):
+            out = ctypes.c_void_p()
+            check(self._lib.come_job_take_clip_at(self._h, i, ctypes.byref(out)),
+                  f"come_job_take_clip_at({i})")
+            taken.append(Clip(out.value, self._lib))
+        return taken
+
+
+class Model(Handle):
+    """A model directory (model.json and its weights), loaded once and shared by jobs."""
+
+    _free_name = "come_model_free"
+
+    def __init__(self, model_dir, device="auto", progress=None):
+        """Loads `model_dir` on `device` ("auto", "cpu"); progress(done, total) may return False
+        to abort the load (Cancelled)."""
+        lib = L.load()
+        params = L.ModelLoadParams()
+        check(lib.come_model_load_params_init(ctypes.byref(params), ctypes.sizeof(params)),
+              "come_model_load_params_init")
+        params.device = device.encode("utf-8") if device else None
+
+        def call(done, total, _user_data):
+            try:
+                return 0 if progress(done, total) is False else 1
+            except Exception:
+                return 0
+
+        callback = L.LOAD_PROGRESS_FN(call) if progress else L.LOAD_PROGRESS_FN()
+        params.progress = callback
+        out = ctypes.c_void_p()
+        check(lib.come_model_load_with_params(os.fsencode(model_dir), ctypes.byref(params),
+                                              ctypes.byref(out)), f"model_load({model_dir})")
+        super().__init__(out.value, lib)
+
+    def _text(self, function, *args):
+        return copied_string(lambda d, c: function(self._h, *args, d, c), function.__name__)
+
+    @property
+    def name(self):
+        return self._text(self._lib.come_model_name)
+
+    @property
+    def description(self):
+        return self._text(self._lib.come_model_description)
+
+    @property
+    def has_controlnet(self):
+        return check(self._lib.come_model_has_controlnet(self._h), "has_controlnet") == 1
+
+    @property
+    def min_seconds(self):
+        return float(self._lib.come_model_min_seconds(self._h))
+
+    @property
+    def max_seconds(self):
+        return float(self._lib.come_model_max_seconds(self._h))
+
+    @property
+    def fps(self):
+        return float(self._lib.come_model_fps(self._h))
+
+    @property
+    def max_clips_per_job(self):
+        return check(self._lib.come_model_max_clips_per_job(self._h), "max_clips_per_job")
+
+    def joint_names(self):
+        count = check(self._lib.come_model_joint_count(self._h), "joint_count")
+        return [self._text(self._lib.come_model_joint_name, i) for i in range(count)]
+
+    def joint_parents(self):
+        count = check(self._lib.come_model_joint_count(self._h), "joint_count")
+        parents = (ctypes.c_int32 * count)()
+        check(self._lib.come_model_copy_joint_parents(self._h, parents, count), "joint_parents")
+        return list(parents)
+
+    def example_prompts(self):
+        count = check(self._lib.come_model_example_prompt_count(self._h), "example_prompt_count")
+        return [self._text(self._lib.come_model_example_prompt, i) for i in range(count)]
+
+    def nearest_captions(self, prompt, count=3):
+        """([(caption, cosine similarity)], familiar): the training captions nearest to prompt,
+        and whether the model counts the prompt as like its training data."""
+        encoded = prompt.encode("utf-8")
+        similarities = (ctypes.c_float * max(count, 1))()
+        familiar = ctypes.c_int32()
+        needed = check(self._lib.come_model_nearest_captions(
+            self._h, encoded, count, None, 0, None, None), "nearest_captions")
+        buffer = ctypes.create_string_buffer(max(int(needed), 1))
+        check(self._lib.come_model_nearest_captions(self._h, encoded, count, buffer, needed,
+                                                    similarities, ctypes.byref(familiar)),
+              "nearest_captions")
+        captions = [c for c in buffer.value.decode("utf-8").split("\n") if c]
+        return list(zip(captions, similarities[:len(captions)])), familiar.value == 1
+
+    def start(self, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode", seed=0,
+              trajectory=None, trajectory_mask=None, control_scale=1.0, samples_per_prompt=1,
+              progress=None):
+        """Starts a job. prompt: a string, or a list (a batch). trajectory: per frame at 20 fps,
+        the pelvis (x, y, z) in metres (Y up, frame 0 at the origin); trajectory_mask: per frame
+        TRAJECTORY_FREE / EXACT / GUIDE (default all EXACT). progress(step, steps) is called on
+        the worker thread; returning False cancels."""
+        request = _Request(self._lib, prompt, seconds, cfg_scale, steps, sampler, seed,
+                           trajectory, trajectory_mask, control_scale, samples_per_prompt,
+                           progress)
+        out = ctypes.c_void_p()
+        check(self._lib.come_job_start(self._h, ctypes.byref(request.params), ctypes.byref(out)),
+              "job_start")
+        return Job(out.value, self._lib, self, request)
+
+    def generate(self, prompt, **options):
+        """The clips of start(prompt, **options), generated on the calling thread (the same
+        clips bit for bit); progress is called on this thread."""
+        request = _Request(self._lib, prompt, options.pop("seconds", 6.0),
+                           options.pop("cfg_scale", 2.5), options.pop("steps", 10),
+                           options.pop("sampler", "dpmpp-ode"), options.pop("seed", 0),
+                           options.pop("trajectory", None), options.pop("trajectory_mask", None),
+                           options.pop("control_scale", 1.0),
+                           options.pop("samples_per_prompt", 1), options.pop("progress", None))
+        if options:
+            raise TypeError(f"generate: unknown options {', '.join(sorted(options))}")
+        capacity = self.max_clips_per_job
+        clips = (ctypes.c_void_p * capacity)()
+        count = ctypes.c_int32()
+        status = self._lib.come_generate(self._h, ctypes.byref(request.params), clips, capacity,
+                                         ctypes.byref(count))
+        if status < 0:
+            raise error_for(status, "generate")
+        return [Clip(clips[i], self._lib) for i in range(count.value)]
+
+
+__all__ = ["Model", "Job", "Cancelled"]
