@@ -47,6 +47,8 @@ endif()
 if(COME_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
+add_subdirectory(integrations/blender)  # the Blender add-on's zip (needs libcome)
+
 # What tools/demo.sh runs (libcome, `come`, the viewer), built without the tests and benchmarks.
 add_custom_target(come_apps)
 foreach(app come_plugin come_cli come_viewer)

@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
 done
 
 if ((test_tools)); then
-    packages+=(blender)
+    packages+=(blender python3-numpy)  # numpy: Blender's glTF importer needs it
     # Node.js runs the Khronos glTF validator (npm package gltf-validator).
     command -v npm >/dev/null || packages+=(nodejs npm)
 fi

@@ -363,6 +363,11 @@ COME_API int64_t come_character_joint_map(const come_character* character, char*
 /* The name of bone `bone` (0 .. bone count - 1), copied as above. */
 COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone,
                                           char* dst, int64_t capacity);
+/* frames x bones x 3 local translations (with in_place, the root bone's without the ground
+ * motion that come_animation_copy_root_translation then returns as the root track); returns the
+ * floats needed, or a negative status. */
+COME_API int64_t come_animation_copy_translations(const come_animation* animation, float* dst,
+                                                  int64_t capacity);
 
 #ifdef __cplusplus
 }

@@ -274,6 +274,24 @@ COME_API int64_t come_animation_copy_root_translation(const come_animation* anim
     });
 }
 
+COME_API int64_t come_animation_copy_translations(const come_animation* animation, float* dst,
+                                                  int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto held = live(animation, "animation");
+        const auto& a = held->animation;
+        const int64_t needed = static_cast<int64_t>(a.translations.size()) * 3;
+        if (dst) {
+            require(capacity >= needed, "capacity is below the floats needed");
+            for (size_t i = 0; i < a.translations.size(); ++i) {
+                dst[3 * i + 0] = a.translations[i].x;
+                dst[3 * i + 1] = a.translations[i].y;
+                dst[3 * i + 2] = a.translations[i].z;
+            }
+        }
+        return needed;
+    });
+}
+
 COME_API void come_animation_free(come_animation* animation) {
     abiCall([&]() -> come_status {
         HandleRegistry<come_animation>::instance().remove(animation);

@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 2  # needs come_character_joint_map (since 1.2)
+MIN_MINOR = 2  # needs come_character_joint_map and the translations (since 1.2)
 
 OK = 0
 PENDING = 1
@@ -138,6 +138,7 @@ _PROTOTYPES = {
     "come_animation_bone_count": (_i32, [_p]),
     "come_animation_copy_rotations": (_i64, [_p, _fp, _i64]),
     "come_animation_copy_root_translation": (_i64, [_p, _fp, _i64]),
+    "come_animation_copy_translations": (_i64, [_p, _fp, _i64]),
     "come_animation_free": (None, [_p]),
     "come_clip_export": (_i32, [_p, _p, ctypes.POINTER(RetargetParams), _char_p]),
 }

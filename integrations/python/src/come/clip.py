@@ -116,6 +116,16 @@ class Animation(Handle):
         return [_rows(buffer[f * bones * 4:(f + 1) * bones * 4], bones, 4)
                 for f in range(n // (bones * 4))]
 
+    def translations(self):
+        """frames lists of bone_count local translations (x, y, z); with in_place the root
+        bone's lacks the ground motion, which root_translation() returns."""
+        buffer, n = _copy_floats(
+            lambda d, c: self._lib.come_animation_copy_translations(self._h, d, c),
+            "come_animation_copy_translations")
+        bones = self.bone_count
+        return [_rows(buffer[f * bones * 3:(f + 1) * bones * 3], bones, 3)
+                for f in range(n // (bones * 3))]
+
     def root_translation(self):
         """frames (x, y, z): the root bone's translation, or the root track when in place."""
         buffer, n = _copy_floats(
