@@ -36,6 +36,9 @@ def register():
     for cls in _classes:
         bpy.utils.register_class(cls)
     bpy.types.Scene.come = bpy.props.PointerProperty(type=settings.ComeSettings)
+    tab = bpy.context.preferences.addons[__package__].preferences.sidebar_tab
+    if tab and tab != panel.COME_PT_generate.bl_category:
+        panel.set_category(tab)
 
 
 def unregister():

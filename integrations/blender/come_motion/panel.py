@@ -62,3 +62,12 @@ class COME_PT_bone_map(bpy.types.Panel):
             return
         for row in settings.bone_map:
             layout.prop_search(row, "bone", obj.data, "bones", text=row.joint)
+
+
+def set_category(category):
+    """Moves the panels to another sidebar tab (re-registering them, as Blender requires)."""
+    for cls in (COME_PT_bone_map, COME_PT_generate):
+        bpy.utils.unregister_class(cls)
+    for cls in (COME_PT_generate, COME_PT_bone_map):
+        cls.bl_category = category
+        bpy.utils.register_class(cls)

@@ -5,6 +5,12 @@ import os
 import bpy
 
 
+def _move_panels(prefs, _context):
+    from . import panel
+
+    panel.set_category(prefs.sidebar_tab or "COME")
+
+
 class ComePreferences(bpy.types.AddonPreferences):
     bl_idname = __package__
 
@@ -28,8 +34,14 @@ class ComePreferences(bpy.types.AddonPreferences):
         default=0, min=0, max=256,
     )
 
+    sidebar_tab: bpy.props.StringProperty(
+        name="Sidebar tab", description="The 3D Viewport sidebar tab the panel is in",
+        default="COME", update=_move_panels,
+    )
+
     def draw(self, context):
         layout = self.layout
         layout.prop(self, "library_path")
         layout.prop(self, "model_dir")
         layout.prop(self, "threads")
+        layout.prop(self, "sidebar_tab")
