@@ -13,6 +13,7 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/export_clip.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/npy.hpp"
@@ -30,7 +31,9 @@ constexpr int kContactJoints[4] = {kLeftAnkle, kLeftFoot, kRightAnkle, kRightFoo
 }  // namespace
 
 App::App(GLFWwindow* window, const AppOptions& options)
-    : window_(window), rig_(loadCharacterRig(options.character)) {
+    : window_(window), rig_(loadCharacterRig(options.character, options.jointMap)) {
+    characterPath_ = options.character;
+    jointMapPath_ = options.jointMap;
     mesh_ = std::make_unique<SkinnedMesh>(rig_.character);
     if (!options.model.empty()) generation_.loadModel(options.model);
     if (generation_.hasModel()) {
@@ -55,8 +58,8 @@ void App::loadClip(const std::string& path) {
     status_ = "loaded " + path;
 }
 
-void App::loadCharacter(const std::string& source) {
-    CharacterRig rig = loadCharacterRig(source);
+void App::loadCharacter(const std::string& source, const std::string& jointMap) {
+    CharacterRig rig = loadCharacterRig(source, jointMap);
     std::vector<MotionTake> retargeted = takes_;
     for (auto& take : retargeted) retargetTake(take, rig);
     auto mesh = std::make_unique<SkinnedMesh>(rig.character);
@@ -64,7 +67,39 @@ void App::loadCharacter(const std::string& source) {
     rig_ = std::move(rig);
     takes_ = std::move(retargeted);
     mesh_ = std::move(mesh);
-    status_ = "character " + source;
+    characterPath_ = source;
+    jointMapPath_ = jointMap;
+    status_ = "character " + source + (jointMap.empty() ? "" : " mapped by " + jointMap);
+}
+
+void App::setJointBone(const std::string& joint, const std::string& bone) {
+    int j = -1;
+    for (int i = 0; i < kNumJoints; ++i)
+        if (jointName(i) == joint) j = i;
+    if (j < 0) throw std::runtime_error("no joint '" + joint + "' (pelvis, l_hip, ..., r_wrist)");
+    const Skeleton& skeleton = rig_.character.skeleton;
+    const int b = bone.empty() ? -1 : skeleton.find(bone);
+    if (!bone.empty() && b < 0)
+        throw std::runtime_error(rig_.source + " has no bone '" + bone + "'");
+    CharacterRig rig = rig_;
+    rig.map.bone[j] = b;
+    validateJointMap(rig.map, skeleton, rig.source);
+    std::vector<MotionTake> retargeted = takes_;
+    for (auto& take : retargeted) retargetTake(take, rig);
+    rig_ = std::move(rig);
+    takes_ = std::move(retargeted);
+    status_ = joint + " -> " + (bone.empty() ? "(none)" : bone);
+}
+
+void App::showBrowseTab(const std::string& tab) {
+    if (tab != "dataset" && tab != "character" && tab != "clip")
+        throw std::runtime_error("no browse tab '" + tab + "' (dataset, character, clip)");
+    selectTab_ = tab;
+}
+
+void App::saveJointMap(const std::string& path) {
+    writeFileAtomically(path, jointMapToJson(rig_.map, rig_.character.skeleton));
+    status_ = "saved joint map " + path;
 }
 
 void App::openDataset(const std::string& dir, const std::string& split) {

@@ -21,6 +21,7 @@ namespace come::viewer {
 
 struct AppOptions {
     std::string clip, data, model, character = "builtin:mannequin";
+    std::string jointMap;  // --joint-map: the character's bones by a JSON map
     std::string split = "test";
 };
 
@@ -41,7 +42,15 @@ class App {
 
     // --- actions (UI and scripts) ---
     void loadClip(const std::string& path);
-    void loadCharacter(const std::string& source);
+    // `jointMap`: a JSON joint map file ("": the automatic map).
+    void loadCharacter(const std::string& source, const std::string& jointMap = {});
+    // The character's bone that plays a HumanML3D joint ("" unmaps an optional joint); the takes
+    // are retargeted again. Throws, changing nothing, when the map would be invalid.
+    void setJointBone(const std::string& joint, const std::string& bone);
+    // The character's current map as the JSON --joint-map reads, written atomically.
+    void saveJointMap(const std::string& path);
+    // Brings a tab of the browse panel to the front: "dataset", "character" or "clip".
+    void showBrowseTab(const std::string& tab);
     void openDataset(const std::string& dir, const std::string& split);
     void playDatasetItem(size_t index);
     void setPrompt(const std::string& text);
@@ -67,6 +76,7 @@ class App {
     const GenerationSession& generation() const { return generation_; }
     const std::string& status() const { return status_; }
     const TrajectoryTool& trajectory() const { return trajectory_; }
+    const CharacterRig& rig() const { return rig_; }
     // Whether every background lookup the panels show (the prompt's nearest captions) has
     // finished, so that a screenshot shows a settled layout.
     bool panelsSettled() const { return familiarity_.current(); }
@@ -77,7 +87,10 @@ class App {
     void promptPanel(int width, int height);
     void timelinePanel(int width, int height);
     void exportPanel(int width, int height);
-    void datasetPanel(int width, int height);
+    void browsePanel(int width, int height);
+    void datasetTab();
+    void characterTab();
+    void clipTab();
     void handleMouse(int width, int height);
     void takeGeneratedClips(std::vector<GeneratedClip> clips);
     glm::vec3 takeOffset(size_t index) const;
@@ -112,6 +125,11 @@ class App {
     std::string exportPath_ = "motion.glb";
     ExportOptions exportOptions_;
     std::string exportMessage_;
+
+    std::string characterPath_, jointMapPath_, saveMapPath_ = "joint_map.json";
+    std::string clipPath_;
+    std::string characterMessage_;
+    std::string selectTab_;  // the browse tab to bring to the front on the next frame
 
     std::string datasetDir_, datasetSplit_ = "test";
     std::optional<MotionDataset> dataset_;

@@ -113,8 +113,19 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
         a.allowOnly({"action", "path"});
         app.loadClip(a.string("path"));
     } else if (name == "load_character") {
+        a.allowOnly({"action", "path", "joint_map"});
+        app.loadCharacter(a.string("path"), a.has("joint_map") ? a.string("joint_map") : "");
+    } else if (name == "set_joint_bone") {
+        // {"joint": "l_wrist", "bone": "Hand_L"}; "bone": null unmaps an optional joint.
+        a.allowOnly({"action", "joint", "bone"});
+        const bool none = a.raw("bone").is_null();
+        app.setJointBone(a.string("joint"), none ? std::string() : a.string("bone"));
+    } else if (name == "browse_tab") {
+        a.allowOnly({"action", "tab"});
+        app.showBrowseTab(a.string("tab"));
+    } else if (name == "save_joint_map") {
         a.allowOnly({"action", "path"});
-        app.loadCharacter(a.string("path"));
+        app.saveJointMap(a.string("path"));
     } else if (name == "open_dataset") {
         a.allowOnly({"action", "path", "split"});
         app.openDataset(a.string("path"), a.string("split"));

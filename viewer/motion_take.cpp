@@ -5,16 +5,19 @@
 
 #include "come/skeleton/export_clip.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/retarget.hpp"
 
 namespace come::viewer {
 
-CharacterRig loadCharacterRig(const std::string& source) {
+CharacterRig loadCharacterRig(const std::string& source, const std::string& jointMap) {
     CharacterRig rig;
     rig.source = source;
+    rig.jointMap = jointMap;
     rig.character = resolveCharacter(source);
-    rig.map = autoJointMap(rig.character.skeleton, source);
+    rig.map = jointMap.empty() ? autoJointMap(rig.character.skeleton, source)
+                               : readJointMap(jointMap, rig.character.skeleton);
     return rig;
 }
 
@@ -44,6 +47,10 @@ MotionTake makeTake(std::string label, std::optional<FeatureClip> features, Join
 }
 
 MotionTake loadTakeFile(const std::string& path, const CharacterRig& rig) {
+    if (isMotionFilePath(path)) {
+        const std::string label = std::filesystem::path(path).filename().string();
+        return makeTake(label, std::nullopt, readMotionFileJoints(path).joints, rig);
+    }
     const NpyArray array = readNpy(path, size_t(256) << 20);
     const std::string label = std::filesystem::path(path).filename().string();
     if (array.shape.size() == 2) {

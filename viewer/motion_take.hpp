@@ -14,13 +14,15 @@
 namespace come::viewer {
 
 struct CharacterRig {
-    std::string source;  // file path or "builtin:mannequin"
+    std::string source;    // file path or "builtin:mannequin"
+    std::string jointMap;  // the JSON map it was loaded with ("": the automatic map)
     Character character;
     JointMap map;
 };
 
-// "builtin:mannequin" or a GLB/glTF/FBX file (auto joint map); throws naming the file.
-CharacterRig loadCharacterRig(const std::string& source);
+// "builtin:mannequin" or a GLB/glTF/FBX file, mapped by `jointMap` (a JSON file) or
+// automatically; throws naming the file.
+CharacterRig loadCharacterRig(const std::string& source, const std::string& jointMap = {});
 
 struct MotionTake {
     std::string label;
@@ -39,7 +41,8 @@ MotionTake makeTake(std::string label, std::optional<FeatureClip> features, Join
                     const CharacterRig& rig);
 void retargetTake(MotionTake& take, const CharacterRig& rig);
 
-// Reads a .npy of shape (T, 263) or (T, 22, 3); errors name the file.
+// Reads a .npy of shape (T, 263) or (T, 22, 3), or an exported motion file (BVH, or a glTF /
+// GLB / FBX animation; readMotionFileJoints); errors name the file.
 MotionTake loadTakeFile(const std::string& path, const CharacterRig& rig);
 
 }  // namespace come::viewer

@@ -24,8 +24,11 @@ int parseInt(const std::string& option, const std::string& text, int lo, int hi)
 }  // namespace
 
 const char* viewerUsage() {
-    return "usage: come-viewer [--clip FILE.npy] [--data DIR [--split NAME]] [--model DIR | --no-model]\n"
-           "                   [--character FILE|builtin:mannequin] [--size WxH]\n"
+    return "usage: come-viewer [--clip FILE] [--data DIR [--split NAME]] [--model DIR | "
+           "--no-model]\n"
+           "                   [--character FILE|builtin:mannequin [--joint-map MAP.json]]\n"
+           "                   [--size WxH]\n"
+           "       (--clip: HumanML3D .npy, or an exported .bvh / .glb / .gltf / .fbx to preview)\n"
            "       come-viewer --headless (--clip FILE.npy | --prompt TEXT --model DIR)\n"
            "                   [--frame N] --screenshot OUT.png\n"
            "       come-viewer --headless --script FILE.json [--clip ...] [--model DIR]\n"
@@ -58,6 +61,8 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
             noModel = true;
         else if (a == "--character")
             o.app.character = value();
+        else if (a == "--joint-map")
+            o.app.jointMap = value();
         else if (a == "--prompt")
             o.prompt = value();
         else if (a == "--frame")

@@ -1,4 +1,5 @@
-// The viewer's panels: prompt (with the trajectory tool), timeline, export and dataset browser.
+// The viewer's panels: prompt (with the trajectory tool), timeline, export, and a browser of the
+// dataset, the character (its joint map) and files to preview.
 // Each widget calls an App action, the same one the headless scripts call.
 #include <algorithm>
 #include <cinttypes>
@@ -44,7 +45,7 @@ void App::drawPanels(int width, int height) {
     promptPanel(width, height);
     timelinePanel(width, height);
     exportPanel(width, height);
-    datasetPanel(width, height);
+    browsePanel(width, height);
 }
 
 void App::promptPanel(int, int height) {
@@ -215,9 +216,32 @@ void App::exportPanel(int width, int) {
     ImGui::End();
 }
 
-void App::datasetPanel(int width, int height) {
+void App::browsePanel(int width, int height) {
     place(float(width - 340), 190, 330, float(std::max(120, height - 320)));
-    ImGui::Begin("Dataset", nullptr, kPanelFlags);
+    ImGui::Begin("Browse", nullptr, kPanelFlags);
+    const auto flags = [this](const char* tab) {
+        return selectTab_ == tab ? ImGuiTabItemFlags_SetSelected : ImGuiTabItemFlags_None;
+    };
+    if (ImGui::BeginTabBar("browse")) {
+        if (ImGui::BeginTabItem("Dataset", nullptr, flags("dataset"))) {
+            datasetTab();
+            ImGui::EndTabItem();
+        }
+        if (ImGui::BeginTabItem("Character", nullptr, flags("character"))) {
+            characterTab();
+            ImGui::EndTabItem();
+        }
+        if (ImGui::BeginTabItem("Open clip", nullptr, flags("clip"))) {
+            clipTab();
+            ImGui::EndTabItem();
+        }
+        ImGui::EndTabBar();
+    }
+    selectTab_.clear();
+    ImGui::End();
+}
+
+void App::datasetTab() {
     ImGui::InputText("folder", &datasetDir_);
     ImGui::InputText("split", &datasetSplit_);
     if (ImGui::Button("Open")) {
@@ -227,24 +251,91 @@ void App::datasetPanel(int width, int height) {
             status_ = e.what();
         }
     }
-    if (dataset_) {
-        ImGui::Text("%zu clips", dataset_->items.size());
-        ImGui::BeginChild("clips");
-        for (size_t i = 0; i < dataset_->items.size(); ++i) {
-            const auto& item = dataset_->items[i];
-            std::string line =
-                item.name + "  " + (item.texts.empty() ? "" : item.texts.front().caption);
-            if (ImGui::Selectable(line.c_str(), datasetSelected_ == int(i))) {
-                try {
-                    playDatasetItem(i);
-                } catch (const std::exception& e) {
-                    status_ = e.what();
-                }
+    if (!dataset_) return;
+    ImGui::Text("%zu clips", dataset_->items.size());
+    ImGui::BeginChild("clips");
+    for (size_t i = 0; i < dataset_->items.size(); ++i) {
+        const auto& item = dataset_->items[i];
+        std::string line =
+            item.name + "  " + (item.texts.empty() ? "" : item.texts.front().caption);
+        if (ImGui::Selectable(line.c_str(), datasetSelected_ == int(i))) {
+            try {
+                playDatasetItem(i);
+            } catch (const std::exception& e) {
+                status_ = e.what();
             }
         }
-        ImGui::EndChild();
     }
-    ImGui::End();
+    ImGui::EndChild();
+}
+
+// The user's character: a file, the bone that plays each joint (proposed automatically, any of
+// them changed from the character's bones), and the map saved for `--joint-map` and export.
+void App::characterTab() {
+    ImGui::InputText("file", &characterPath_);
+    ImGui::InputText("joint map", &jointMapPath_);
+    if (ImGui::Button("Load character")) {
+        try {
+            loadCharacter(characterPath_, jointMapPath_);
+            characterMessage_.clear();
+        } catch (const std::exception& e) {
+            characterMessage_ = e.what();
+        }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Mannequin")) {
+        characterPath_ = "builtin:mannequin";
+        jointMapPath_.clear();
+        loadCharacter(characterPath_);
+        characterMessage_.clear();
+    }
+    reasonText(characterMessage_);
+    ImGui::InputText("save as", &saveMapPath_);
+    if (ImGui::Button("Save joint map")) {
+        try {
+            saveJointMap(saveMapPath_);
+            characterMessage_ = "saved " + saveMapPath_;
+        } catch (const std::exception& e) {
+            characterMessage_ = e.what();
+        }
+    }
+    const Skeleton& skeleton = rig_.character.skeleton;
+    ImGui::BeginChild("map");
+    for (int j = 0; j < kNumJoints; ++j) {
+        const int b = rig_.map.bone[j];
+        const std::string joint(jointName(j));
+        const char* shown = b >= 0 ? skeleton.bones[size_t(b)].name.c_str() : "(none)";
+        ImGui::SetNextItemWidth(190);
+        if (ImGui::BeginCombo(joint.c_str(), shown)) {
+            for (int choice = -1; choice < int(skeleton.bones.size()); ++choice) {
+                const char* name =
+                    choice < 0 ? "(none)" : skeleton.bones[size_t(choice)].name.c_str();
+                if (ImGui::Selectable(name, choice == b) && choice != b) {
+                    try {
+                        setJointBone(joint, choice < 0 ? std::string() : std::string(name));
+                        characterMessage_.clear();
+                    } catch (const std::exception& e) {
+                        characterMessage_ = e.what();  // the map is left as it was
+                    }
+                }
+            }
+            ImGui::EndCombo();
+        }
+    }
+    ImGui::EndChild();
+}
+
+// An exported file (or any HumanML3D .npy) played on the current character, to check it.
+void App::clipTab() {
+    ImGui::TextWrapped("A .npy clip, or an exported .bvh / .glb / .gltf / .fbx to preview");
+    ImGui::InputText("path", &clipPath_);
+    if (ImGui::Button("Open clip")) {
+        try {
+            loadClip(clipPath_);
+        } catch (const std::exception& e) {
+            status_ = e.what();
+        }
+    }
 }
 
 }  // namespace come::viewer

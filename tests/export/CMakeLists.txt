@@ -7,7 +7,8 @@ come_add_test(NAME test_export_unit LABEL unit
 come_add_test(NAME test_export_assimp LABEL unit SOURCES assimp_test.cpp LIBS come_skeleton assimp::assimp)
 # On the HumanML3D reference clip and on real Bandai takes of other contents (tests/bvh).
 come_add_test(NAME test_export_data LABEL data
-    SOURCES retarget_test.cpp export_files_test.cpp foot_lock_test.cpp test_rigs.cpp
+    SOURCES retarget_test.cpp export_files_test.cpp foot_lock_test.cpp motion_file_test.cpp
+        test_rigs.cpp
         ../bvh/bandai_files.cpp
     LIBS come_skeleton)
 target_compile_definitions(test_export_data PRIVATE

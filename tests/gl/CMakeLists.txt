@@ -4,7 +4,7 @@ if(NOT TARGET come_viewer)
 endif()
 come_add_test(NAME test_viewer LABEL gl
     SOURCES viewer_test.cpp ${PROJECT_SOURCE_DIR}/viewer/camera.cpp
-    LIBS come_skeleton
+    LIBS come_skeleton nlohmann_json::nlohmann_json
     # Mesa leaks 112 bytes in its DRI driver and unloads it before LeakSanitizer runs, so the
     # report names no module that a suppression could match: leak checks are off for the
     # viewer under ASan.

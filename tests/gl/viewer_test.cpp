@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -16,6 +17,7 @@
 #include "camera.hpp"
 #include "come/skeleton/character_gltf.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/glb_export.hpp"
 #include "come/skeleton/npy.hpp"
 #include "support/independent_checker.hpp"
 #include "support/shared_dir.hpp"
@@ -276,4 +278,110 @@ TEST_F(ViewerTest, PromptScreenshotShowsTheClipTheModelGenerates) {
     EXPECT_LT(sameFrame, 0.005);
     EXPECT_GT(otherFrame, 0.01);
     EXPECT_GT(otherFrame, 5 * sameFrame);
+}
+
+// The user's character in the viewer: a GLB whose bones no naming rule knows is mapped by its
+// shape, the map saved, a joint changed and saved again, an impossible change refused naming the
+// bone, the saved map given back with --joint-map; an exported GLB and BVH open for preview.
+TEST_F(ViewerTest, CharacterMapIsEditedAndSavedAndExportedFilesPreview) {
+    COME_REQUIRE_SHARED(clip, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const fs::path dir = come::test::scratchDir("viewer_character");
+    come::Character figure = come::loadCharacterGltf(
+        (come::test::sourceDir() / "assets/characters/mannequin.glb").string());
+    std::vector<std::string> original;
+    for (size_t i = 0; i < figure.skeleton.bones.size(); ++i) {
+        original.push_back(figure.skeleton.bones[i].name);
+        figure.skeleton.bones[i].name = "Bone." + std::to_string(100 + i);
+    }
+    come::writeGlb(dir / "figure.glb", figure, nullptr);
+    const int frames = come::readFeatureClip(clip).frames;
+
+    const std::string script =
+        "[{\"action\": \"load_clip\", \"path\": " + q(clip) +
+        "},"
+        " {\"action\": \"export\", \"path\": " +
+        q(dir / "out.glb") +
+        "},"
+        " {\"action\": \"export\", \"path\": " +
+        q(dir / "out.bvh") +
+        "},"
+        " {\"action\": \"load_character\", \"path\": " +
+        q(dir / "figure.glb") +
+        "},"
+        " {\"action\": \"save_joint_map\", \"path\": " +
+        q(dir / "proposed.json") +
+        "},"
+        " {\"action\": \"set_joint_bone\", \"joint\": \"spine2\", \"bone\": null},"
+        " {\"action\": \"save_joint_map\", \"path\": " +
+        q(dir / "edited.json") +
+        "},"
+        " {\"action\": \"load_clip\", \"path\": " +
+        q(dir / "out.glb") +
+        "},"
+        " {\"action\": \"export\", \"path\": " +
+        q(dir / "from_glb.bvh") +
+        "},"
+        " {\"action\": \"load_clip\", \"path\": " +
+        q(dir / "out.bvh") +
+        "},"
+        " {\"action\": \"export\", \"path\": " +
+        q(dir / "from_bvh.bvh") +
+        "},"
+        " {\"action\": \"browse_tab\", \"tab\": \"character\"},"
+        " {\"action\": \"screenshot\", \"path\": " +
+        q(dir / "character.png") + "}]";
+    writeText(dir / "session.json", script);
+    std::string out;
+    ASSERT_EQ(runViewer("--headless --no-model --script " + q(dir / "session.json"), out), 0)
+        << out;
+
+    // Proposed by shape: each joint on the renamed copy of the bone the names gave.
+    const auto proposed = nlohmann::json::parse(std::ifstream(dir / "proposed.json"));
+    ASSERT_EQ(proposed.size(), 22u) << proposed.dump();
+    for (const auto& [joint, bone] : proposed.items()) {
+        if (bone.is_null()) continue;
+        const std::string name = bone.get<std::string>();
+        const size_t index = std::stoul(name.substr(5)) - 100;
+        ASSERT_LT(index, original.size()) << name;
+        std::string lower = original[index];
+        for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+        EXPECT_EQ(lower, joint) << joint << " -> " << name << " (" << original[index] << ")";
+    }
+    auto edited = nlohmann::json::parse(std::ifstream(dir / "edited.json"));
+    EXPECT_TRUE(edited["spine2"].is_null());
+    edited["spine2"] = proposed["spine2"];
+    EXPECT_EQ(edited, proposed);
+
+    // The previews retargeted and exported again: the clip's length, 20 fps.
+    for (const char* name : {"from_glb.bvh", "from_bvh.bvh"}) {
+        std::ifstream bvh(dir / name);
+        std::string text((std::istreambuf_iterator<char>(bvh)), {});
+        const auto at = text.find("Frames: ");
+        ASSERT_NE(at, std::string::npos) << name;
+        EXPECT_NEAR(std::stoi(text.substr(at + 8)), frames, 1) << name;
+    }
+    const Png shot = readPng(dir / "character.png");
+    EXPECT_EQ(shot.width, kWidth);
+
+    // The saved map given back on the command line is the map in use.
+    writeText(dir / "again.json",
+              "[{\"action\": \"save_joint_map\", \"path\": " + q(dir / "again_map.json") + "}]");
+    ASSERT_EQ(
+        runViewer("--headless --no-model --character " + q(dir / "figure.glb") + " --joint-map " +
+                      q(dir / "edited.json") + " --script " + q(dir / "again.json"),
+                  out),
+        0)
+        << out;
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "again_map.json")),
+              nlohmann::json::parse(std::ifstream(dir / "edited.json")));
+
+    // A bone used twice: refused, naming it; the session stops with the action's number.
+    writeText(dir / "bad.json",
+              "[{\"action\": \"load_character\", \"path\": " + q(dir / "figure.glb") +
+                  "}, {\"action\": \"set_joint_bone\", \"joint\": \"l_wrist\", "
+                  "\"bone\": \"" +
+                  proposed["r_wrist"].get<std::string>() + "\"}]");
+    EXPECT_NE(runViewer("--headless --no-model --script " + q(dir / "bad.json"), out), 0);
+    EXPECT_NE(out.find("action 1"), std::string::npos) << out;
+    EXPECT_NE(out.find(proposed["r_wrist"].get<std::string>()), std::string::npos) << out;
 }

@@ -1,0 +1,26 @@
+#pragma once
+// A motion file written by an exporter (this project's or another tool's) read back as HumanML3D
+// joints, to preview it: a BVH of any rig, or the first animation of a glTF/GLB, FBX or COLLADA
+// file. The skeleton is mapped as a character's is (automatically, or by a joint map JSON).
+#include <string>
+
+#include "come/skeleton/humanml3d.hpp"
+
+namespace come {
+
+// .bvh, .glb, .gltf, .fbx or .dae (case-insensitive).
+bool isMotionFilePath(const std::string& path);
+
+struct MotionFileJoints {
+    JointClip joints;         // 20 fps, HumanML3D order, legs scaled to HumanML3D's length
+    float sourceFps = 0.0f;   // a BVH's frame rate; 20 for keyed formats (sampled at 20 fps)
+    int sourceFrames = 0;     // frames read (as sampled)
+    float metresPerUnit = 1;  // the scale applied to the file's units
+};
+
+// Throws std::runtime_error naming the file: unreadable, no animation, a rig that cannot be
+// mapped, or longer than an hour.
+MotionFileJoints readMotionFileJoints(const std::string& path,
+                                      const std::string& jointMapPath = {});
+
+}  // namespace come

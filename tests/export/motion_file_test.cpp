@@ -1,0 +1,163 @@
+// Exported files read back as joints (readMotionFileJoints, what the viewer previews): BVH and GLB
+// written by our exporter onto the SMPL skeleton, the mannequin, a Mixamo-named rig and the Bandai
+// rig (centimetres) give back the clip they were made from; files without motion, of other types
+// or with rigs that cannot be mapped are refused naming the file.
+#include "come/skeleton/motion_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/bvh.hpp"
+#include "come/skeleton/export_clip.hpp"
+#include "come/skeleton/features.hpp"
+#include "come/skeleton/mannequin.hpp"
+#include "come/skeleton/npy.hpp"
+#include "come/skeleton/target_skeleton.hpp"
+#include "support/shared_dir.hpp"
+#include "test_rigs.hpp"
+
+namespace come {
+namespace {
+
+namespace fs = std::filesystem;
+
+float legLength(const JointClip& clip) {
+    double sum = 0.0;
+    for (int f = 0; f < clip.frames; ++f)
+        sum += 0.5 * (glm::distance(clip.at(f, kLeftHip), clip.at(f, kLeftKnee)) +
+                      glm::distance(clip.at(f, kLeftKnee), clip.at(f, kLeftAnkle)) +
+                      glm::distance(clip.at(f, kRightHip), clip.at(f, kRightKnee)) +
+                      glm::distance(clip.at(f, kRightKnee), clip.at(f, kRightAnkle)));
+    return static_cast<float>(sum / clip.frames);
+}
+
+// Mean joint distance (metres) between two clips, the second brought to the first's size and
+// its frame-0 pelvis onto the first's over the ground.
+double meanDistance(const JointClip& a, const JointClip& b) {
+    const float scale = legLength(a) / legLength(b);
+    glm::vec3 shift = a.at(0, kPelvis) - b.at(0, kPelvis) * scale;
+    shift.y = 0.0f;
+    double sum = 0.0;
+    for (int f = 0; f < a.frames; ++f)
+        for (int j = 0; j < kNumJoints; ++j)
+            sum += glm::distance(a.at(f, j), b.at(f, j) * scale + shift);
+    return sum / (a.frames * kNumJoints);
+}
+
+// Mean cosine between the clips' limb, spine and neck bones (parent joint to joint); the hips,
+// collars and feet hang off their parents at offsets each rig's own proportions fix.
+double meanLimbCosine(const JointClip& a, const JointClip& b) {
+    double sum = 0.0;
+    int n = 0;
+    for (int f = 0; f < a.frames; ++f)
+        for (int j = 1; j < kNumJoints; ++j) {
+            if (j == kLeftHip || j == kRightHip || j == kLeftCollar || j == kRightCollar ||
+                j == kNeck || j == kLeftFoot || j == kRightFoot)
+                continue;
+            const int p = kJointParents[j];
+            const glm::vec3 u = a.at(f, j) - a.at(f, p), v = b.at(f, j) - b.at(f, p);
+            if (glm::length(u) < 1e-4f || glm::length(v) < 1e-4f) continue;  // an unmapped joint
+            sum += glm::dot(glm::normalize(u), glm::normalize(v));
+            ++n;
+        }
+    return sum / n;
+}
+
+Character skeletonOnly(const char* name, Skeleton skeleton) {
+    Character c;
+    c.name = name;
+    c.skeleton = std::move(skeleton);
+    return c;
+}
+
+TEST(MotionFile, ExportedFilesReadBackAsTheirClip) {
+    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const FeatureClip features = readFeatureClip(path);
+    const JointClip clip = jointsFromFeatures(features);
+    const fs::path dir = test::scratchDir("motion_file");
+    struct Case {
+        std::string file;
+        Character character;
+        float fps;
+        bool humanml3dProportions;  // joints where HumanML3D's are: positions compared too
+    };
+    const Case cases[] = {
+        {"smpl.bvh", resolveCharacter("builtin:smpl"), 20.0f, true},
+        {"mannequin.glb", makeMannequin(), 30.0f, true},
+        {"mixamo.bvh", skeletonOnly("mixamo", test::mixamoNamedSkeleton()), 60.0f, true},
+        {"bandai.bvh", resolveCharacter("builtin:bandai"), 30.0f, false},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.file);
+        ExportRequest request;
+        request.fps = c.fps;
+        const Skeleton& skeleton = c.character.skeleton;
+        const RetargetResult r =
+            retargetForExport(skeleton, autoJointMap(skeleton, c.file), clip, &features, request);
+        const std::string file = (dir / c.file).string();
+        writeExportedAnimation(file, c.character, r.animation);
+        const MotionFileJoints back = readMotionFileJoints(file);
+        if (c.file.find(".bvh") != std::string::npos) {  // glTF keys are sampled at 20 fps
+            EXPECT_NEAR(back.sourceFps, c.fps, 1e-3);
+            EXPECT_EQ(back.sourceFrames, r.animation.frames);
+        }
+        // Resampled to 20 fps within the file's duration: the clip's frames, or one fewer.
+        EXPECT_LE(back.joints.frames, clip.frames);
+        EXPECT_GE(back.joints.frames, clip.frames - 1);
+        JointClip head(back.joints.frames);
+        std::copy(clip.positions.begin(), clip.positions.begin() + head.positions.size(),
+                  head.positions.begin());
+        const double error = meanDistance(head, back.joints);
+        const double cosine = meanLimbCosine(head, back.joints);
+        std::printf(
+            "[motion file] %-14s %d frames at %g fps -> %d, %.4f m per unit, mean joint "
+            "error %.1f mm, limb cosine %.4f\n",
+            c.file.c_str(), back.sourceFrames, back.sourceFps, back.joints.frames,
+            back.metresPerUnit, error * 1000, cosine);
+        EXPECT_GT(cosine, 0.97);
+        if (c.humanml3dProportions) {
+            EXPECT_LT(error, 0.03);
+        }
+        // Legs as long as HumanML3D's target skeleton's, whatever the file's units.
+        const auto& target = humanml3dTargetOffsets();
+        const float targetLegs =
+            0.5f * (glm::length(target[kLeftKnee]) + glm::length(target[kLeftAnkle]) +
+                    glm::length(target[kRightKnee]) + glm::length(target[kRightAnkle]));
+        EXPECT_NEAR(legLength(back.joints), targetLegs, 0.03f * targetLegs);
+    }
+}
+
+TEST(MotionFile, FilesWithoutUsableMotionAreRefusedNamingThem) {
+    const fs::path dir = test::scratchDir("motion_file_errors");
+    const auto expectError = [](const std::string& file, const std::string& part) {
+        try {
+            readMotionFileJoints(file);
+            ADD_FAILURE() << file << " was read";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+        }
+    };
+    expectError((test::sourceDir() / "assets/characters/mannequin.glb").string(), "animation");
+    const std::string text = (dir / "notes.txt").string();
+    writeFileAtomically(text, "not motion\n");
+    expectError(text, "not a motion file");
+    EXPECT_FALSE(isMotionFilePath(text));
+    EXPECT_TRUE(isMotionFilePath("a/B.BVH") && isMotionFilePath("c.glb") &&
+                isMotionFilePath("d.Fbx"));
+    // A three-bone chain is no humanoid.
+    const std::string chain = (dir / "chain.bvh").string();
+    writeFileAtomically(chain,
+                        "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition "
+                        "Zposition\n JOINT b\n {\n  OFFSET 0 1 0\n  CHANNELS 3 Zrotation "
+                        "Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
+                        "MOTION\nFrames: 2\nFrame Time: 0.05\n0 0 0 0 0 0\n0 0 0 0 0 0\n");
+    expectError(chain, "chain.bvh");
+}
+
+}  // namespace
+}  // namespace come
