@@ -172,6 +172,24 @@ def test_retargeted_bones_point_where_the_clip_joints_do(come, model):
     assert travelled > 0.5 and abs(moved - travelled) < 0.15 * travelled
 
 
+def test_in_place_moves_the_ground_motion_to_the_root_track(come, model):
+    (clip,) = quick(model, seconds=4.0, steps=5, seed=3)
+    names, parents, rest = rig.engine_skeleton(model.joint_parents())
+    with come.Character.create(names, parents, rest) as character:
+        moving = clip.retarget(character, fps=20)
+        still = clip.retarget(character, fps=20, in_place=True)
+    moving_root = [frame[0] for frame in moving.translations()]
+    assert moving_root == moving.root_translation()  # the root bone's own translation
+    # Other bones keep their rest offsets.
+    assert all(math.dist(frame[5], rest[5][0]) < 1e-5 for frame in moving.translations())
+    still_root = [frame[0] for frame in still.translations()]
+    track = still.root_translation()
+    for bone, moved, ground in zip(still_root, moving_root, track):
+        assert math.dist((bone[0] + ground[0], bone[1], bone[2] + ground[2]), moved) < 1e-4
+        assert ground[1] == 0.0
+    assert math.hypot(track[-1][0] - track[0][0], track[-1][2] - track[0][2]) > 0.5
+
+
 def test_export_writes_complete_files_or_none(come, model, tmp_path):
     (clip,) = quick(model)
     glb, bvh = tmp_path / "clip.glb", tmp_path / "clip.bvh"
