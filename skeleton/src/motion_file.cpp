@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "come/skeleton/animation.hpp"
+#include "come/skeleton/bandai_import.hpp"
 #include "come/skeleton/bvh.hpp"
 #include "come/skeleton/character.hpp"
 #include "come/skeleton/character_assimp.hpp"
@@ -21,7 +21,7 @@
 namespace come {
 namespace {
 
-constexpr int kMaxPreviewFrames = 3600 * 20;  // an hour at 20 fps (about 19 MB of joints)
+constexpr double kMaxPreviewSeconds = 3600.0;  // an hour: 72,000 frames, about 19 MB of joints
 
 std::string lowerExtension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
@@ -48,6 +48,8 @@ SampledSkeleton sampleBvh(const std::string& path) {
         out.skeleton.bones.push_back(std::move(bone));
     }
     if (!(clip.frameTime > 0.0)) throw std::runtime_error(path + ": frame time is not positive");
+    if ((clip.frames - 1) * clip.frameTime > kMaxPreviewSeconds)  // before any FK
+        throw std::runtime_error(path + ": longer than an hour; previews are limited to that");
     out.fps = static_cast<float>(1.0 / clip.frameTime);
     for (int f = 0; f < clip.frames; ++f) out.positions.push_back(bvhGlobalPositions(clip, f));
     return out;
@@ -102,34 +104,23 @@ MotionFileJoints readMotionFileJoints(const std::string& path, const std::string
     }
     const int sourceFrames = static_cast<int>(sampled.positions.size());
     if (sourceFrames < 1) throw std::runtime_error(path + ": the animation has no frames");
+    if ((sourceFrames - 1) / static_cast<double>(sampled.fps) > kMaxPreviewSeconds)
+        throw std::runtime_error(path + ": longer than an hour; previews are limited to that");
     const JointMap map = jointMapPath.empty() ? autoJointMap(sampled.skeleton, path)
                                               : readJointMap(jointMapPath, sampled.skeleton);
     MotionFileJoints out;
     out.sourceFps = sampled.fps;
     out.sourceFrames = sourceFrames;
     out.metresPerUnit = metresPerUnit(sampled.skeleton, map, path);
-    // Frames at t = i / 20 within the source's duration, positions interpolated linearly.
-    const double duration = (sourceFrames - 1) / static_cast<double>(sampled.fps);
-    const int frames = static_cast<int>(std::floor(duration * kFps + 1e-6)) + 1;
-    if (frames > kMaxPreviewFrames)
-        throw std::runtime_error(path + ": " + std::to_string(frames) +
-                                 " frames at 20 fps; previews are limited to an hour");
-    out.joints = JointClip(frames);
-    for (int f = 0; f < frames; ++f) {
-        const double s = std::min<double>(f * sampled.fps / kFps, sourceFrames - 1);
-        const int a = static_cast<int>(std::floor(s));
-        const int b = std::min(a + 1, sourceFrames - 1);
-        const float u = static_cast<float>(s - a);
+    // The mapped bones at the file's rate, then resampled to 20 fps as imports are.
+    JointClip atSourceRate(sourceFrames);
+    for (int f = 0; f < sourceFrames; ++f)
         for (int j = 0; j < kNumJoints; ++j) {
-            const int bone = map.bone[j];
-            if (bone < 0) {  // an unmapped optional joint sits on its HumanML3D parent
-                out.joints.at(f, j) = out.joints.at(f, kJointParents[j]);
-                continue;
-            }
-            const glm::vec3 p = glm::mix(sampled.positions[a][bone], sampled.positions[b][bone], u);
-            out.joints.at(f, j) = p * out.metresPerUnit;
+            const int bone = map.bone[j];  // an unmapped optional joint sits on its parent
+            atSourceRate.at(f, j) = bone >= 0 ? sampled.positions[f][bone] * out.metresPerUnit
+                                              : atSourceRate.at(f, kJointParents[j]);
         }
-    }
+    out.joints = resampleJoints(atSourceRate, sampled.fps, kFps);
     return out;
 }
 
