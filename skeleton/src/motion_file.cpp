@@ -16,6 +16,7 @@
 #include "come/skeleton/character_assimp.hpp"
 #include "come/skeleton/character_gltf.hpp"
 #include "come/skeleton/joint_map.hpp"
+#include "come/skeleton/retarget.hpp"
 #include "come/skeleton/target_skeleton.hpp"
 
 namespace come {
@@ -66,12 +67,7 @@ SampledSkeleton sampleAnimated(const Skeleton& skeleton, const Animation& animat
 
 // Metres per file unit: the rest pose's legs (hip to ankle) as long as HumanML3D's.
 float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::string& path) {
-    const auto rest = skeleton.restGlobals();
-    auto at = [&](int joint) { return glm::vec3(rest[map.bone[joint]][3]); };
-    const float legs = 0.5f * (glm::distance(at(kLeftHip), at(kLeftKnee)) +
-                               glm::distance(at(kLeftKnee), at(kLeftAnkle)) +
-                               glm::distance(at(kRightHip), at(kRightKnee)) +
-                               glm::distance(at(kRightKnee), at(kRightAnkle)));
+    const float legs = restLegLength(skeleton, map);
     const auto& target = humanml3dTargetOffsets();
     const float reference =
         0.5f * (glm::length(target[kLeftKnee]) + glm::length(target[kLeftAnkle]) +

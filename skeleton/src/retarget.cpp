@@ -72,20 +72,28 @@ glm::quat rotationBetween(const glm::vec3& a, const glm::vec3& b) {
     return glm::normalize(glm::quat(1.0f + d, c.x, c.y, c.z));
 }
 
-float legLengthScale(const Skeleton& skeleton, const JointMap& map, const JointClip& joints) {
+float restLegLength(const Skeleton& skeleton, const JointMap& map) {
     const auto g = skeleton.restGlobals();
     auto pos = [&](int joint) { return glm::vec3(g[map.bone[joint]][3]); };
-    const float character = 0.5f * (glm::distance(pos(kLeftHip), pos(kLeftKnee)) +
-                                    glm::distance(pos(kLeftKnee), pos(kLeftAnkle)) +
-                                    glm::distance(pos(kRightHip), pos(kRightKnee)) +
-                                    glm::distance(pos(kRightKnee), pos(kRightAnkle)));
-    double clip = 0.0;
+    return 0.5f * (glm::distance(pos(kLeftHip), pos(kLeftKnee)) +
+                   glm::distance(pos(kLeftKnee), pos(kLeftAnkle)) +
+                   glm::distance(pos(kRightHip), pos(kRightKnee)) +
+                   glm::distance(pos(kRightKnee), pos(kRightAnkle)));
+}
+
+double meanLegLength(const JointClip& joints) {
+    double sum = 0.0;
     for (int f = 0; f < joints.frames; ++f)
-        clip += 0.5 * (glm::distance(joints.at(f, kLeftHip), joints.at(f, kLeftKnee)) +
-                       glm::distance(joints.at(f, kLeftKnee), joints.at(f, kLeftAnkle)) +
-                       glm::distance(joints.at(f, kRightHip), joints.at(f, kRightKnee)) +
-                       glm::distance(joints.at(f, kRightKnee), joints.at(f, kRightAnkle)));
-    clip /= std::max(1, joints.frames);
+        sum += 0.5 * (glm::distance(joints.at(f, kLeftHip), joints.at(f, kLeftKnee)) +
+                      glm::distance(joints.at(f, kLeftKnee), joints.at(f, kLeftAnkle)) +
+                      glm::distance(joints.at(f, kRightHip), joints.at(f, kRightKnee)) +
+                      glm::distance(joints.at(f, kRightKnee), joints.at(f, kRightAnkle)));
+    return sum / std::max(1, joints.frames);
+}
+
+float legLengthScale(const Skeleton& skeleton, const JointMap& map, const JointClip& joints) {
+    const float character = restLegLength(skeleton, map);
+    const double clip = meanLegLength(joints);
     if (!(character > 1e-9f) || !(clip > 1e-6) || !std::isfinite(character))
         throw std::runtime_error("retarget: degenerate leg length (character " +
                                  std::to_string(character) + ", clip " + std::to_string(clip) +

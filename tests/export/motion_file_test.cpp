@@ -16,6 +16,7 @@
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/mannequin.hpp"
 #include "come/skeleton/npy.hpp"
+#include "come/skeleton/retarget.hpp"
 #include "come/skeleton/target_skeleton.hpp"
 #include "support/shared_dir.hpp"
 #include "test_rigs.hpp"
@@ -26,13 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 float legLength(const JointClip& clip) {
-    double sum = 0.0;
-    for (int f = 0; f < clip.frames; ++f)
-        sum += 0.5 * (glm::distance(clip.at(f, kLeftHip), clip.at(f, kLeftKnee)) +
-                      glm::distance(clip.at(f, kLeftKnee), clip.at(f, kLeftAnkle)) +
-                      glm::distance(clip.at(f, kRightHip), clip.at(f, kRightKnee)) +
-                      glm::distance(clip.at(f, kRightKnee), clip.at(f, kRightAnkle)));
-    return static_cast<float>(sum / clip.frames);
+    return static_cast<float>(meanLegLength(clip));
 }
 
 // Mean joint distance (metres) between two clips, the second brought to the first's size and

@@ -57,8 +57,11 @@ struct RetargetResult {
 };
 
 // Leg length (hip -> knee -> ankle, both sides averaged) of the character's rest pose over the
-// clip's (first frame); throws when either is degenerate.
+// clip's (the mean over its frames); throws when either is degenerate.
 float legLengthScale(const Skeleton& skeleton, const JointMap& map, const JointClip& joints);
+// Hip to ankle, the mean of both legs: of the mapped bones at rest, and of a clip's frames.
+float restLegLength(const Skeleton& skeleton, const JointMap& map);
+double meanLegLength(const JointClip& joints);
 
 // Throws std::runtime_error for an invalid map, an empty or non-finite clip, or mismatched
 // rotation counts.
