@@ -10,6 +10,7 @@
 #include "come/skeleton/glb_export.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
+#include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/resample.hpp"
 
@@ -110,6 +111,10 @@ ExportSummary exportMotion(const JointClip& joints, const FeatureClip* features,
 }
 
 ExportSummary exportClip(const ExportRequest& request) {
+    if (isMotionFilePath(request.input)) {  // a BVH, GLB, ... retargeted onto another character
+        const MotionFileClip clip = readMotionFileClip(request.input);
+        return exportMotion(clip.joints, &clip.features, request);
+    }
     const NpyArray array = readNpy(request.input, size_t(512) << 20);
     if (array.shape.size() == 2) {
         const FeatureClip features = featureClipFromNpy(array, request.input);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "come/skeleton/animation.hpp"
@@ -15,6 +16,7 @@
 #include "come/skeleton/character.hpp"
 #include "come/skeleton/character_assimp.hpp"
 #include "come/skeleton/character_gltf.hpp"
+#include "come/skeleton/features.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/retarget.hpp"
 #include "come/skeleton/target_skeleton.hpp"
@@ -53,6 +55,17 @@ SampledSkeleton sampleBvh(const std::string& path) {
         throw std::runtime_error(path + ": longer than an hour; previews are limited to that");
     out.fps = static_cast<float>(1.0 / clip.frameTime);
     for (int f = 0; f < clip.frames; ++f) out.positions.push_back(bvhGlobalPositions(clip, f));
+    // A BVH's zero pose is only as meaningful as its offsets: an exporter that keeps a rig's rest
+    // rotations in the channels (ours, for rigs whose bones are not axis-aligned) writes a zero
+    // pose that is no pose at all. The first frame is a real pose: the skeleton is mapped on it.
+    if (clip.frames > 0) {
+        const auto& first = out.positions.front();
+        for (size_t b = 0; b < out.skeleton.bones.size(); ++b) {
+            const int parent = out.skeleton.bones[b].parent;
+            out.skeleton.bones[b].translation =
+                parent < 0 ? first[b] : first[b] - first[static_cast<size_t>(parent)];
+        }
+    }
     return out;
 }
 
@@ -75,6 +88,40 @@ float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::st
     if (!(legs > 1e-6f) || !std::isfinite(legs))
         throw std::runtime_error(path + ": the rest pose's legs have no length");
     return reference / legs;
+}
+
+// Joints a map may leave out (isOptionalJoint) placed where HumanML3D's skeleton has them, so
+// that HumanML3D processing sees no zero-length bone: spine and neck joints between their mapped
+// neighbours, collars part way from the chest to the shoulders, the head above the neck, the toes
+// ahead of the ankles.
+void placeUnmappedJoints(const JointMap& map, JointClip& clip) {
+    const int chain[] = {kPelvis, kSpine1, kSpine2, kSpine3, kNeck, kHead};
+    const glm::vec3 up(0.0f, 1.0f, 0.0f);
+    for (int f = 0; f < clip.frames; ++f) {
+        auto at = [&](int j) -> glm::vec3& { return clip.at(f, j); };
+        for (int i = 1; i < 5; ++i) {
+            if (map.bone[chain[i]] >= 0) continue;
+            int below = i - 1, above = i + 1;
+            while (above < 6 && map.bone[chain[above]] < 0) ++above;
+            if (above == 6) continue;  // only the neck can be last here; the head is below
+            while (below > 0 && map.bone[chain[below]] < 0) --below;
+            const float u = float(i - below) / float(above - below);
+            at(chain[i]) = glm::mix(at(chain[below]), at(chain[above]), u);
+        }
+        if (map.bone[kHead] < 0) at(kHead) = at(kNeck) + 0.6f * (at(kNeck) - at(kSpine3));
+        if (map.bone[kLeftCollar] < 0)
+            at(kLeftCollar) = glm::mix(at(kSpine3), at(kLeftShoulder), 0.4f);
+        if (map.bone[kRightCollar] < 0)
+            at(kRightCollar) = glm::mix(at(kSpine3), at(kRightShoulder), 0.4f);
+        glm::vec3 forward = glm::cross(at(kLeftHip) - at(kRightHip), up);
+        forward.y = 0.0f;
+        if (glm::length(forward) < 1e-6f) forward = glm::vec3(0, 0, 1);
+        forward = glm::normalize(forward);
+        const float leg = glm::distance(at(kLeftHip), at(kLeftKnee));
+        for (const auto& [toe, ankle] :
+             {std::pair{kLeftFoot, kLeftAnkle}, {kRightFoot, kRightAnkle}})
+            if (map.bone[toe] < 0) at(toe) = at(ankle) + leg * (0.32f * forward - 0.15f * up);
+    }
 }
 
 }  // namespace
@@ -112,12 +159,23 @@ MotionFileJoints readMotionFileJoints(const std::string& path, const std::string
     JointClip atSourceRate(sourceFrames);
     for (int f = 0; f < sourceFrames; ++f)
         for (int j = 0; j < kNumJoints; ++j) {
-            const int bone = map.bone[j];  // an unmapped optional joint sits on its parent
-            atSourceRate.at(f, j) = bone >= 0 ? sampled.positions[f][bone] * out.metresPerUnit
-                                              : atSourceRate.at(f, kJointParents[j]);
+            const int bone = map.bone[j];  // unmapped joints are placed below
+            if (bone >= 0) atSourceRate.at(f, j) = sampled.positions[f][bone] * out.metresPerUnit;
         }
+    placeUnmappedJoints(map, atSourceRate);
     out.joints = resampleJoints(atSourceRate, sampled.fps, kFps);
     return out;
+}
+
+MotionFileClip readMotionFileClip(const std::string& path, const std::string& jointMapPath) {
+    const MotionFileJoints read = readMotionFileJoints(path, jointMapPath);
+    if (read.joints.frames < 2)
+        throw std::runtime_error(path + ": " + std::to_string(read.joints.frames) +
+                                 " frame at 20 fps; a clip needs at least 2");
+    MotionFileClip clip;
+    clip.features = featuresFromJoints(read.joints);
+    clip.joints = jointsFromFeatures(clip.features);
+    return clip;
 }
 
 }  // namespace come

@@ -69,6 +69,15 @@ Character skeletonOnly(const char* name, Skeleton skeleton) {
     return c;
 }
 
+// The Mixamo-named rig (bones along their local Y, so the BVH's zero pose is no pose) with every
+// bone renamed: mapped by its shape, on the file's first frame.
+Character anonymousRig() {
+    Character c = skeletonOnly("anonymous", test::mixamoNamedSkeleton());
+    for (size_t b = 0; b < c.skeleton.bones.size(); ++b)
+        c.skeleton.bones[b].name = "Bone." + std::to_string(b);
+    return c;
+}
+
 TEST(MotionFile, ExportedFilesReadBackAsTheirClip) {
     COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
     const FeatureClip features = readFeatureClip(path);
@@ -85,6 +94,7 @@ TEST(MotionFile, ExportedFilesReadBackAsTheirClip) {
         {"mannequin.glb", makeMannequin(), 30.0f, true},
         {"mixamo.bvh", skeletonOnly("mixamo", test::mixamoNamedSkeleton()), 60.0f, true},
         {"bandai.bvh", resolveCharacter("builtin:bandai"), 30.0f, false},
+        {"anonymous.bvh", anonymousRig(), 30.0f, true},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.file);
@@ -124,6 +134,37 @@ TEST(MotionFile, ExportedFilesReadBackAsTheirClip) {
                     glm::length(target[kRightKnee]) + glm::length(target[kRightAnkle]));
         EXPECT_NEAR(legLength(back.joints), targetLegs, 0.03f * targetLegs);
     }
+}
+
+// `come export --in take.bvh`: a motion file of one rig retargeted onto another character.
+TEST(MotionFile, ExportRetargetsAMotionFileOntoAnotherCharacter) {
+    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const FeatureClip features = readFeatureClip(path);
+    const JointClip clip = jointsFromFeatures(features);
+    const fs::path dir = test::scratchDir("motion_file_export");
+    const Character bandai = resolveCharacter("builtin:bandai");
+    ExportRequest request;
+    request.fps = 30.0f;
+    const RetargetResult r = retargetForExport(
+        bandai.skeleton, autoJointMap(bandai.skeleton, "bandai"), clip, &features, request);
+    writeExportedAnimation((dir / "take.bvh").string(), bandai, r.animation);
+
+    ExportRequest again;
+    again.input = (dir / "take.bvh").string();
+    again.output = (dir / "mannequin.glb").string();
+    again.fps = 20.0f;
+    const ExportSummary s = exportClip(again);
+    EXPECT_EQ(s.character, "builtin:mannequin");
+    const MotionFileJoints back = readMotionFileJoints(again.output);
+    // HumanML3D processing on the way in keeps all but the last frame and starts the clip at the
+    // origin facing +Z, as the reference clip does.
+    EXPECT_NEAR(back.joints.frames, clip.frames - 1, 1);
+    JointClip head(back.joints.frames);
+    std::copy(clip.positions.begin(), clip.positions.begin() + head.positions.size(),
+              head.positions.begin());
+    const double cosine = meanLimbCosine(head, back.joints);
+    std::printf("[motion file] bandai BVH -> mannequin GLB: limb cosine %.4f\n", cosine);
+    EXPECT_GT(cosine, 0.95);
 }
 
 TEST(MotionFile, FilesWithoutUsableMotionAreRefusedNamingThem) {

@@ -127,6 +127,32 @@ def test_features_give_humanml3d_joints(come, shared_dir):
     assert max(abs(a - b) for a, b in zip(ours, reference)) < 1e-4
 
 
+def test_an_exported_file_loads_back_as_its_clip(come, model, tmp_path):
+    (clip,) = quick(model, seconds=4.0, steps=5, seed=3)
+    names, parents, rest = rig.engine_skeleton(model.joint_parents())
+    original = clip.joints()
+    with come.Character.create(names, parents, rest) as character:
+        for name in ("take.bvh", "take.glb"):
+            path = tmp_path / name
+            clip.export(str(path), character=None if name.endswith(".glb") else character,
+                        fps=30)
+            with come.Clip.load(str(path)) as back:
+                # HumanML3D processing keeps all but the last frame (velocities).
+                assert abs(back.frames - (clip.frames - 1)) <= 1, name
+                joints = back.joints()
+                cosines = [rig.cosine(rig.sub(joints[f][j], joints[f][p]),
+                                      rig.sub(original[f][j], original[f][p]))
+                           for f in range(0, back.frames, 5)
+                           for j, p in enumerate(model.joint_parents())
+                           if p >= 0 and j not in (1, 2, 13, 14, 12, 10, 11)]
+                assert statistics.mean(cosines) > 0.97, (name, statistics.mean(cosines))
+    with pytest.raises(come.FileError, match="missing.bvh"):
+        come.Clip.load(str(tmp_path / "missing.bvh"))
+    (tmp_path / "broken.bvh").write_text("HIERARCHY\nROOT a\n")
+    with pytest.raises(come.InvalidArgument, match="broken.bvh"):
+        come.Clip.load(str(tmp_path / "broken.bvh"))
+
+
 def test_the_automatic_map_is_shown_edited_and_given_back(come, model, tmp_path):
     names, parents, rest = rig.engine_skeleton(model.joint_parents())
     with come.Character.create(names, parents, rest) as character:

@@ -363,6 +363,15 @@ COME_API int64_t come_character_joint_map(const come_character* character, char*
 /* The name of bone `bone` (0 .. bone count - 1), copied as above. */
 COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone,
                                           char* dst, int64_t capacity);
+/* A clip from a file: HumanML3D features (.npy, frames x 263) or a motion file of any rig (.bvh,
+ * or the first animation of a .glb / .gltf / .fbx / .dae, such as an exported clip), its
+ * skeleton mapped as a character's is (automatically, or by joint_map_json_path; NULL: the
+ * automatic map), resampled to 20 fps and processed as HumanML3D does (on the floor, starting at
+ * the origin facing +Z; one frame fewer than the file). COME_ERR_IO for a missing or unreadable
+ * .npy or a missing motion file, COME_ERR_ARG for a motion file that cannot be used (malformed,
+ * no animation, a rig that cannot be mapped, too few frames), the message naming the file. */
+COME_API come_status come_clip_load(const char* path, const char* joint_map_json_path,
+                                    come_clip** out);
 /* frames x bones x 3 local translations (with in_place, the root bone's without the ground
  * motion that come_animation_copy_root_translation then returns as the root track); returns the
  * floats needed, or a negative status. */

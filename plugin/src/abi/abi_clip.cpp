@@ -1,11 +1,13 @@
 // Clips: 263-dim features and their joint positions.
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 
 #include "abi/abi_guard.hpp"
 #include "abi/abi_handles.hpp"
 #include "abi/abi_strings.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/npy.hpp"
 
 using namespace come::abi;
@@ -41,6 +43,31 @@ COME_API come_status come_clip_load_features(const char* npy_path, come_clip** o
         if (clip->features.frames < 1 || clip->features.frames > 100000)
             throw AbiError(COME_ERR_ARG, path + ": frame count out of range");
         clip->joints = come::jointsFromFeatures(clip->features);
+        *out = HandleRegistry<come_clip>::instance().add(std::move(clip));
+        return COME_OK;
+    });
+}
+
+COME_API come_status come_clip_load(const char* path, const char* joint_map_json_path,
+                                    come_clip** out) {
+    return abiCall([&]() -> come_status {
+        require(out != nullptr, "come_clip_load: out is NULL");
+        *out = nullptr;
+        const std::string file = checkedString(path, 4096, "path");
+        if (!come::isMotionFilePath(file)) return come_clip_load_features(path, out);
+        const std::string map =
+            joint_map_json_path ? checkedString(joint_map_json_path, 4096, "joint_map_json_path")
+                                : std::string();
+        if (!std::filesystem::is_regular_file(file))
+            throw AbiError(COME_ERR_IO, file + ": no such file");
+        auto clip = std::make_unique<come_clip>();
+        try {
+            come::MotionFileClip read = come::readMotionFileClip(file, map);
+            clip->features = std::move(read.features);
+            clip->joints = std::move(read.joints);
+        } catch (const std::exception& e) {
+            throw AbiError(COME_ERR_ARG, e.what());  // readable, but not a usable motion
+        }
         *out = HandleRegistry<come_clip>::instance().add(std::move(clip));
         return COME_OK;
     });

@@ -57,7 +57,8 @@ int runExport(const std::vector<std::string>& argv) {
 
 COME_COMMAND(
     "export",
-    "--in clip.npy [--character CHAR.glb|builtin:mannequin|builtin:smpl|builtin:bandai] "
+    "--in clip.npy|take.bvh|take.glb|take.fbx [--character "
+    "CHAR.glb|builtin:mannequin|builtin:smpl|builtin:bandai] "
     "--out OUT.glb|OUT.bvh [--fps 20|30|60] [--in-place] [--foot-lock] [--joint-map MAP.json] "
     "[--save-joint-map MAP.json] "
     "[--twist minimal|clip]",

@@ -119,6 +119,7 @@ _PROTOTYPES = {
     "come_generate": (_i32, [_p, ctypes.POINTER(GenerateParams), _out, _i32,
                              ctypes.POINTER(_i32)]),
     "come_clip_load_features": (_i32, [_char_p, _out]),
+    "come_clip_load": (_i32, [_char_p, _char_p, _out]),
     "come_clip_frames": (_i32, [_p]),
     "come_clip_fps": (_f32, [_p]),
     "come_clip_copy_joints": (_i64, [_p, _fp, _i64]),

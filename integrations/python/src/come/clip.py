@@ -49,6 +49,16 @@ class Clip(Handle):
               f"load_features({npy_path})")
         return cls(out.value, lib)
 
+    @classmethod
+    def load(cls, path, joint_map=None):
+        """A clip from HumanML3D features (.npy) or a motion file of any rig (.bvh, .glb,
+        .gltf, .fbx, .dae; an exported clip, say), mapped automatically or by `joint_map`."""
+        lib = L.load()
+        out = ctypes.c_void_p()
+        check(lib.come_clip_load(os.fsencode(path), os.fsencode(joint_map) if joint_map else None,
+                                 ctypes.byref(out)), f"clip_load({path})")
+        return cls(out.value, lib)
+
     @property
     def frames(self):
         return check(self._lib.come_clip_frames(self._h), "come_clip_frames")

@@ -13,7 +13,8 @@
 namespace come {
 
 struct ExportRequest {
-    std::string input;         // .npy: features (T, 263) or joints (T, 22, 3)
+    std::string input;         // .npy: features (T, 263) or joints (T, 22, 3); or a motion file
+                               // (.bvh, .glb, .gltf, .fbx, .dae: readMotionFileClip)
     std::string output;        // .glb or .bvh
     std::string character;     // file, "builtin:mannequin|smpl|bandai", or "" (mannequin for GLB,
                                // the SMPL skeleton for BVH)

@@ -12,7 +12,8 @@ namespace come {
 bool isMotionFilePath(const std::string& path);
 
 struct MotionFileJoints {
-    JointClip joints;         // 20 fps, HumanML3D order, legs scaled to HumanML3D's length
+    JointClip joints;  // 20 fps, HumanML3D order, legs scaled to HumanML3D's length; joints
+                       // the map leaves out are placed where HumanML3D's skeleton has them
     float sourceFps = 0.0f;   // a BVH's frame rate; 20 for keyed formats (sampled at 20 fps)
     int sourceFrames = 0;     // frames read (as sampled)
     float metresPerUnit = 1;  // the scale applied to the file's units
@@ -22,5 +23,14 @@ struct MotionFileJoints {
 // mapped, or longer than an hour.
 MotionFileJoints readMotionFileJoints(const std::string& path,
                                       const std::string& jointMapPath = {});
+
+// The file as a HumanML3D clip: its joints processed as HumanML3D does (featuresFromJoints: on
+// the floor, starting at the origin facing +Z; one frame fewer), and the joints those features
+// give. What `come export --in`, the C ABI's come_clip_load and the importers read.
+struct MotionFileClip {
+    FeatureClip features;
+    JointClip joints;
+};
+MotionFileClip readMotionFileClip(const std::string& path, const std::string& jointMapPath = {});
 
 }  // namespace come
