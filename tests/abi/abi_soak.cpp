@@ -630,6 +630,41 @@ void hostileClips(come_model* model, const std::filesystem::path& scratch) {
     expectError(come_clip_copy_features(clip, nullptr, 0), COME_ERR_ARG, "freed clip");
 }
 
+// come_clip_load (1.2): motion files refused with the file named, a BVH written by
+// come_clip_export read back, and .npy paths going the way come_clip_load_features goes.
+void clipFiles(come_model* model, const std::filesystem::path& scratch) {
+    come_clip* clip = reinterpret_cast<come_clip*>(1);
+    expectError(come_clip_load(nullptr, nullptr, &clip), COME_ERR_ARG, "clip_load: NULL path");
+    CHECK(clip == nullptr, "out cleared on failure");
+    expectError(come_clip_load("a.bvh", nullptr, nullptr), COME_ERR_ARG, "clip_load: NULL out");
+    expectError(come_clip_load("/nonexistent/take.bvh", nullptr, &clip), COME_ERR_IO,
+                "clip_load: missing");
+    expectError(come_clip_load("/nonexistent/clip.npy", nullptr, &clip), COME_ERR_IO,
+                "clip_load: missing npy");
+    std::ofstream(scratch / "broken.bvh") << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n";
+    expectError(come_clip_load((scratch / "broken.bvh").c_str(), nullptr, &clip), COME_ERR_ARG,
+                "clip_load: malformed BVH");
+    CHECK(std::string(come_last_error()).find("broken.bvh") != std::string::npos,
+          "the error names the file: %s", come_last_error());
+    std::ofstream(scratch / "garbage.glb", std::ios::binary) << "glTF\x02garbage";
+    expectError(come_clip_load((scratch / "garbage.glb").c_str(), nullptr, &clip), COME_ERR_ARG,
+                "clip_load: garbage GLB");
+
+    come_clip* generated = runJob(model, paramsFor(specs()[1]));
+    const std::string bvh = (scratch / "exported.bvh").string();
+    const come_retarget_params_v1 r = come_retarget_default_params();
+    CHECK(come_clip_export(generated, nullptr, &r, bvh.c_str()) == COME_OK, "export: %s",
+          come_last_error());
+    CHECK(come_clip_load(bvh.c_str(), nullptr, &clip) == COME_OK, "clip_load: %s",
+          come_last_error());
+    // 30 fps back to 20, then HumanML3D processing keeps all but the last frame.
+    const int32_t frames = come_clip_frames(generated), back = come_clip_frames(clip);
+    CHECK(back >= frames - 2 && back <= frames - 1, "frames %d, read back %d", frames, back);
+    CHECK(come_clip_fps(clip) == 20.0f, "fps %g", come_clip_fps(clip));
+    come_clip_free(clip);
+    come_clip_free(generated);
+}
+
 void hostileCharacters(const std::filesystem::path& scratch) {
     come_character* character = reinterpret_cast<come_character*>(1);
     expectError(come_character_load(nullptr, nullptr, &character), COME_ERR_ARG,
@@ -756,6 +791,7 @@ int main(int argc, char** argv) {
     hostileModelQueries(model);
     hostileJobs(model);
     hostileClips(model, scratch);
+    clipFiles(model, scratch);
     hostileCharacters(scratch);
     trajectoryFit(model);
 
