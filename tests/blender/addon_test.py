@@ -292,6 +292,28 @@ def third_party(binding):
           "within the armature")
 
 
+def imported_motion(binding):
+    """A BVH of another rig (the SMPL skeleton, as exported) imported onto the third-party rig."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    install_addon()
+    bpy.context.scene.render.fps = 30
+    obj = third_party_rig()
+    select_only(obj)
+    s = settings(seconds=4.0)
+    take = os.path.join(OUT_DIR, "take.bvh")
+    clip_for(binding, s).export(take, fps=30)
+    check(bpy.ops.come.import_motion(filepath=take) == {"FINISHED"}, "import_motion")
+    action = obj.animation_data.action
+    check(action["come_source"] == take, action.name)
+    with binding.come.Clip.load(take) as clip:
+        joints = clip.joints()
+    from come_motion.armature_bridge import ArmatureBridge
+
+    with ArmatureBridge(obj).character(binding.come) as character:
+        mapping = character.joint_map()
+    summarise("imported BVH", bone_direction_cosines(obj, mapping, joints))
+
+
 def refusals_and_cancel(binding):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     install_addon()
@@ -331,6 +353,7 @@ def main():
     binding = install_addon()
     mannequin(binding)
     third_party(binding)
+    imported_motion(binding)
     refusals_and_cancel(binding)
     with open(os.path.join(OUT_DIR, "addon_report.json"), "w") as f:
         json.dump(report, f, indent=2)

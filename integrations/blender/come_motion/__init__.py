@@ -25,6 +25,7 @@ _classes = (
     settings.ComeSettings,
     operators.COME_OT_generate,
     operators.COME_OT_cancel,
+    operators.COME_OT_import_motion,
     operators.COME_OT_map_bones,
     operators.COME_OT_save_joint_map,
     panel.COME_PT_generate,

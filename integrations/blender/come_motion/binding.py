@@ -16,12 +16,17 @@ def addon_preferences(context):
     return context.preferences.addons[__package__].preferences
 
 
+def library(context):
+    """libcome as the preferences say (their path, else the binding's own search)."""
+    prefs = addon_preferences(context)
+    return come.load_library(bpy_abspath(prefs.library_path) or None)
+
+
 def model(context):
     """The model of the add-on's preferences (or $COME_MODEL), loaded once per folder."""
     global _model, _model_dir
     prefs = addon_preferences(context)
-    if prefs.library_path:
-        come.load_library(bpy_abspath(prefs.library_path))
+    library(context)
     folder = bpy_abspath(prefs.model_dir) or os.environ.get("COME_MODEL", "")
     if not folder:
         raise RuntimeError("set the model folder in the COME Motion add-on's preferences")

@@ -102,35 +102,58 @@ class GenerationTask:
     def apply(self):
         """The finished clip on the armature as a new Action (also returned)."""
         s = self.settings
-        fps = retarget_fps(self.scene)
-        animation = self.clip.retarget(self.character, fps=fps, in_place=s.in_place,
-                                       foot_lock=s.foot_lock)
-        rotations, translations = animation.rotations(), animation.translations()
-        root_track = animation.root_translation() if s.in_place else None
+        factor = None
         if self.path_scale is not None:
             # Scale the ground motion by the legs' true ratio to the estimate, so the pelvis
             # meets the curve (a correction of a few percent).
             factor = clip_leg_length(self.clip.joints()) / COME_LEG_LENGTH
-            if root_track is not None:
-                o = root_track[0]
-                root_track = [(o[0] + (t[0] - o[0]) * factor, t[1], o[2] + (t[2] - o[2]) * factor)
-                              for t in root_track]
-            else:
-                roots = [b for b, parent in enumerate(self.bridge.parents) if parent < 0]
-                for b in roots:
-                    o = translations[0][b]
-                    for frame in translations:
-                        t = frame[b]
-                        frame[b] = (o[0] + (t[0] - o[0]) * factor, t[1],
-                                    o[2] + (t[2] - o[2]) * factor)
-        name = f"come: {s.prompt[:48]}"
-        action = write_action(self.bridge, rotations, translations, fps, self.scene, name,
-                              root_track)
+        action = write_clip(self.scene, self.bridge, self.character, self.clip,
+                            f"come: {s.prompt[:48]}", ground_scale=factor)
         action["come_prompt"] = s.prompt
         for key, value in self.request.items():
             if key != "trajectory":
                 action["come_" + key] = value
         action["come_path"] = s.path_curve.name if s.path_curve else ""
-        self.scene.frame_end = self.scene.frame_start + int(
-            round((len(rotations) - 1) * (self.scene.render.fps / self.scene.render.fps_base) / fps))
         return action
+
+
+def _scale_ground(track, factor):
+    o = track[0]
+    return [(o[0] + (t[0] - o[0]) * factor, t[1], o[2] + (t[2] - o[2]) * factor) for t in track]
+
+
+def write_clip(scene, bridge, character, clip, name, ground_scale=None):
+    """A clip retargeted onto the armature (the scene's In place and Foot lock settings) as a new
+    Action; ground_scale multiplies the ground motion. The scene's end frame follows the clip."""
+    s = scene.come
+    fps = retarget_fps(scene)
+    animation = clip.retarget(character, fps=fps, in_place=s.in_place, foot_lock=s.foot_lock)
+    rotations, translations = animation.rotations(), animation.translations()
+    root_track = animation.root_translation() if s.in_place else None
+    if ground_scale is not None:
+        if root_track is not None:
+            root_track = _scale_ground(root_track, ground_scale)
+        else:
+            for b, parent in enumerate(bridge.parents):
+                if parent < 0:
+                    scaled = _scale_ground([frame[b] for frame in translations], ground_scale)
+                    for frame, t in zip(translations, scaled):
+                        frame[b] = t
+    action = write_action(bridge, rotations, translations, fps, scene, name, root_track)
+    scene_fps = scene.render.fps / scene.render.fps_base
+    scene.frame_end = scene.frame_start + int(round((len(rotations) - 1) * scene_fps / fps))
+    return action
+
+
+def import_motion_file(context, armature_obj, path):
+    """A motion file of any rig (BVH, GLB, FBX, ...; or HumanML3D .npy) retargeted onto the
+    armature as a new Action, through libcome's own reader and retargeting."""
+    bridge = ArmatureBridge(armature_obj)
+    come = binding.come
+    binding.library(context)  # no model is needed
+    with bridge.character(come, joint_map_file(context.scene.come, bridge)) as character, \
+            come.Clip.load(path) as clip:
+        action = write_clip(context.scene, bridge, character, clip,
+                            f"come: {os.path.basename(path)}")
+    action["come_source"] = path
+    return action

@@ -4,11 +4,11 @@ bone map (propose from the armature, save as JSON)."""
 import json
 
 import bpy
-from bpy_extras.io_utils import ExportHelper
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import binding
 from .armature_bridge import ArmatureBridge
-from .generation import GenerationTask
+from .generation import GenerationTask, import_motion_file
 
 _running = None  # the one generation in flight: (task, operator)
 
@@ -117,6 +117,33 @@ class COME_OT_generate(bpy.types.Operator):
         if state == "error":
             return {"CANCELLED"}
         return self._finish(context, task, state)
+
+
+class COME_OT_import_motion(bpy.types.Operator, ImportHelper):
+    """Retarget a motion file of any rig (BVH, GLB, FBX, COLLADA, or a HumanML3D .npy) onto the
+    selected armature as a new Action"""
+
+    bl_idname = "come.import_motion"
+    bl_label = "Import motion"
+    bl_options = {"REGISTER", "UNDO"}
+    filter_glob: bpy.props.StringProperty(default="*.bvh;*.glb;*.gltf;*.fbx;*.dae;*.npy",
+                                          options={"HIDDEN"})
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return _running is None and obj is not None and obj.type == "ARMATURE"
+
+    def execute(self, context):
+        try:
+            action = import_motion_file(context, _armature(context), self.filepath)
+        except Exception as error:  # an unreadable file, a rig that cannot be mapped
+            context.scene.come.status = f"error: {error}"
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        context.scene.come.status = f"done: {action.name}"
+        self.report({"INFO"}, f"COME: wrote Action '{action.name}'")
+        return {"FINISHED"}
 
 
 class COME_OT_cancel(bpy.types.Operator):

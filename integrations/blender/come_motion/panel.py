@@ -34,7 +34,9 @@ class COME_PT_generate(bpy.types.Panel):
             layout.prop(settings, "progress", slider=True)
             layout.operator("come.cancel", icon="CANCEL")
         else:
-            layout.operator("come.generate", icon="PLAY")
+            row = layout.row(align=True)
+            row.operator("come.generate", icon="PLAY")
+            row.operator("come.import_motion", icon="IMPORT")
         if settings.status:
             layout.label(text=settings.status)
 
