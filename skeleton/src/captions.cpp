@@ -237,4 +237,19 @@ std::string captionLine(const std::string& sentence, const std::string& tags, do
     return sentence + "#" + tags + times;
 }
 
+bool isTimedCaptionLine(const std::string& line) {
+    const auto last = line.rfind('#');
+    if (last == std::string::npos || last == 0) return false;
+    const auto before = line.rfind('#', last - 1);
+    if (before == std::string::npos) return false;
+    const auto nonZero = [](const std::string& field) {
+        try {
+            return std::stod(field) != 0.0;
+        } catch (const std::exception&) {
+            return false;
+        }
+    };
+    return nonZero(line.substr(before + 1, last - before - 1)) || nonZero(line.substr(last + 1));
+}
+
 }  // namespace come

@@ -1,17 +1,9 @@
 #pragma once
 // Turns the Bandai Namco Research motion datasets (BVH + per-clip JSON labels) into a text-to-
-// motion dataset in HumanML3D's layout:
-//   new_joints/ID.npy (T, 22, 3)     joints recovered from the features (as HumanML3D publishes)
-//   new_joint_vecs/ID.npy (T, 263)   HumanML3D features (featuresFromJoints)
-//   texts/ID.txt                     "caption#lemma/POS ...#0.0#0.0" lines
-//   train.txt val.txt test.txt       ids, one per line (train lists the mirrored M ids too)
-//   all.txt                          every id
-//   Mean.npy Std.npy                 over the training split incl. mirrored copies
-//   labels.tsv                       id, dataset, content, style, take, split, source, frames
-// Pipeline per source file: labels -> BVH -> FK -> rig map to the 22 SMPL joints (metres, Y up)
-// -> resample to 20 fps (linear interpolation of positions) -> skip if < 40 frames -> long takes
-// cut into windows -> features. Training clips also get a mirrored copy M<ID> (mirrorJoints
-// before processing, captions through mirrorCaption), as HumanML3D does.
+// motion dataset in HumanML3D's layout (dataset_import.hpp, which does the shared work).
+// Per source file: labels -> BVH -> FK -> rig map to the 22 SMPL joints (metres, Y up) ->
+// resample to 20 fps (linear interpolation of positions), captions composed from the caption
+// table for its content and style; then dataset_import's windows, features and mirrors.
 // IDs: "b<dataset>_<content>_<style>_<take>" (+ "_w<k>" for windows of a long take), e.g.
 // b2_walk-turn-left_normal_007; they never start with 'M'.
 #include <cstdint>
@@ -20,6 +12,7 @@
 #include <vector>
 
 #include "come/skeleton/bvh.hpp"
+#include "come/skeleton/dataset_import.hpp"
 #include "come/skeleton/humanml3d.hpp"
 #include "come/skeleton/rig_map.hpp"
 
@@ -51,38 +44,13 @@ JointClip jointsFromBvh(const BvhClip& clip, const BoundRigMap& rig);
 // k / toFps, for every k with k / toFps <= (frames - 1) / fromFps.
 JointClip resampleJoints(const JointClip& clip, double fromFps, double toFps);
 
-// [start, end) frame windows of a take: the whole take when frames <= longTakeFrames, else
-// ceil(frames / windowFrames) equal consecutive windows.
-std::vector<std::pair<int, int>> takeWindows(int frames, int longTakeFrames, int windowFrames);
-
-struct BandaiImportOptions {
-    std::filesystem::path input, rigMap, captions, output;
-    int jobs = 0;          // 0 = hardware threads
-    uint64_t seed = 1234;  // split
-    double valFraction = 0.05, testFraction = 0.15;
-    int minFrames = kMinFrames;           // at 20 fps, after resampling
-    int longTakeFrames = 2 * kMaxFrames;  // longer takes are cut into windows ...
-    int windowFrames = kMaxFrames;        // ... of about this many frames
-    bool mirror = true;
-    bool overwrite = false;  // allow an output folder that holds a previous import
-    bool progress = true;
+struct BandaiImportOptions : ImportOptions {
+    std::filesystem::path input, rigMap, captions;
 };
+using BandaiImportReport = ImportReport;
 
-struct BandaiImportReport {
-    int sources = 0;  // files found
-    int clips = 0;    // clips written (windows count separately; mirrors not)
-    int mirrored = 0;
-    int skippedShort = 0;
-    int failed = 0;                    // bad files (reported, skipped)
-    int train = 0, val = 0, test = 0;  // clip counts (without mirrors)
-    int64_t frames = 0;                // feature frames written (without mirrors)
-    double seconds = 0.0;
-    std::vector<std::string> problems;  // one line per skipped or failed file
-};
-
-// The whole import. Every output file is written atomically; a bad source file writes nothing;
-// the split files, Mean/Std and labels.tsv are written last, so a dataset folder is complete
-// once train.txt exists. Throws for unusable options, rig map, captions or output folder.
+// The whole import (importTakes with the rig map's BVH loader and the caption table's captions).
+// Throws for unusable options, rig map, captions or output folder.
 BandaiImportReport importBandai(const BandaiImportOptions& options);
 
 }  // namespace come

@@ -56,6 +56,10 @@ std::string posTags(const CaptionTable& table, std::string_view sentence);
 std::string captionLine(const std::string& sentence, const std::string& tags, double start = 0.0,
                         double end = 0.0);
 
+// Whether a text line ("sentence#tags#start#end") covers only part of its clip (start or end
+// not 0).
+bool isTimedCaptionLine(const std::string& line);
+
 // The words of a sentence as the lexicon keys them: lowercase runs of letters and apostrophes.
 std::vector<std::string> captionWords(std::string_view sentence);
 
