@@ -115,7 +115,8 @@ std::vector<std::pair<int, int>> takeWindows(int frames, int longTakeFrames, int
 }
 
 ImportReport importTakes(const std::vector<ImportTake>& sources, const TakeLoader& load,
-                         const ImportOptions& options, std::vector<std::string> problemsFound) {
+                         const ImportOptions& options, std::vector<std::string> problemsFound,
+                         const std::vector<std::string>& notes) {
     const auto started = std::chrono::steady_clock::now();
     if (options.minFrames < 2 || options.windowFrames < options.minFrames ||
         options.longTakeFrames < options.windowFrames)
@@ -125,9 +126,10 @@ ImportReport importTakes(const std::vector<ImportTake>& sources, const TakeLoade
                          ? options.jobs
                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     ImportReport report;
-    report.problems = std::move(problemsFound);
-    report.sources = static_cast<int>(sources.size()) + static_cast<int>(report.problems.size());
-    report.failed = static_cast<int>(report.problems.size());
+    report.sources = static_cast<int>(sources.size()) + static_cast<int>(problemsFound.size());
+    report.failed = static_cast<int>(problemsFound.size());
+    report.problems = notes;
+    report.problems.insert(report.problems.end(), problemsFound.begin(), problemsFound.end());
     std::set<std::string> ids;
     for (const ImportTake& s : sources)
         if (s.id.empty() || s.id[0] == 'M' || !ids.insert(s.id).second)

@@ -90,6 +90,23 @@ float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::st
     return reference / legs;
 }
 
+// The rotation that turns the file's up axis (the pelvis-to-head direction of the first frame)
+// into +Y, and the axis it found ("+Y" when the file is Y-up already).
+std::pair<glm::mat3, std::string> uprightRotation(const SampledSkeleton& s, const JointMap& map) {
+    const int top = map.bone[kHead] >= 0 ? map.bone[kHead] : map.bone[kNeck];
+    const glm::vec3 up = s.positions.front()[top] - s.positions.front()[map.bone[kPelvis]];
+    const glm::vec3 a = glm::abs(up);
+    // Columns are the images of x, y, z.
+    if (a.z >= a.x && a.z >= a.y)
+        return up.z > 0 ? std::pair{glm::mat3(1, 0, 0, 0, 0, -1, 0, 1, 0), std::string("+Z")}
+                        : std::pair{glm::mat3(1, 0, 0, 0, 0, 1, 0, -1, 0), std::string("-Z")};
+    if (a.x >= a.y)
+        return up.x > 0 ? std::pair{glm::mat3(0, 1, 0, -1, 0, 0, 0, 0, 1), std::string("+X")}
+                        : std::pair{glm::mat3(0, -1, 0, 1, 0, 0, 0, 0, 1), std::string("-X")};
+    return up.y > 0 ? std::pair{glm::mat3(1.0f), std::string("+Y")}
+                    : std::pair{glm::mat3(1, 0, 0, 0, -1, 0, 0, 0, -1), std::string("-Y")};
+}
+
 // Joints a map may leave out (isOptionalJoint) placed where HumanML3D's skeleton has them, so
 // that HumanML3D processing sees no zero-length bone: spine and neck joints between their mapped
 // neighbours, collars part way from the chest to the shoulders, the head above the neck, the toes
@@ -155,12 +172,15 @@ MotionFileJoints readMotionFileJoints(const std::string& path, const std::string
     out.sourceFps = sampled.fps;
     out.sourceFrames = sourceFrames;
     out.metresPerUnit = metresPerUnit(sampled.skeleton, map, path);
-    // The mapped bones at the file's rate, then resampled to 20 fps as imports are.
+    const auto [upright, upAxis] = uprightRotation(sampled, map);
+    out.upAxis = upAxis;
+    // The mapped bones at the file's rate, upright, then resampled to 20 fps as imports are.
     JointClip atSourceRate(sourceFrames);
     for (int f = 0; f < sourceFrames; ++f)
         for (int j = 0; j < kNumJoints; ++j) {
             const int bone = map.bone[j];  // unmapped joints are placed below
-            if (bone >= 0) atSourceRate.at(f, j) = sampled.positions[f][bone] * out.metresPerUnit;
+            if (bone >= 0)
+                atSourceRate.at(f, j) = upright * sampled.positions[f][bone] * out.metresPerUnit;
         }
     placeUnmappedJoints(map, atSourceRate);
     out.joints = resampleJoints(atSourceRate, sampled.fps, kFps);

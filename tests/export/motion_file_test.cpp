@@ -167,6 +167,43 @@ TEST(MotionFile, ExportRetargetsAMotionFileOntoAnotherCharacter) {
     EXPECT_GT(cosine, 0.95);
 }
 
+// A Z-up file (the SMPL BVH under a root turned +90 degrees about X, as Z-up tools write them)
+// stands up again: the same joints as the Y-up file.
+TEST(MotionFile, AZUpFileIsTurnedUpright) {
+    COME_REQUIRE_SHARED(path, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const FeatureClip features = readFeatureClip(path);
+    const JointClip clip = jointsFromFeatures(features);
+    const fs::path dir = test::scratchDir("motion_file_up");
+    const Character smpl = resolveCharacter("builtin:smpl");
+    ExportRequest request;
+    const RetargetResult r = retargetForExport(smpl.skeleton, autoJointMap(smpl.skeleton, "smpl"),
+                                               clip, &features, request);
+    writeExportedAnimation((dir / "y_up.bvh").string(), smpl, r.animation);
+    BvhClip zUp = readBvh(dir / "y_up.bvh");
+    const int channels = zUp.channelCount();
+    std::vector<float> motion;
+    for (int f = 0; f < zUp.frames; ++f) {
+        motion.push_back(90.0f);
+        motion.insert(motion.end(), zUp.frame(f), zUp.frame(f) + channels);
+    }
+    BvhJoint root;
+    root.name = "ZUp";
+    root.channels = {BvhChannel::Xrotation};
+    for (auto& j : zUp.joints) j.parent = j.parent < 0 ? 0 : j.parent + 1;
+    zUp.joints.insert(zUp.joints.begin(), root);
+    zUp.motion = std::move(motion);
+    writeBvh(dir / "z_up.bvh", zUp);
+    const MotionFileJoints a = readMotionFileJoints((dir / "y_up.bvh").string());
+    const MotionFileJoints b = readMotionFileJoints((dir / "z_up.bvh").string());
+    EXPECT_EQ(a.upAxis, "+Y");
+    EXPECT_EQ(b.upAxis, "+Z");
+    ASSERT_EQ(a.joints.frames, b.joints.frames);
+    float worst = 0.0f;
+    for (size_t i = 0; i < a.joints.positions.size(); ++i)
+        worst = std::max(worst, glm::distance(a.joints.positions[i], b.joints.positions[i]));
+    EXPECT_LT(worst, 1e-3f);
+}
+
 TEST(MotionFile, FilesWithoutUsableMotionAreRefusedNamingThem) {
     const fs::path dir = test::scratchDir("motion_file_errors");
     const auto expectError = [](const std::string& file, const std::string& part) {

@@ -63,10 +63,12 @@ struct ImportReport {
 using TakeLoader = std::function<JointClip(const ImportTake&)>;
 
 // Imports `takes` into options.output. `problems` (files found but left out before loading) go
-// into the report, counted among the sources and the failures. Throws for unusable options or
-// output folder, or when no training clip results.
+// into the report, counted among the sources and the failures; `notes` (say, caption rows left
+// out) are reported first and not counted. Throws for unusable options or output folder, or
+// when no training clip results.
 ImportReport importTakes(const std::vector<ImportTake>& takes, const TakeLoader& load,
-                         const ImportOptions& options, std::vector<std::string> problems = {});
+                         const ImportOptions& options, std::vector<std::string> problems = {},
+                         const std::vector<std::string>& notes = {});
 
 // [start, end) frame windows of a take: the whole take when frames <= longTakeFrames, else
 // ceil(frames / windowFrames) equal consecutive windows.

@@ -1,7 +1,8 @@
 #pragma once
 // A motion file written by an exporter (this project's or another tool's) read back as HumanML3D
 // joints, to preview it: a BVH of any rig, or the first animation of a glTF/GLB, FBX or COLLADA
-// file. The skeleton is mapped as a character's is (automatically, or by a joint map JSON).
+// file. The skeleton is mapped as a character's is (automatically, or by a joint map JSON); units
+// come from the legs' length and the up axis from the first frame (Z-up files stand up again).
 #include <string>
 
 #include "come/skeleton/humanml3d.hpp"
@@ -12,11 +13,13 @@ namespace come {
 bool isMotionFilePath(const std::string& path);
 
 struct MotionFileJoints {
-    JointClip joints;  // 20 fps, HumanML3D order, legs scaled to HumanML3D's length; joints
-                       // the map leaves out are placed where HumanML3D's skeleton has them
+    JointClip joints;         // 20 fps, HumanML3D order, legs scaled to HumanML3D's length; joints
+                              // the map leaves out are placed where HumanML3D's skeleton has them
     float sourceFps = 0.0f;   // a BVH's frame rate; 20 for keyed formats (sampled at 20 fps)
     int sourceFrames = 0;     // frames read (as sampled)
     float metresPerUnit = 1;  // the scale applied to the file's units
+    std::string upAxis;       // the file's up axis ("+Y", "+Z", ...: the first frame's pelvis to
+                              // head), turned to +Y
 };
 
 // Throws std::runtime_error naming the file: unreadable, no animation, a rig that cannot be
