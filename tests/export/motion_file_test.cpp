@@ -69,6 +69,17 @@ Character skeletonOnly(const char* name, Skeleton skeleton) {
     return c;
 }
 
+// The clip retargeted onto `character` and written as `file` (GLB or BVH) at `fps`.
+void writeExported(const Character& character, const JointClip& clip,
+                   const FeatureClip& features, float fps, const fs::path& file) {
+    ExportRequest request;
+    request.fps = fps;
+    const RetargetResult r =
+        retargetForExport(character.skeleton, autoJointMap(character.skeleton, file.string()),
+                          clip, &features, request);
+    writeExportedAnimation(file.string(), character, r.animation);
+}
+
 // The Mixamo-named rig (bones along their local Y, so the BVH's zero pose is no pose) with every
 // bone renamed: mapped by its shape, on the file's first frame.
 Character anonymousRig() {
@@ -142,12 +153,7 @@ TEST(MotionFile, ExportRetargetsAMotionFileOntoAnotherCharacter) {
     const FeatureClip features = readFeatureClip(path);
     const JointClip clip = jointsFromFeatures(features);
     const fs::path dir = test::scratchDir("motion_file_export");
-    const Character bandai = resolveCharacter("builtin:bandai");
-    ExportRequest request;
-    request.fps = 30.0f;
-    const RetargetResult r = retargetForExport(
-        bandai.skeleton, autoJointMap(bandai.skeleton, "bandai"), clip, &features, request);
-    writeExportedAnimation((dir / "take.bvh").string(), bandai, r.animation);
+    writeExported(resolveCharacter("builtin:bandai"), clip, features, 30.0f, dir / "take.bvh");
 
     ExportRequest again;
     again.input = (dir / "take.bvh").string();
@@ -174,11 +180,7 @@ TEST(MotionFile, AZUpFileIsTurnedUpright) {
     const FeatureClip features = readFeatureClip(path);
     const JointClip clip = jointsFromFeatures(features);
     const fs::path dir = test::scratchDir("motion_file_up");
-    const Character smpl = resolveCharacter("builtin:smpl");
-    ExportRequest request;
-    const RetargetResult r = retargetForExport(smpl.skeleton, autoJointMap(smpl.skeleton, "smpl"),
-                                               clip, &features, request);
-    writeExportedAnimation((dir / "y_up.bvh").string(), smpl, r.animation);
+    writeExported(resolveCharacter("builtin:smpl"), clip, features, 20.0f, dir / "y_up.bvh");
     BvhClip zUp = readBvh(dir / "y_up.bvh");
     const int channels = zUp.channelCount();
     std::vector<float> motion;
