@@ -97,6 +97,9 @@ bool usableRow(const TakeCaptionRow& row, std::vector<std::string>& problems) {
     if (row.file.empty()) return refuse("no file");
     if (trimmed(row.text).empty()) return refuse("empty caption");
     if (row.text.size() > kMaxCaptionBytes) return refuse("caption longer than 1000 bytes");
+    // The dataset's text lines are "caption#tags#start#end", one per line.
+    if (row.text.find_first_of("#\r\n") != std::string::npos)
+        return refuse("a caption may not hold '#' or a line break");
     if (row.end != 0.0 && row.end <= row.start) return refuse("end is not after start");
     return true;
 }
@@ -234,11 +237,14 @@ std::string tagsFor(const CaptionTable* lexicon, const std::string& sentence) {
     std::string out;
     for (const std::string& w : captionWords(sentence)) {
         if (!out.empty()) out += ' ';
-        const auto it = lexicon ? lexicon->lexicon.find(w) : decltype(lexicon->lexicon.end()){};
-        if (lexicon && it != lexicon->lexicon.end())
-            out += it->second.first + "/" + it->second.second;
-        else
-            out += w + "/OTHER";
+        if (lexicon) {
+            const auto it = lexicon->lexicon.find(w);
+            if (it != lexicon->lexicon.end()) {
+                out += it->second.first + "/" + it->second.second;
+                continue;
+            }
+        }
+        out += w + "/OTHER";
     }
     return out;
 }

@@ -205,6 +205,15 @@ TEST(TakesImport, UnreadableTablesAreRefusedNamingTheLine) {
     EXPECT_EQ(rows[0].content, "walk");
     ASSERT_EQ(problems.size(), 1u);
     EXPECT_NE(problems[0].find("captions[2]"), std::string::npos) << problems[0];
+    // A caption that would break the dataset's "caption#tags#start#end" lines is left out.
+    problems.clear();
+    const fs::path hash = dir / "hash.csv";
+    writeFileAtomically(hash,
+                        "file,caption\na.bvh,\"Walks #1\"\nb.bvh,\"Two\nlines\"\nc.bvh,Fine.\n");
+    ASSERT_EQ(readTakeCaptions(hash, problems).size(), 1u);
+    ASSERT_EQ(problems.size(), 2u);
+    EXPECT_NE(problems[0].find("hash.csv:2"), std::string::npos) << problems[0];
+    EXPECT_NE(problems[1].find("hash.csv:3"), std::string::npos) << problems[1];
 }
 
 }  // namespace
