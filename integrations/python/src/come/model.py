@@ -27,8 +27,9 @@ def _progress_callback(progress):
 class _Request:
     """come_generate_params filled from keyword arguments, with the memory it points to."""
 
-    def __init__(self, lib, prompt, seconds, cfg_scale, steps, sampler, seed, trajectory,
-                 trajectory_mask, control_scale, samples_per_prompt, progress):
+    def __init__(self, lib, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode",
+                 seed=0, trajectory=None, trajectory_mask=None, control_scale=1.0,
+                 samples_per_prompt=1, progress=None):
         p = L.GenerateParams()
         check(lib.come_generate_params_init(ctypes.byref(p), ctypes.sizeof(p)),
               "come_generate_params_init")
@@ -227,14 +228,7 @@ class Model(Handle):
     def generate(self, prompt, **options):
         """The clips of start(prompt, **options), generated on the calling thread (the same
         clips bit for bit); progress is called on this thread."""
-        request = _Request(self._lib, prompt, options.pop("seconds", 6.0),
-                           options.pop("cfg_scale", 2.5), options.pop("steps", 10),
-                           options.pop("sampler", "dpmpp-ode"), options.pop("seed", 0),
-                           options.pop("trajectory", None), options.pop("trajectory_mask", None),
-                           options.pop("control_scale", 1.0),
-                           options.pop("samples_per_prompt", 1), options.pop("progress", None))
-        if options:
-            raise TypeError(f"generate: unknown options {', '.join(sorted(options))}")
+        request = _Request(self._lib, prompt, **options)  # TypeError naming an unknown option
         capacity = self.max_clips_per_job
         clips = (ctypes.c_void_p * capacity)()
         count = ctypes.c_int32()
