@@ -186,21 +186,16 @@ TEST_P(ExportKill, SigkillLeavesNoPartialTarget) {
 
     std::mt19937 rng(bvh ? 1 : 2);
     int kills = 0, absent = 0, kept = 0, replaced = 0, midWrite = 0;
-    for (int i = 0; i < kKillsPerFormat; ++i) {
-        const bool hadOld = i % 2 == 0;
+    // One export killed: `aimed` kills come `delay` seconds after the temporary file appears,
+    // the others `delay` seconds after the start. Every outcome must be a complete file.
+    const auto killOnce = [&](int i, bool hadOld, bool aimed, double delay) {
         fs::remove(target);
         if (hadOld) std::ofstream(target, std::ios::binary) << oldBytes;
         events.drain();
         auto child = come::test::spawnChild(exportArgs(inputs / "long.npy", target));
         ASSERT_GT(child.pid, 0);
-        // Half the kills anywhere in the run, half inside the write: after the temporary file
-        // appears, within 1.5 times the write's duration on the uninterrupted run.
-        double delay = 0.0;
-        if (i % 4 < 2) {
-            delay = std::uniform_real_distribution<double>(0.0, clean.seconds)(rng);
-        } else {
+        if (aimed) {
             ASSERT_TRUE(events.wait(IN_CREATE, 60000)) << "no temporary file appeared";
-            delay = std::uniform_real_distribution<double>(0.0, 1.5 * clean.writeSeconds)(rng);
         }
         std::this_thread::sleep_for(std::chrono::duration<double>(delay));
         ::kill(child.pid, SIGKILL);
@@ -214,7 +209,7 @@ TEST_P(ExportKill, SigkillLeavesNoPartialTarget) {
         if (!fs::exists(target)) {
             EXPECT_FALSE(hadOld) << "kill " << i << ": the previous file vanished";
             ++absent;
-            continue;
+            return;
         }
         const std::string now = readBytes(target);
         if (hadOld && now == oldBytes) {
@@ -226,14 +221,26 @@ TEST_P(ExportKill, SigkillLeavesNoPartialTarget) {
             ++replaced;
             expectReadable(target, bvh, newFrames);
         }
+    };
+    // Half the kills anywhere in the run, half inside the write: after the temporary file
+    // appears, within 1.5 times the write's duration on the uninterrupted run.
+    for (int i = 0; i < kKillsPerFormat; ++i) {
+        const bool aimed = i % 4 >= 2;
+        const double delay = std::uniform_real_distribution<double>(
+            0.0, aimed ? 1.5 * clean.writeSeconds : clean.seconds)(rng);
+        killOnce(i, i % 2 == 0, aimed, delay);
     }
+    // The write takes milliseconds, so on a busy machine the aimed kills can all come after the
+    // rename; more kills right as the temporary file appears until one lands inside the write.
+    for (int i = kKillsPerFormat; midWrite == 0 && i < 4 * kKillsPerFormat; ++i)
+        killOnce(i, i % 2 == 0, true, 0.0);
     std::printf(
         "[ kill %s ] %d kills (run %.2f s, write %.0f ms): %d absent, %d kept the previous file, "
         "%d complete new files, %d left a temporary\n",
         ext.c_str(), kills, clean.seconds, clean.writeSeconds * 1000, absent, kept, replaced,
         midWrite);
     EXPECT_GE(kills, kKillsPerFormat / 2);
-    EXPECT_GE(midWrite, 1) << "no kill landed inside a write";
+    EXPECT_GE(midWrite, 1) << "no kill of " << kills << " landed inside a write";
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, ExportKill, ::testing::Values("bvh", "glb"));
