@@ -575,7 +575,7 @@ TEST_F(Pipeline, PackageReplacesTheExamplePrompts) {
               (std::vector<std::string>{"the original clip", "A person walks forward."}));
     EXPECT_NE(Generator::load(model)->examplePrompts(),
               Generator::load(out / "model")->examplePrompts());  // the base model is untouched
-    for (const std::string bad :
+    for (const std::string& bad :
          {std::string("{}"), std::string("[]"), std::string("[1]"), std::string("[\"\"]"),
           std::string("[\"a\\u0007b\"]"), "[\"" + std::string(70000, 'a') + "\"]"}) {
         EXPECT_NE(package(bad, out / "refused"), 0) << bad;
