@@ -81,13 +81,9 @@ SampledSkeleton sampleAnimated(const Skeleton& skeleton, const Animation& animat
 // Metres per file unit: the rest pose's legs (hip to ankle) as long as HumanML3D's.
 float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::string& path) {
     const float legs = restLegLength(skeleton, map);
-    const auto& target = humanml3dTargetOffsets();
-    const float reference =
-        0.5f * (glm::length(target[kLeftKnee]) + glm::length(target[kLeftAnkle]) +
-                glm::length(target[kRightKnee]) + glm::length(target[kRightAnkle]));
     if (!(legs > 1e-6f) || !std::isfinite(legs))
         throw std::runtime_error(path + ": the rest pose's legs have no length");
-    return reference / legs;
+    return humanml3dTargetLegLength() / legs;
 }
 
 // The rotation that turns the file's up axis (the pelvis-to-head direction of the first frame)

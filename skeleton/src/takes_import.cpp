@@ -104,7 +104,7 @@ bool usableRow(const TakeCaptionRow& row, std::vector<std::string>& problems) {
     return true;
 }
 
-std::vector<TakeCaptionRow> readCsv(const std::string& text, const std::string& name,
+std::vector<TakeCaptionRow> readCsv(std::string_view text, const std::string& name,
                                     std::vector<std::string>& problems) {
     size_t at = 0;
     int line = 1;
@@ -161,7 +161,7 @@ std::vector<TakeCaptionRow> readCsv(const std::string& text, const std::string& 
     return rows;
 }
 
-std::vector<TakeCaptionRow> readJson(const std::string& text, const std::string& name,
+std::vector<TakeCaptionRow> readJson(std::string_view text, const std::string& name,
                                      std::vector<std::string>& problems) {
     const nlohmann::json root = json_fields::parseStrict(text, name, 8);
     if (!root.is_object() || !root.contains("takes") || !root["takes"].is_array())
@@ -255,8 +255,7 @@ std::vector<TakeCaptionRow> parseTakeCaptions(std::string_view text, const std::
                                               bool json, std::vector<std::string>& problems) {
     if (text.size() > kMaxCaptionTableBytes)
         throw std::runtime_error(name + ": a captions table is at most 64 MiB");
-    const std::string copy(text);
-    return json ? readJson(copy, name, problems) : readCsv(copy, name, problems);
+    return json ? readJson(text, name, problems) : readCsv(text, name, problems);
 }
 
 std::vector<TakeCaptionRow> readTakeCaptions(const fs::path& path,

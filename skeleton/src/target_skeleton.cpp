@@ -4,10 +4,18 @@
 #include "come/skeleton/target_skeleton.hpp"
 
 #include <cmath>
+
+#include <glm/geometric.hpp>
 #include <stdexcept>
 #include <string>
 
 namespace come {
+
+float humanml3dTargetLegLength() {
+    const auto& t = humanml3dTargetOffsets();
+    return 0.5f * (glm::length(t[kLeftKnee]) + glm::length(t[kLeftAnkle]) +
+                   glm::length(t[kRightKnee]) + glm::length(t[kRightAnkle]));
+}
 
 const SkeletonOffsets& humanml3dTargetOffsets() {
     static const SkeletonOffsets offsets = {{

@@ -70,13 +70,13 @@ Character skeletonOnly(const char* name, Skeleton skeleton) {
 }
 
 // The clip retargeted onto `character` and written as `file` (GLB or BVH) at `fps`.
-void writeExported(const Character& character, const JointClip& clip,
-                   const FeatureClip& features, float fps, const fs::path& file) {
+void writeExported(const Character& character, const JointClip& clip, const FeatureClip& features,
+                   float fps, const fs::path& file) {
     ExportRequest request;
     request.fps = fps;
     const RetargetResult r =
-        retargetForExport(character.skeleton, autoJointMap(character.skeleton, file.string()),
-                          clip, &features, request);
+        retargetForExport(character.skeleton, autoJointMap(character.skeleton, file.string()), clip,
+                          &features, request);
     writeExportedAnimation(file.string(), character, r.animation);
 }
 
@@ -139,10 +139,7 @@ TEST(MotionFile, ExportedFilesReadBackAsTheirClip) {
             EXPECT_LT(error, 0.03);
         }
         // Legs as long as HumanML3D's target skeleton's, whatever the file's units.
-        const auto& target = humanml3dTargetOffsets();
-        const float targetLegs =
-            0.5f * (glm::length(target[kLeftKnee]) + glm::length(target[kLeftAnkle]) +
-                    glm::length(target[kRightKnee]) + glm::length(target[kRightAnkle]));
+        const float targetLegs = humanml3dTargetLegLength();
         EXPECT_NEAR(legLength(back.joints), targetLegs, 0.03f * targetLegs);
     }
 }
