@@ -17,7 +17,8 @@ set_target_properties(come_cli PROPERTIES OUTPUT_NAME come RUNTIME_OUTPUT_DIRECT
 target_include_directories(come_cli PRIVATE ${COME_TOOLS_SRC})
 # The embedded default model of this source tree: `come generate` uses it when --model is absent.
 target_compile_definitions(come_cli PRIVATE
-    COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")
+    COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default"
+    COME_DEFAULT_EVALUATOR_DIR="${PROJECT_SOURCE_DIR}/assets/evaluator")
 target_link_libraries(come_cli PRIVATE come_eval come_train come_runtime come_skeleton Threads::Threads)
 come_target_warnings(come_cli)
 come_use_torch_pch(come_cli)

@@ -157,10 +157,11 @@ ImportReport importTakes(const std::vector<ImportTake>& sources, const TakeLoade
         }
     });
 
-    // The split, by take, over the takes that loaded.
+    // The split, by take, over the takes that loaded (pinned takes keep theirs).
     std::vector<SplitTake> takes;
     for (size_t i = 0; i < sources.size(); ++i)
-        if (loaded[i]) takes.push_back({sources[i].id, sources[i].stratum, sources[i].poolStratum});
+        if (loaded[i] && !sources[i].split)
+            takes.push_back({sources[i].id, sources[i].stratum, sources[i].poolStratum});
     SplitOptions splitOptions;
     splitOptions.seed = options.seed;
     splitOptions.valFraction = options.valFraction;
@@ -185,7 +186,7 @@ ImportReport importTakes(const std::vector<ImportTake>& sources, const TakeLoade
                 std::snprintf(suffix, sizeof suffix, "_w%02zu", w);
                 item.id += suffix;
             }
-            item.split = splitOf.at(sources[i].id);
+            item.split = sources[i].split ? *sources[i].split : splitOf.at(sources[i].id);
             item.start = windows[w].first;
             item.end = windows[w].second;
             items.push_back(std::move(item));

@@ -57,6 +57,13 @@ const char* splitName(Split split) {
     return "?";
 }
 
+Split parseSplitName(const std::string& name) {
+    if (name == "train") return Split::Train;
+    if (name == "val") return Split::Val;
+    if (name == "test") return Split::Test;
+    throw std::invalid_argument("split: '" + name + "' is not train, val or test");
+}
+
 std::map<std::string, Split> splitTakes(const std::vector<SplitTake>& takes,
                                         const SplitOptions& options) {
     const auto fractionOk = [](double f) { return std::isfinite(f) && f >= 0.0 && f < 1.0; };

@@ -88,9 +88,23 @@ float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::st
 
 // The rotation that turns the file's up axis (the pelvis-to-head direction of the first frame)
 // into +Y, and the axis it found ("+Y" when the file is Y-up already).
-std::pair<glm::mat3, std::string> uprightRotation(const SampledSkeleton& s, const JointMap& map) {
+// `forced` names the axis instead ("" detects it).
+std::pair<glm::mat3, std::string> uprightRotation(const SampledSkeleton& s, const JointMap& map,
+                                                  const std::string& forced,
+                                                  const std::string& path) {
     const int top = map.bone[kHead] >= 0 ? map.bone[kHead] : map.bone[kNeck];
-    const glm::vec3 up = s.positions.front()[top] - s.positions.front()[map.bone[kPelvis]];
+    glm::vec3 up = s.positions.front()[top] - s.positions.front()[map.bone[kPelvis]];
+    if (!forced.empty()) {
+        static const std::pair<const char*, glm::vec3> kAxes[] = {
+            {"+X", {1, 0, 0}},  {"-X", {-1, 0, 0}}, {"+Y", {0, 1, 0}},
+            {"-Y", {0, -1, 0}}, {"+Z", {0, 0, 1}},  {"-Z", {0, 0, -1}}};
+        bool known = false;
+        for (const auto& [name, axis] : kAxes)
+            if (forced == name) up = axis, known = true;
+        if (!known)
+            throw std::runtime_error(path + ": up axis '" + forced +
+                                     "' is not one of +Y, -Y, +Z, -Z, +X, -X");
+    }
     const glm::vec3 a = glm::abs(up);
     // Columns are the images of x, y, z.
     if (a.z >= a.x && a.z >= a.y)
@@ -144,7 +158,8 @@ bool isMotionFilePath(const std::string& path) {
     return ext == ".bvh" || ext == ".glb" || ext == ".gltf" || ext == ".fbx" || ext == ".dae";
 }
 
-MotionFileJoints readMotionFileJoints(const std::string& path, const std::string& jointMapPath) {
+MotionFileJoints readMotionFileJoints(const std::string& path, const std::string& jointMapPath,
+                                      const std::string& upAxis) {
     const std::string ext = lowerExtension(path);
     SampledSkeleton sampled;
     if (ext == ".bvh") {
@@ -168,8 +183,8 @@ MotionFileJoints readMotionFileJoints(const std::string& path, const std::string
     out.sourceFps = sampled.fps;
     out.sourceFrames = sourceFrames;
     out.metresPerUnit = metresPerUnit(sampled.skeleton, map, path);
-    const auto [upright, upAxis] = uprightRotation(sampled, map);
-    out.upAxis = upAxis;
+    const auto [upright, axis] = uprightRotation(sampled, map, upAxis, path);
+    out.upAxis = axis;
     // The mapped bones at the file's rate, upright, then resampled to 20 fps as imports are.
     JointClip atSourceRate(sourceFrames);
     for (int f = 0; f < sourceFrames; ++f)

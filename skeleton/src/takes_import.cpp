@@ -101,6 +101,8 @@ bool usableRow(const TakeCaptionRow& row, std::vector<std::string>& problems) {
     if (row.text.find_first_of("#\r\n") != std::string::npos)
         return refuse("a caption may not hold '#' or a line break");
     if (row.end != 0.0 && row.end <= row.start) return refuse("end is not after start");
+    if (!row.split.empty() && row.split != "train" && row.split != "val" && row.split != "test")
+        return refuse("split must be train, val or test, not '" + row.split + "'");
     return true;
 }
 
@@ -116,11 +118,11 @@ std::vector<TakeCaptionRow> readCsv(std::string_view text, const std::string& na
         std::string key = trimmed(fields[i]);
         std::transform(key.begin(), key.end(), key.begin(),
                        [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        static const std::set<std::string> known = {"file", "caption", "start",
-                                                    "end",  "content", "style"};
+        static const std::set<std::string> known = {"file",    "caption", "start", "end",
+                                                    "content", "style",   "split"};
         if (!known.count(key))
             throw std::runtime_error(name + ":1: unknown column '" + key +
-                                     "' (file, caption, start, end, content, style)");
+                                     "' (file, caption, start, end, content, style, split)");
         if (!column.emplace(key, i).second)
             throw std::runtime_error(name + ":1: column '" + key + "' appears twice");
     }
@@ -146,6 +148,7 @@ std::vector<TakeCaptionRow> readCsv(std::string_view text, const std::string& na
         row.text = cell("caption");
         row.content = cell("content");
         row.style = cell("style");
+        row.split = cell("split");
         const auto start = secondsCell(cell("start")), end = secondsCell(cell("end"));
         if (!start || !end) {
             problems.push_back("skipped caption at " + where +
@@ -173,11 +176,13 @@ std::vector<TakeCaptionRow> readJson(std::string_view text, const std::string& n
         const nlohmann::json& take = root["takes"][i];
         const std::string at = "takes[" + std::to_string(i) + "]";
         if (!take.is_object()) json_fields::fail(name, at, "expected an object");
-        json_fields::checkKeys(take, {"file", "captions", "content", "style"}, name, at + ".");
+        json_fields::checkKeys(take, {"file", "captions", "content", "style", "split"}, name,
+                               at + ".");
         TakeCaptionRow base;
         base.file = json_fields::optionalString(take, "file", name);
         base.content = json_fields::optionalString(take, "content", name);
         base.style = json_fields::optionalString(take, "style", name);
+        base.split = json_fields::optionalString(take, "split", name);
         if (!take.contains("captions") || !take["captions"].is_array())
             json_fields::fail(name, at + ".captions", "expected a list of captions");
         for (size_t k = 0; k < take["captions"].size(); ++k) {
@@ -306,6 +311,16 @@ ImportReport importTakeFolder(const TakesImportOptions& options) {
             const TakeCaptionRow& row = rows[r];
             if (take.content.empty()) take.content = row.content;
             if (take.style.empty()) take.style = row.style;
+            if (!row.split.empty()) {
+                const Split split = parseSplitName(row.split);
+                if (take.split && *take.split != split) {
+                    notes.push_back("skipped caption at " + row.where + ": split " + row.split +
+                                    ", but an earlier row put " + file + " in " +
+                                    splitName(*take.split));
+                    continue;
+                }
+                take.split = split;
+            }
             const std::string key =
                 row.text + "#" + std::to_string(row.start) + "#" + std::to_string(row.end);
             if (!seen.insert(key).second) {
@@ -335,7 +350,7 @@ ImportReport importTakeFolder(const TakesImportOptions& options) {
 
     const std::string jointMap = options.jointMap.string();
     const auto load = [&](const ImportTake& take) {
-        const MotionFileJoints read = readMotionFileJoints(take.source, jointMap);
+        const MotionFileJoints read = readMotionFileJoints(take.source, jointMap, options.upAxis);
         // Units are normalised by the legs; a scale this far from metres is a broken rig.
         if (!(read.metresPerUnit > 1e-4f && read.metresPerUnit < 1e4f))
             throw std::runtime_error(take.source + ": implausible units (" +

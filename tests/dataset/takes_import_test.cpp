@@ -93,23 +93,26 @@ TEST(TakesImport, ExportedTakesOfOtherRigsImportAsTheDirectImport) {
     writeFileAtomically(takes / "broken.bvh", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n");
     const fs::path csv = dir / "captions.csv";
     writeFileAtomically(csv,
-                        "file,caption,start,end,content,style\n"
-                        "mixamo/walk.bvh,A person walks forward.,,,walk,normal\n"           // 2
-                        "mixamo/walk.bvh,\"Someone walks, calmly.\",0.5,3.0,walk,normal\n"  // 3
-                        "bow.glb,A person bows.,,,bow,active\n"                             // 4
-                        "anon/*.bvh,A person kicks with the right leg.,,,kick,normal\n"     // 5
-                        "broken.bvh,A person falls over.,,,fall,normal\n"                   // 6
-                        "missing.bvh,A person is missing.,,,walk,normal\n"                  // 7
-                        "bow.glb,,,,bow,active\n"                                           // 8
-                        "bow.glb,A person bows slowly.,2.0,1.0,bow,active\n"                // 9
-                        "bow.glb,A person bows.,,,bow,active\n");                           // 10
+                        "file,caption,start,end,content,style,split\n"
+                        "mixamo/walk.bvh,A person walks forward.,,,walk,normal,\n"            // 2
+                        "mixamo/walk.bvh,\"Someone walks, calmly.\",0.5,3.0,walk,normal,\n"   // 3
+                        "bow.glb,A person bows.,,,bow,active,\n"                              // 4
+                        "anon/*.bvh,A person kicks with the right leg.,,,kick,normal,test\n"  // 5
+                        "broken.bvh,A person falls over.,,,fall,normal,\n"                    // 6
+                        "missing.bvh,A person is missing.,,,walk,normal,\n"                   // 7
+                        "bow.glb,,,,bow,active,\n"                                            // 8
+                        "bow.glb,A person bows slowly.,2.0,1.0,bow,active,\n"                 // 9
+                        "anon/*.bvh,A person kicks high.,,,kick,normal,train\n"               // 10
+                        "bow.glb,A person bows low.,,,bow,active,later\n"                     // 11
+                        "bow.glb,A person bows.,,,bow,active,\n");                            // 12
 
     TakesImportOptions options;
     options.input = takes;
     options.captions = csv;
     options.output = dir / "dataset";
     options.progress = false;
-    options.testFraction = 0.0;  // three takes: all for training, so each is mirrored too
+    // Three takes: all for training (so mirrored too) but the kick, which its rows pin to test.
+    options.testFraction = 0.0;
     options.valFraction = 0.0;
     const ImportReport report = importTakeFolder(options);
     std::string problems;
@@ -117,11 +120,15 @@ TEST(TakesImport, ExportedTakesOfOtherRigsImportAsTheDirectImport) {
     std::printf("[takes import] %d clips, %d mirrored; problems:\n%s", report.clips,
                 report.mirrored, problems.c_str());
     EXPECT_EQ(report.clips, 3) << problems;
-    EXPECT_EQ(report.mirrored, 3) << problems;
+    EXPECT_EQ(report.mirrored, 2) << problems;
+    EXPECT_EQ(report.test, 1) << problems;
+    EXPECT_EQ(readFileLimited(options.output / "test.txt", 1 << 20), "t_anon_kick_take\n");
     for (const std::string& expected :
          {std::string("broken.bvh"), std::string("extra.bvh: no caption"), csv.string() + ":7",
           csv.string() + ":8: empty caption", csv.string() + ":9",
-          csv.string() + ":10: the same caption"})
+          csv.string() + ":10: split train, but an earlier row put",
+          csv.string() + ":11: split must be train, val or test",
+          csv.string() + ":12: the same caption"})
         EXPECT_NE(problems.find(expected), std::string::npos) << expected << "\n" << problems;
 
     // The imported joints against the direct import, both processed as HumanML3D does.
@@ -145,8 +152,10 @@ TEST(TakesImport, ExportedTakesOfOtherRigsImportAsTheDirectImport) {
             ids[i], imported.frames, pose * 1000, path, refPath);
         EXPECT_LT(pose, 0.03);
         EXPECT_NEAR(path, refPath, 0.03 * refPath + 0.02);
-        EXPECT_TRUE(
-            fs::exists(options.output / "new_joint_vecs" / ("M" + std::string(ids[i]) + ".npy")));
+        // Mirrored copies are training data only.
+        EXPECT_EQ(
+            fs::exists(options.output / "new_joint_vecs" / ("M" + std::string(ids[i]) + ".npy")),
+            i != 2);
     }
     // The timed caption kept its times; the take stayed whole.
     const std::string walkText =

@@ -201,6 +201,23 @@ TEST(MotionFile, AZUpFileIsTurnedUpright) {
     for (size_t i = 0; i < a.joints.positions.size(); ++i)
         worst = std::max(worst, glm::distance(a.joints.positions[i], b.joints.positions[i]));
     EXPECT_LT(worst, 1e-3f);
+
+    // The axis named instead of detected: "+Z" for the Z-up file gives the same joints; "+Y"
+    // (wrong for it) leaves it lying, its head along +Z from the pelvis rather than above; an
+    // unknown name is refused naming the file.
+    const MotionFileJoints named = readMotionFileJoints((dir / "z_up.bvh").string(), {}, "+Z");
+    EXPECT_EQ(named.upAxis, "+Z");
+    EXPECT_EQ(named.joints.positions, b.joints.positions);
+    const MotionFileJoints lying = readMotionFileJoints((dir / "z_up.bvh").string(), {}, "+Y");
+    EXPECT_EQ(lying.upAxis, "+Y");
+    const glm::vec3 up = lying.joints.at(0, kHead) - lying.joints.at(0, kPelvis);
+    EXPECT_GT(up.z, 0.8f * glm::length(up));
+    try {
+        readMotionFileJoints((dir / "z_up.bvh").string(), {}, "up");
+        ADD_FAILURE() << "an unknown axis was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("z_up.bvh"), std::string::npos) << e.what();
+    }
 }
 
 TEST(MotionFile, FilesWithoutUsableMotionAreRefusedNamingThem) {

@@ -22,10 +22,12 @@
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
+#include "train/stages/finetune_pipeline.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
 #include "train/stages/text_stage.hpp"
+#include "train/training_log.hpp"
 
 namespace fs = std::filesystem;
 using namespace come;
@@ -468,21 +470,25 @@ TEST_F(Pipeline, DecoderFineTuneKeepsTheLatentSpaceAndLowersTheError) {
     }
     EXPECT_GT(logged, 0);
 
-    // Data normalised differently from the model's is refused, naming both folders.
+    // A dataset with its own Mean/Std (any dataset a studio imports) is normalised by the
+    // model's statistics, not its own: the same run on it logs the same losses.
     const fs::path other = *dir_ / "other_stats";
     fs::create_directories(other);
     fs::copy(o.data, other, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     NormalizationStats shifted = loadNormalizationStats(other / "Mean.npy", other / "Std.npy");
     for (float& v : shifted.mean) v += 0.5f;
+    for (float& v : shifted.std) v *= 2.0f;
     saveNormalizationStats(shifted, other / "Mean.npy", other / "Std.npy");
     o.data = other;
     o.out = *dir_ / "decoder_other";
-    try {
-        stages::trainDecoder(config, base, o);
-        ADD_FAILURE() << "a dataset with other Mean/Std was accepted";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("Mean.npy/Std.npy"), std::string::npos) << e.what();
-    }
+    stages::trainDecoder(config, base, o);
+    const auto same = train::readTrainingLog(*dir_ / "decoder_pelvis" / "log.jsonl");
+    const auto shiftedRun = train::readTrainingLog(o.out / "log.jsonl");
+    ASSERT_EQ(same.size(), shiftedRun.size());
+    for (size_t i = 0; i < same.size(); ++i)
+        for (const auto& [key, value] : same[i].train)
+            EXPECT_NEAR(shiftedRun[i].train.at(key), value, 1e-4 * (1.0 + std::abs(value)))
+                << key << " at step " << same[i].step;
 }
 
 // The ccDIT on the pretrained sentence encoder: trained with each caption encoded once, packaged
@@ -715,4 +721,132 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     EXPECT_NE(readFileLimited(out / "bad.txt", 1 << 20).find("keyframes[1].t"), std::string::npos)
         << readFileLimited(out / "bad.txt", 1 << 20);
     EXPECT_FALSE(fs::exists(out / "bad.npy"));
+}
+
+namespace {
+
+// The fixture's clips with their captions exchanged (A is "the mirrored clip"), with their own
+// Mean/Std (not the model's) and a test split: what a fine-tune must learn the reverse of.
+fs::path makeSwappedDataset(const fs::path& data, const fs::path& dir) {
+    fs::create_directories(dir / "new_joint_vecs");
+    fs::create_directories(dir / "texts");
+    for (const char* id : {"A", "B"})
+        fs::copy_file(data / "new_joint_vecs" / (std::string(id) + ".npy"),
+                      dir / "new_joint_vecs" / (std::string(id) + ".npy"),
+                      fs::copy_options::overwrite_existing);
+    writeText(dir / "texts" / "A.txt", captionLine(kMirrored));
+    writeText(dir / "texts" / "B.txt", captionLine(kOriginal));
+    writeText(dir / "train.txt", "A\nB\n");
+    writeText(dir / "test.txt", "A\nB\n");
+    const FeatureClip a = readFeatureClip(dir / "new_joint_vecs/A.npy");
+    const FeatureClip b = readFeatureClip(dir / "new_joint_vecs/B.npy");
+    saveNormalizationStats(computeNormalizationStats({&a, &b}), dir);
+    return dir;
+}
+
+std::string fileBytes(const fs::path& path) {
+    return readFileLimited(path, 256 << 20);
+}
+
+// Of 8 samples of each caption (16 clips), how many are nearer (best-matching window) to the
+// clip the caption does not name in the fixture's data: the swapped reading.
+int swappedSamples(const Generator& generator, const fs::path& data) {
+    GenerationRequest request;
+    request.prompts = {kOriginal, kMirrored};
+    request.seconds = 3.2f;
+    request.seed = 5;
+    request.samplesPerPrompt = 8;
+    const auto stats = loadNormalizationStats(data / "Mean.npy", data / "Std.npy");
+    const auto a = normalisedTensor(readFeatureClip(data / "new_joint_vecs/A.npy"), stats);
+    const auto b = normalisedTensor(readFeatureClip(data / "new_joint_vecs/B.npy"), stats);
+    int swapped = 0;
+    for (const auto& clip : generator.generate(request)) {
+        const auto x = normalisedTensor(clip.features, stats);
+        const bool nearerA = nearestWindowMse(x, a) < nearestWindowMse(x, b);
+        swapped += nearerA == (clip.prompt == kMirrored);
+    }
+    return swapped;
+}
+
+}  // namespace
+
+// `come train finetune`: the model learns the swapped captions from its own weights; its
+// MoCMAE, text encoder, statistics and ControlNet stay byte for byte; the run stops and resumes
+// exactly where it was; the held-out report measures the base and the fine-tune on the same
+// draws and refuses R-precision where the evaluator does not know the captions.
+TEST_F(Pipeline, FineTuneTeachesSwappedCaptionsAndKeepsTheRest) {
+    const std::string come = comeBinary();
+    if (!fs::exists(come)) FAIL() << come << " not found";
+    // A base model with a ControlNet (one step at a negligible rate: the trunk's copy).
+    auto control = stages::ControlNetStageConfig::byName("tiny");
+    control.train.progress = false;
+    control.train.threads = 1;  // ctest runs two test processes at once on 2 cores
+    control.train.steps = 1;
+    control.train.lr = 1e-12;
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "ft_base";
+    stages::trainControlNet(control, *dir_ / "ccdit" / "model", o);
+    const fs::path base = *dir_ / "ft_base" / "model";
+    const fs::path data = makeSwappedDataset(*dir_ / "data", *dir_ / "ft_data");
+    const fs::path run = *dir_ / "ft_run";
+    writeText(*dir_ / "ft.json",
+              R"({"ccdit": {"base": "tiny", "train": {"steps": 1000, "progress": false}}})");
+    const std::string cmd =
+        come + " train finetune --model " + base.string() + " --data " + data.string() + " --out " +
+        run.string() + " --config " + (*dir_ / "ft.json").string() + " --threads 1 --evaluator " +
+        (test::sourceDir() / "assets/evaluator").string() + " --repeats 1 --sample-steps 4";
+    const std::string log = (*dir_ / "ft_log.txt").string();
+    // Interrupted after 300 steps: no model yet.
+    ASSERT_EQ(std::system((cmd + " --max-steps-this-run 300 > " + log + " 2>&1").c_str()), 0)
+        << readFileLimited(log, 1 << 20);
+    EXPECT_NE(readFileLimited(log, 1 << 20).find("stopped early"), std::string::npos);
+    EXPECT_FALSE(fs::exists(run / "model"));
+    // Started again without --resume: refused, nothing changed.
+    EXPECT_NE(std::system((cmd + " > " + log + " 2>&1").c_str()), 0);
+    EXPECT_NE(readFileLimited(log, 1 << 20).find("--resume"), std::string::npos);
+    ASSERT_EQ(std::system((cmd + " --resume > " + log + " 2>&1").c_str()), 0)
+        << readFileLimited(log, 1 << 20);
+
+    const auto tuned = Generator::load(run / "model");
+    const int before = swappedSamples(*Generator::load(base), *dir_ / "data");
+    const int after = swappedSamples(*tuned, *dir_ / "data");
+    std::printf("samples showing the other caption's clip: base %d of 16, fine-tuned %d of 16\n",
+                before, after);
+    EXPECT_LE(before, 4);
+    EXPECT_GE(after, 12);
+    for (const char* f : {"mocmae.safetensors", "controlnet.safetensors",
+                          "text_encoder.safetensors", "vocabulary.json", "Mean.npy", "Std.npy"})
+        EXPECT_EQ(fileBytes(run / "model" / f), fileBytes(base / f)) << f;
+    EXPECT_NE(fileBytes(run / "model" / "ccdit.safetensors"),
+              fileBytes(base / "ccdit.safetensors"));
+    EXPECT_TRUE(tuned->hasControlNet());
+    // One resumed run: the log continues from step 300 to 1000 without a second start.
+    const auto records = train::readTrainingLog(run / "ccdit" / "log.jsonl");
+    ASSERT_FALSE(records.empty());
+    EXPECT_EQ(records.back().step, 1000);
+    for (size_t i = 1; i < records.size(); ++i) EXPECT_GT(records[i].step, records[i - 1].step);
+
+    const auto report = nlohmann::json::parse(readFileLimited(run / "report.json", 1 << 20));
+    const double lossBefore = report["diffusion_loss"]["base"]["loss"].get<double>();
+    const double lossAfter = report["diffusion_loss"]["fine_tuned"]["loss"].get<double>();
+    std::printf("held-out diffusion loss %.4f -> %.4f\n", lossBefore, lossAfter);
+    EXPECT_LT(lossAfter, 0.5 * lossBefore);
+    // The shipped evaluator does not know "original" or "mirrored": no R-precision, a reason.
+    EXPECT_LT(report["evaluator_known_words"].get<double>(), 0.9);
+    EXPECT_FALSE(report.contains("t2m"));
+    const std::string card = readFileLimited(run / "model" / "MODEL_CARD.md", 1 << 20);
+    EXPECT_NE(card.find("## Fine-tune"), std::string::npos);
+    EXPECT_NE(card.find("come train evaluator"), std::string::npos) << card;
+    EXPECT_EQ(card.find(fs::absolute(*dir_).string()), std::string::npos)
+        << "the card names the machine's folder";
+
+    // A model without a ControlNet cannot have one refreshed; the plan is refused before training.
+    stages::FinetunePlan plan;
+    plan.model = *dir_ / "ccdit" / "model";
+    plan.data = data;
+    plan.out = *dir_ / "ft_refused";
+    plan.controlnet = stages::ControlNetPolicy::Refresh;
+    EXPECT_THROW(stages::runFinetune(plan), std::runtime_error);
+    EXPECT_FALSE(fs::exists(plan.out));
 }

@@ -1,5 +1,7 @@
 // `come import`: a folder of takes (BVH, FBX, GLB, glTF, COLLADA; any rig) and a captions table
 // -> a HumanML3D-format text-to-motion dataset.
+#include <string>
+
 #include "come/command.hpp"
 #include "come/import_options.hpp"
 #include "come/skeleton/takes_import.hpp"
@@ -8,7 +10,8 @@ namespace {
 
 int runImport(const std::vector<std::string>& argv) {
     const come::cli::Args args(
-        argv, come::cli::withImportOptions({"takes", "captions", "joint-map", "lexicon"}),
+        argv,
+        come::cli::withImportOptions({"takes", "captions", "joint-map", "lexicon", "up-axis"}),
         come::cli::withImportFlags({}));
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -18,6 +21,13 @@ int runImport(const std::vector<std::string>& argv) {
     options.captions = args.str("captions");
     options.jointMap = args.str("joint-map", "");
     options.lexicon = args.str("lexicon", "");
+    options.upAxis = args.str("up-axis", "");
+    if (!options.upAxis.empty() && options.upAxis.size() != 2)
+        throw come::cli::UsageError("--up-axis must be one of +Y, -Y, +Z, -Z, +X, -X");
+    if (!options.upAxis.empty() &&
+        (std::string("+-").find(options.upAxis[0]) == std::string::npos ||
+         std::string("XYZ").find(options.upAxis[1]) == std::string::npos))
+        throw come::cli::UsageError("--up-axis must be one of +Y, -Y, +Z, -Z, +X, -X");
     return come::cli::printImportReport(come::importTakeFolder(options), options);
 }
 
@@ -25,7 +35,8 @@ int runImport(const std::vector<std::string>& argv) {
 
 COME_COMMAND("import",
              "--takes DIR --captions CAPTIONS.csv|.json --out DATASET_DIR [--joint-map MAP.json] "
-             "[--lexicon CAPTION_TABLE.json] [--jobs N] [--seed S] [--val 0.05] [--test 0.15] "
+             "[--lexicon CAPTION_TABLE.json] [--up-axis +Y|+Z|-Z|+X|-X|-Y] [--jobs N] [--seed S] "
+             "[--val 0.05] [--test 0.15] "
              "[--min-frames 40] [--window-frames 196] [--long-take-frames 392] [--no-mirror] "
              "[--overwrite] [--quiet]",
              "a folder of takes of any rig (BVH, FBX, GLB) + a captions table -> HumanML3D-format "

@@ -14,7 +14,7 @@ namespace {
 
 using come::stages::StageOptions;
 
-const char* const kStages = "mocmae, text, ccdit, controlnet, decoder, evaluator";
+const char* const kStages = "mocmae, text, ccdit, controlnet, decoder, evaluator, finetune";
 
 // {"base": NAME} from --config-name, overridden by --config FILE.
 nlohmann::json stageJson(const come::cli::Args& args) {
@@ -46,12 +46,13 @@ void reportModel(const char* stage, const come::stages::StageResult& r, const St
 }
 
 int runTrain(const std::vector<std::string>& argv) {
-    // `come train evaluator ...` is `come train-evaluator ...` (its own options).
-    if (!argv.empty() && argv[0] == "evaluator") {
+    // `come train evaluator|finetune ...` is `come train-evaluator|train-finetune ...` (their
+    // own options).
+    if (!argv.empty() && (argv[0] == "evaluator" || argv[0] == "finetune")) {
         for (const auto& command : come::cli::commands())
-            if (command.name == "train-evaluator")
+            if (command.name == "train-" + argv[0])
                 return command.run(std::vector<std::string>(argv.begin() + 1, argv.end()));
-        throw come::cli::UsageError("this build has no evaluator training");
+        throw come::cli::UsageError("this build has no " + argv[0] + " training");
     }
     const come::cli::Args args(argv,
                                {"data", "out", "config", "config-name", "steps", "threads",
@@ -125,10 +126,11 @@ int runTrain(const std::vector<std::string>& argv) {
 
 COME_COMMAND(
     "train",
-    "mocmae|text|ccdit|controlnet|decoder|evaluator --data DATASET --out RUN [--mocmae RUN] "
+    "mocmae|text|ccdit|controlnet|decoder|evaluator|finetune --data DATASET --out RUN [--mocmae "
+    "RUN] "
     "[--text RUN] [--model DIR (controlnet, decoder)] "
     "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
     "[--threads N] [--resume] [--print-config]",
     "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet; decoder: fine-tune a "
-    "model's MoCMAE decoder, encoder frozen)",
+    "model's MoCMAE decoder, encoder frozen; finetune: a packaged model on a new dataset)",
     runTrain);

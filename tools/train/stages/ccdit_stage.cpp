@@ -10,7 +10,7 @@
 #include "diffusion/noise_schedule.hpp"
 #include "model/ccdit.hpp"
 #include "train/rng_state.hpp"
-#include "train/stages/diffusion_sample.hpp"
+#include "train/stages/ccdit_objective.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
@@ -155,14 +155,10 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
     config.model.maxWords = text.encoder->maxWords();
     model::validate(config.model);
     const int maxFrames = static_cast<int>(mocmae.config.maxFrames);
-    const int64_t channels = config.model.latentDim;
 
     const LatentStats stats = measureLatentStats(mocmae.net, data, maxFrames);
-    const auto latentMean = torch::tensor(stats.mean).view({1, 1, channels});
-    const auto latentStd = torch::tensor(stats.std).view({1, 1, channels});
-    const diffusion::NoiseSchedule schedule(scheduleFor(config.model));
-    const auto snrTable = schedule.snrTable().to(torch::kFloat);
-    const auto prediction = diffusion::parsePredictionType(config.model.target);
+    CcditObjective objective(mocmae.net, text.encoder, config.model, stats,
+                             scheduleFor(config.model));
 
     train::seedEverything(config.train.seed);
     model::Ccdit net(config.model);
@@ -174,61 +170,19 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
     trainer.setStageConfig(stage);
     trainer.setDatasetSize(data.size(), sampleWeightsFor(config.balance, data, options.data));
 
-    // The loss of one batch; `generatorOf(i)` gives clip i's random stream.
-    auto diffusionLoss = [&](const MotionBatch& b,
-                             const std::function<torch::Generator(int64_t)>& generatorOf,
-                             double dropProbability, torch::Device device,
-                             torch::Tensor* plainMse) {
-        torch::Tensor z, latentMask;
-        {
-            torch::NoGradGuard noGrad;
-            const auto enc = mocmae.net->encode(b.x, b.frameMask);
-            latentMask = enc.latentMask;
-            z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
-        }
-        const DiffusionSample d = drawDiffusion(generatorOf, z, b.captions, config.model, schedule,
-                                                prediction, dropProbability);
-        const text::TextEncoding cond = text.encoder->encode(d.prompts);
-        const auto pred =
-            net->forward(d.noisy.to(device), d.timesteps.to(device), cond.sentence.to(device),
-                         cond.words.to(device), cond.wordMask.to(device), latentMask.to(device));
-        const auto m = latentMask.unsqueeze(-1).to(torch::kFloat).to(device);
-        const auto perClip = ((pred - d.target.to(device)).pow(2) * m).sum({1, 2}) /
-                             (m.sum({1, 2}) * double(channels));
-        const auto w =
-            diffusionLossWeights(config.model, snrTable.index_select(0, d.timesteps)).to(device);
-        if (plainMse) *plainMse = perClip.mean().detach();
-        return (w * perClip).mean();
-    };
-
     trainer.onStep([&](train::StepContext& ctx) {
         const MotionBatch b = trainingBatch(data, ctx.indices, ctx.seed, ctx.step, ctx.shardBegin,
                                             maxFrames, static_cast<int>(factor));
         torch::Tensor mse;
-        const auto loss = diffusionLoss(
-            b, [&](int64_t i) { return ctx.sampleGenerator(i); },
+        const auto loss = objective.loss(
+            *net, b, [&](int64_t i) { return ctx.sampleGenerator(i); },
             config.model.conditionDropProbability, ctx.device, &mse);
         return train::Losses{{"loss", loss}, {"mse", mse}};
     });
     const MotionClips& valData = val ? *val : data;
     trainer.onValidate([&](const train::ValContext& ctx) {
         // Fixed draws (seeded by position only), so validation losses are comparable over time.
-        double loss = 0.0, mse = 0.0;
-        int64_t batches = 0;
-        for (int64_t begin = 0; begin < std::min<int64_t>(valData.size(), 256); begin += 32) {
-            std::vector<int64_t> idx;
-            for (int64_t i = begin; i < std::min(valData.size(), begin + 32); ++i) idx.push_back(i);
-            const MotionBatch b =
-                evaluationBatch(valData, idx, maxFrames, static_cast<int>(factor));
-            torch::Tensor m;
-            loss += diffusionLoss(
-                        b, [&](int64_t i) { return train::makeCpuGenerator(977 + begin + i); }, 0.0,
-                        ctx.device, &m)
-                        .item<double>();
-            mse += m.item<double>();
-            ++batches;
-        }
-        return train::Values{{"loss", loss / batches}, {"mse", mse / batches}};
+        return objective.heldOut(*net, valData, 256, 977, ctx.device);
     });
 
     StageResult result;

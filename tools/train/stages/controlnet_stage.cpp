@@ -92,7 +92,8 @@ nlohmann::json ControlNetStageConfig::toJson() const {
             {"control_loss_weight", controlLossWeight},
             {"control_target", controlTarget},
             {"dense_fraction", denseFraction},
-            {"sparse_fraction", sparseFraction}};
+            {"sparse_fraction", sparseFraction},
+            {"init", init}};
 }
 
 ControlNetStageConfig ControlNetStageConfig::byName(const std::string& name) {
@@ -107,7 +108,7 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
                                                       const std::string& source) {
     requireKnownKeys(json,
                      {"stage", "base", "model", "train", "control_loss_weight", "control_target",
-                      "dense_fraction", "sparse_fraction", "balance"},
+                      "dense_fraction", "sparse_fraction", "balance", "init"},
                      source);
     ControlNetStageConfig c = byName(stageBase(json, "controlnet", source));
     c.model = model::controlNetConfigFromJson(
@@ -135,6 +136,12 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
             throw std::runtime_error(source + ": control_target: must be \"path\" or \"decoded\"");
         c.controlTarget = v.get<std::string>();
     }
+    if (json.contains("init")) {
+        const auto& v = json["init"];
+        if (!v.is_string() || (v != "trunk" && v != "model"))
+            throw std::runtime_error(source + ": init: must be \"trunk\" or \"model\"");
+        c.init = v.get<std::string>();
+    }
     c.denseFraction = number("dense_fraction", c.denseFraction, 0.0, 1.0);
     c.sparseFraction = number("sparse_fraction", c.sparseFraction, 0.0, 1.0);
     if (c.denseFraction + c.sparseFraction > 1.0 + 1e-9)
@@ -147,13 +154,21 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
     ControlNetStageConfig config = configIn;
     applyOverrides(config.train, options);
     LoadedModel frozen = loadModelDirectory(modelDir);
-    const MotionClips data = loadMotionClips(options.data, "train");
-    requireModelStats(frozen.featureStats, data.stats, modelDir, options.data);
+    // Normalised as the model was trained, whatever data it is.
+    const MotionClips data = loadMotionClips(options.data, "train", &frozen.featureStats);
     std::optional<MotionClips> val;
-    if (hasSplit(options.data, "val")) val = loadMotionClips(options.data, "val");
+    if (hasSplit(options.data, "val"))
+        val = loadMotionClips(options.data, "val", &frozen.featureStats);
 
     const model::MoCmaeConfig& mocmaeConfig = frozen.manifest.config.mocmae;
     const model::CcditConfig& ccditConfig = frozen.manifest.config.ccdit;
+    const bool continueModels = config.init == "model";
+    if (continueModels && !frozen.controlnet)
+        throw std::runtime_error(modelDir.string() +
+                                 ": has no ControlNet to continue (init \"model\"); use "
+                                 "init \"trunk\"");
+    // Continuing keeps the model's own ControlNet configuration.
+    if (continueModels) config.model = frozen.manifest.config.controlnet;
     config.model.downsampleLayers = mocmaeConfig.downsampleLayers;
     model::validate(config.model);
     const int64_t factor = int64_t{1} << mocmaeConfig.downsampleLayers;
@@ -171,7 +186,9 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
     const auto prediction = diffusion::parsePredictionType(ccditConfig.target);
 
     train::seedEverything(config.train.seed);
-    model::ControlNet net = model::makeControlNet(frozen.ccdit, config.model);
+    model::ControlNet net =
+        continueModels ? frozen.controlnet : model::makeControlNet(frozen.ccdit, config.model);
+    for (auto& p : net->parameters()) p.set_requires_grad(true);
     train::Trainer trainer(config.train, *net, options.out);
     nlohmann::json stage = config.toJson();
     stage["model_dir"] = fs::absolute(modelDir).string();

@@ -14,7 +14,9 @@
 // Writes RUN/weights.safetensors and RUN/model (the input model with the ControlNet added).
 // Configuration: {"base": ..., "model": {ControlNetConfig fields}, "train": {...},
 // "control_loss_weight": 1.0, "control_target": "path", "dense_fraction": 0.34,
-// "sparse_fraction": 0.33, "balance": {...}} (train/class_balance.hpp; off by default).
+// "sparse_fraction": 0.33, "balance": {...}, "init": "trunk"} (train/class_balance.hpp; off by
+// default). init "model" continues the model's own ControlNet (its configuration kept) instead
+// of a fresh copy of the trunk: a fine-tuned ccDIT's ControlNet refreshed on the new data.
 #include <filesystem>
 
 #include "model/config.hpp"
@@ -32,6 +34,7 @@ struct ControlNetStageConfig {
     std::string controlTarget = "path";  // "path" | "decoded"
     double denseFraction = 0.34;         // the rest after sparse is end-point only
     double sparseFraction = 0.33;
+    std::string init = "trunk";  // "trunk" | "model"
 
     nlohmann::json toJson() const;
     static ControlNetStageConfig fromJson(const nlohmann::json& json, const std::string& source);

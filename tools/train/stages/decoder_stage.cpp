@@ -81,10 +81,11 @@ StageResult trainDecoder(const DecoderStageConfig& configIn, const fs::path& mod
     DecoderStageConfig config = configIn;
     applyOverrides(config.train, options);
     LoadedModel loaded = loadModelDirectory(modelDir);
-    const MotionClips data = loadMotionClips(options.data, "train");
-    requireModelStats(loaded.featureStats, data.stats, modelDir, options.data);
+    // Normalised as the model was trained, whatever data it is.
+    const MotionClips data = loadMotionClips(options.data, "train", &loaded.featureStats);
     std::optional<MotionClips> val;
-    if (hasSplit(options.data, "val")) val = loadMotionClips(options.data, "val");
+    if (hasSplit(options.data, "val"))
+        val = loadMotionClips(options.data, "val", &loaded.featureStats);
     const model::MoCmaeConfig& mc = loaded.manifest.config.mocmae;
     const int multiple = 1 << mc.downsampleLayers;
     const int maxFrames = static_cast<int>(mc.maxFrames);

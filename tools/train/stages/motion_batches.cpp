@@ -14,20 +14,6 @@ namespace come::stages {
 
 namespace fs = std::filesystem;
 
-void requireModelStats(const NormalizationStats& model, const NormalizationStats& data,
-                       const fs::path& modelDir, const fs::path& dataDir) {
-    const auto differs = [](const std::vector<float>& a, const std::vector<float>& b) {
-        if (a.size() != b.size()) return true;
-        for (size_t i = 0; i < a.size(); ++i)
-            if (std::abs(a[i] - b[i]) > 1e-5f * (1.0f + std::abs(a[i]))) return true;
-        return false;
-    };
-    if (differs(model.mean, data.mean) || differs(model.std, data.std))
-        throw std::runtime_error(dataDir.string() + ": Mean.npy/Std.npy differ from the model's (" +
-                                 modelDir.string() +
-                                 "); train on the data the model was trained on");
-}
-
 std::vector<double> sampleWeightsFor(const train::BalanceConfig& balance, const MotionClips& data,
                                      const fs::path& dataDir) {
     auto weights =
@@ -41,14 +27,15 @@ bool hasSplit(const fs::path& dir, const std::string& split) {
     return fs::exists(dir / (split + ".txt"));
 }
 
-MotionClips loadMotionClips(const fs::path& dir, const std::string& split) {
+MotionClips loadMotionClips(const fs::path& dir, const std::string& split,
+                            const NormalizationStats* normaliseWith) {
     MotionDataset dataset = loadMotionDataset(dir, split);
     if (!dataset.stats)
         throw std::runtime_error(dir.string() + ": Mean.npy and Std.npy are required");
     if (dataset.items.empty())
         throw std::runtime_error((dir / (split + ".txt")).string() + ": no usable clips");
     MotionClips out;
-    out.stats = *dataset.stats;
+    out.stats = normaliseWith ? *normaliseWith : *dataset.stats;
     for (auto& item : dataset.items) {
         normalize(item.features, out.stats);
         std::vector<std::string> captions;

@@ -27,7 +27,11 @@ struct MotionClips {
 };
 
 // Loads DIR/SPLIT.txt with DIR/Mean.npy and Std.npy (required). Throws when the split is empty.
-MotionClips loadMotionClips(const std::filesystem::path& dir, const std::string& split);
+// With `normaliseWith` (a packaged model's statistics), the clips are normalised as that model
+// was trained instead of by the dataset's own Mean/Std, and `stats` holds the model's: a stage
+// extending a model can then learn from any dataset (the features are stored unnormalised).
+MotionClips loadMotionClips(const std::filesystem::path& dir, const std::string& split,
+                            const NormalizationStats* normaliseWith = nullptr);
 // Whether DIR/SPLIT.txt exists.
 bool hasSplit(const std::filesystem::path& dir, const std::string& split);
 
@@ -47,11 +51,6 @@ MotionBatch trainingBatch(const MotionClips& data, const std::vector<int64_t>& i
 // Deterministic batch: centred windows (evaluationWindow) and the first caption.
 MotionBatch evaluationBatch(const MotionClips& data, const std::vector<int64_t>& indices,
                             int maxFrames, int frameMultiple);
-
-// Throws unless the dataset's Mean/Std are the model's (a stage fine-tuning a packaged model
-// must see its data normalised as the model was).
-void requireModelStats(const NormalizationStats& model, const NormalizationStats& data,
-                       const std::filesystem::path& modelDir, const std::filesystem::path& dataDir);
 
 // The clips' sampling weights under `balance` (empty when it is off), after printing how it
 // shifts the draws; errors name `dataDir`.

@@ -15,9 +15,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "come/skeleton/dataset_split.hpp"
 #include "come/skeleton/humanml3d.hpp"
 
 namespace come {
@@ -30,6 +32,7 @@ struct ImportTake {
     std::string dataset, content, style;
     int take = 0;
     std::string stratum, poolStratum;    // split strata (dataset_split.hpp)
+    std::optional<Split> split;          // pinned by the source; else drawn with the strata
     std::vector<std::string> textLines;  // "sentence#tags#start#end"; a take with timed lines
                                          // (start or end not 0) is kept whole, never windowed
 };

@@ -14,7 +14,8 @@
 namespace come {
 
 enum class Split { Train, Val, Test };
-const char* splitName(Split split);  // "train", "val", "test"
+const char* splitName(Split split);             // "train", "val", "test"
+Split parseSplitName(const std::string& name);  // the inverse; throws std::invalid_argument
 
 struct SplitTake {
     std::string take;         // unique take identity

@@ -23,9 +23,13 @@ struct MotionFileJoints {
 };
 
 // Throws std::runtime_error naming the file: unreadable, no animation, a rig that cannot be
-// mapped, or longer than an hour.
-MotionFileJoints readMotionFileJoints(const std::string& path,
-                                      const std::string& jointMapPath = {});
+// mapped, or longer than an hour. `upAxis` ("+Y", "-Y", "+Z", "-Z", "+X", "-X") overrides the
+// detection, for takes whose first frame does not stand (a take that starts lying down);
+// anything else is an error. Units need no override: every take's legs are scaled to
+// HumanML3D's length (as HumanML3D retargets every subject onto one skeleton), so the file's
+// unit changes nothing but `metresPerUnit`.
+MotionFileJoints readMotionFileJoints(const std::string& path, const std::string& jointMapPath = {},
+                                      const std::string& upAxis = {});
 
 // The file as a HumanML3D clip: its joints processed as HumanML3D does (featuresFromJoints: on
 // the floor, starting at the origin facing +Z; one frame fewer), and the joints those features

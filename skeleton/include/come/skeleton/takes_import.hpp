@@ -3,10 +3,11 @@
 // first animation of FBX / glTF / GLB / COLLADA files, searched recursively), each read through
 // its own skeleton (mapped as characters are: readMotionFileJoints), and a captions table:
 //   CSV   a header naming the columns: file, caption (required), start, end (seconds; a caption
-//         of part of its take), content, style (labels that stratify the split); one caption a
-//         row, as many rows per take as it has captions
+//         of part of its take), content, style (labels that stratify the split), split
+//         (train, val or test: pins the take, e.g. a studio's fixed test set; the other takes
+//         are split as usual); one caption a row, as many rows per take as it has captions
 //   JSON  {"takes": [{"file": "walk_01.bvh", "captions": ["A person walks.", {"text": "...",
-//         "start": 1.0, "end": 4.5}], "content": "walk", "style": "tired"}]}
+//         "start": 1.0, "end": 4.5}], "content": "walk", "style": "tired", "split": "test"}]}
 // "file" is a path relative to the folder or a glob ("walks/*.bvh"; without '/', it matches file
 // names in any subfolder). Then dataset_import: splits by take, windows, features, mirrored
 // copies with left and right swapped in the captions. Bad takes and bad rows are one line each
@@ -24,6 +25,7 @@ struct TakeCaptionRow {
     std::string text;
     double start = 0.0, end = 0.0;  // 0, 0: the whole take
     std::string content, style;
+    std::string split;  // "", "train", "val" or "test"
     std::string where;  // "captions.csv:12", for reports
 };
 
@@ -40,6 +42,7 @@ struct TakesImportOptions : ImportOptions {
     std::filesystem::path input, captions;
     std::filesystem::path jointMap;  // optional: one JSON joint map for every take's rig
     std::filesystem::path lexicon;   // optional caption table whose lexicon tags the words
+    std::string upAxis;              // optional: every take's up axis ("+Z", ...), else detected
 };
 
 ImportReport importTakeFolder(const TakesImportOptions& options);
