@@ -145,7 +145,10 @@ TEST(T2mProtocol, OracleWrongAndNoiseSources) {
     options.mmSamples = 3;
     options.mmPairs = 2;
     options.diversityPairs = 30;
-    ev::T2mProtocol protocol(evaluator, pointers(split.test), options);
+    // Two content labels, half the clips each, for the per-content R-precision.
+    std::vector<come::DatasetItem> labelled = split.test;
+    for (size_t i = 0; i < labelled.size(); ++i) labelled[i].content = i % 2 ? "odd" : "even";
+    ev::T2mProtocol protocol(evaluator, pointers(labelled), options);
     EXPECT_EQ(protocol.clips(), 64u);
     EXPECT_EQ(protocol.generatedMotions(), 3 * (64 + 8 * 3));
 
@@ -198,4 +201,19 @@ TEST(T2mProtocol, OracleWrongAndNoiseSources) {
     EXPECT_LT(wrong.fid.mean, 0.5 * noise.fid.mean);
     EXPECT_LT(noise.top3.mean, 0.3);
     EXPECT_NEAR(oracle.diversity.mean, gt.diversity.mean, 0.25 * gt.diversity.mean);
+
+    // Per content: every pair counted once per repeat (64 clips are two whole batches), and the
+    // contents' hits together are the overall top-3 rate.
+    for (const ev::T2mRow* row : {&gt, &oracle, &wrong}) {
+        SCOPED_TRACE(row->name);
+        ASSERT_EQ(row->top3ByContent.size(), 2u);
+        int64_t pairs = 0, hits = 0;
+        for (const auto& [content, c] : row->top3ByContent) {
+            EXPECT_EQ(c.pairs, 3 * 32) << content;
+            pairs += c.pairs;
+            hits += c.hits;
+        }
+        EXPECT_NEAR(double(hits) / double(pairs), row->top3.mean, 1e-12);
+    }
+    EXPECT_LT(wrong.top3ByContent.at("odd").rate(), oracle.top3ByContent.at("odd").rate());
 }

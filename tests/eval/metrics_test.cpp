@@ -96,6 +96,11 @@ TEST(RPrecision, CountsRanksWithinBatchAndDropsIncompleteBatch) {
     EXPECT_EQ(r.batches, 1);
     EXPECT_DOUBLE_EQ(r.topK[0], 31.0 / 32.0);
     EXPECT_DOUBLE_EQ(r.topK[1], 1.0);
+    // Each row's own rank (0-based); the dropped row has none.
+    ASSERT_EQ(r.rank.size(), 33u);
+    EXPECT_EQ(r.rank[0], 1);
+    for (int i = 1; i < 32; ++i) EXPECT_EQ(r.rank[size_t(i)], 0) << i;
+    EXPECT_EQ(r.rank[32], -1);
     EXPECT_NEAR(ev::mmDist(motion.narrow(0, 0, 2), text.narrow(0, 0, 2)), 3.0, 1e-12);
     EXPECT_THROW(ev::rPrecision(motion.narrow(0, 0, 31), text.narrow(0, 0, 31)),
                  std::invalid_argument);

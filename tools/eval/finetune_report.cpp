@@ -125,6 +125,28 @@ FinetuneReport finetuneReport(const LoadedModel& base, const LoadedModel& tuned,
           std::to_string(options.generation.steps) + " steps.\n\n" +
           toMarkdown(t2mTable({real, before, after}));
     report.json["t2m"] = {rowJson(real), rowJson(before), rowJson(after)};
+    // Per content: where a fine-tune on a few contents shows, and the cost on the others.
+    MarkdownTable contents{{"content", "pairs", "real motion", "base", "fine-tuned"}, {}};
+    nlohmann::json byContent = nlohmann::json::object();
+    for (const auto& [content, r] : real.top3ByContent) {
+        const auto rate = [&](const T2mRow& row) {
+            const auto it = row.top3ByContent.find(content);
+            return it == row.top3ByContent.end() ? 0.0 : it->second.rate();
+        };
+        contents.rows.push_back({content, std::to_string(r.pairs), formatNumber(r.rate()),
+                                 formatNumber(rate(before)), formatNumber(rate(after))});
+        byContent[content] = {{"pairs", r.pairs},
+                              {"real", r.rate()},
+                              {"base", rate(before)},
+                              {"fine_tuned", rate(after)}};
+    }
+    if (!contents.rows.empty()) {
+        md +=
+            "\nR-precision top 3 by content (each content's pairs in the same batches of 32, "
+            "pooled over the repeats; few pairs make a content's rate coarse):\n\n" +
+            toMarkdown(contents);
+        report.json["r_precision_top3_by_content"] = byContent;
+    }
     report.markdown = md;
     return report;
 }

@@ -28,6 +28,7 @@ RPrecision rPrecision(const torch::Tensor& motion, const torch::Tensor& text, in
     RPrecision result;
     const int64_t n = motion.size(0);
     std::array<int64_t, 3> hits{};
+    result.rank.assign(static_cast<size_t>(n), -1);
     for (int64_t begin = 0; begin + batchSize <= n; begin += batchSize) {
         const torch::Tensor d = euclideanDistances(motion.narrow(0, begin, batchSize),
                                                    text.narrow(0, begin, batchSize));
@@ -35,9 +36,11 @@ RPrecision rPrecision(const torch::Tensor& motion, const torch::Tensor& text, in
         // rank = captions strictly closer + other captions at the same distance
         const torch::Tensor closer = (d < own).sum(1) + (d == own).sum(1) - 1;
         auto acc = closer.accessor<int64_t, 1>();
-        for (int64_t i = 0; i < batchSize; ++i)
+        for (int64_t i = 0; i < batchSize; ++i) {
+            result.rank[static_cast<size_t>(begin + i)] = acc[i];
             for (int k = 0; k < 3; ++k)
                 if (acc[i] <= k) ++hits[static_cast<size_t>(k)];
+        }
         ++result.batches;
     }
     if (result.batches == 0)

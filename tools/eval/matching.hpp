@@ -4,6 +4,8 @@
 #include <torch/torch.h>
 
 #include <array>
+#include <cstdint>
+#include <vector>
 
 namespace come::eval {
 
@@ -15,6 +17,7 @@ torch::Tensor euclideanDistances(const torch::Tensor& a, const torch::Tensor& b)
 struct RPrecision {
     std::array<double, 3> topK{};  // fraction of motions whose caption ranks within 1, 2, 3
     int64_t batches = 0;
+    std::vector<int64_t> rank;  // per row, its caption's rank (0 = nearest); -1 when dropped
 };
 // Consecutive batches of `batchSize` rows (an incomplete last batch is dropped, as T2M's loader
 // does): for each motion, its own caption's rank among the batch's captions by distance.

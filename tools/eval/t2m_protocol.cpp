@@ -100,10 +100,17 @@ T2mRow T2mProtocol::summarise(const std::string& name, const std::vector<std::ve
 
 namespace {
 
-void addRepeat(std::vector<std::vector<double>>& values, const torch::Tensor& motion,
-               const torch::Tensor& text, const GaussianStats& reference, int64_t pairs,
-               uint64_t seed) {
+// `contents[i]` labels row i ("" when its clip has none) for the per-content R-precision.
+void addRepeat(std::vector<std::vector<double>>& values, T2mRow& row, const torch::Tensor& motion,
+               const torch::Tensor& text, const std::vector<std::string>& contents,
+               const GaussianStats& reference, int64_t pairs, uint64_t seed) {
     const RPrecision r = rPrecision(motion, text);
+    for (size_t i = 0; i < contents.size() && i < r.rank.size(); ++i) {
+        if (contents[i].empty() || r.rank[i] < 0) continue;
+        ContentTop3& c = row.top3ByContent[contents[i]];
+        ++c.pairs;
+        c.hits += r.rank[i] <= 2;
+    }
     values[kFid].push_back(frechetDistance(gaussianStats(motion), reference));
     values[kTop1].push_back(r.topK[0]);
     values[kTop2].push_back(r.topK[1]);
@@ -116,6 +123,7 @@ void addRepeat(std::vector<std::vector<double>>& values, const torch::Tensor& mo
 
 T2mRow T2mProtocol::groundTruth(const std::string& name, const RepeatCallback& onRepeat) {
     std::vector<std::vector<double>> values(kNumMetrics);
+    T2mRow byContent;
     const GaussianStats reference{refMean_, refCov_};
     for (int rep = 0; rep < options_.repeats; ++rep) {
         const auto pairs = drawPairs(rep);
@@ -125,18 +133,21 @@ T2mRow T2mProtocol::groundTruth(const std::string& name, const RepeatCallback& o
             clips.push_back(cut(p.item->features, p.window));
             texts.push_back(p.text);
         }
-        addRepeat(values, evaluator_.embedMotions(pointers(clips)), evaluator_.embedTexts(texts),
-                  reference, options_.diversityPairs,
-                  mixSeed(options_.seed, 2, static_cast<uint64_t>(rep)));
+        addRepeat(values, byContent, evaluator_.embedMotions(pointers(clips)),
+                  evaluator_.embedTexts(texts), contentsOf(pairs), reference,
+                  options_.diversityPairs, mixSeed(options_.seed, 2, static_cast<uint64_t>(rep)));
         if (onRepeat) onRepeat(rep + 1, options_.repeats);
     }
-    return summarise(name, values, {});
+    T2mRow row = summarise(name, values, {});
+    row.top3ByContent = std::move(byContent.top3ByContent);
+    return row;
 }
 
 T2mRow T2mProtocol::model(const std::string& name, const MotionSource& source,
                           const RepeatCallback& onRepeat) {
     std::vector<std::vector<double>> values(kNumMetrics);
     std::vector<double> mm;
+    T2mRow byContent;
     const GaussianStats reference{refMean_, refCov_};
     const auto checkCount = [](const std::vector<FeatureClip>& got, size_t want) {
         if (got.size() != want)
@@ -156,9 +167,9 @@ T2mRow T2mProtocol::model(const std::string& name, const MotionSource& source,
         const auto generated =
             source(captions, frames, mixSeed(options_.seed, 3, static_cast<uint64_t>(rep)));
         checkCount(generated, captions.size());
-        addRepeat(values, evaluator_.embedMotions(pointers(generated)),
-                  evaluator_.embedTexts(texts), reference, options_.diversityPairs,
-                  mixSeed(options_.seed, 2, static_cast<uint64_t>(rep)));
+        addRepeat(values, byContent, evaluator_.embedMotions(pointers(generated)),
+                  evaluator_.embedTexts(texts), contentsOf(pairs), reference,
+                  options_.diversityPairs, mixSeed(options_.seed, 2, static_cast<uint64_t>(rep)));
 
         // MModality: the first mmCaptions pairs of this repeat's order, mmSamples each.
         const size_t c = std::min(pairs.size(), static_cast<size_t>(options_.mmCaptions));
@@ -181,7 +192,15 @@ T2mRow T2mProtocol::model(const std::string& name, const MotionSource& source,
         }
         if (onRepeat) onRepeat(rep + 1, options_.repeats);
     }
-    return summarise(name, values, mm);
+    T2mRow row = summarise(name, values, mm);
+    row.top3ByContent = std::move(byContent.top3ByContent);
+    return row;
+}
+
+std::vector<std::string> T2mProtocol::contentsOf(const std::vector<Pair>& pairs) {
+    std::vector<std::string> out;
+    for (const Pair& p : pairs) out.push_back(p.item->content);
+    return out;
 }
 
 }  // namespace come::eval

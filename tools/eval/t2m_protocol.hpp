@@ -3,6 +3,8 @@
 // contributes one (caption, motion) pair in a seeded random order; FID against the test set's
 // reference statistics, R-precision (batches of 32), MM-Dist, Diversity (300 pairs) and, for a
 // model, MModality over several samples of some captions; mean and 95% CI over the repeats.
+// R-precision top 3 is also kept per content label (the motions of each content in their
+// ordinary batches, pooled over the repeats), for reports on a few contents.
 //
 // The ground-truth row uses the real motion under a random HumanML3D training crop (T2M's
 // evaluation loader also crops at random, which is why real motion scores a small non-zero FID);
@@ -56,6 +58,7 @@ class T2mProtocol {
         FrameWindow window;
     };
     std::vector<Pair> drawPairs(int repeat) const;
+    static std::vector<std::string> contentsOf(const std::vector<Pair>& pairs);
     T2mRow summarise(const std::string& name, const std::vector<std::vector<double>>& values,
                      const std::vector<double>& mm) const;
 

@@ -24,14 +24,15 @@ namespace fs = std::filesystem;
 using come::stages::FinetunePlan;
 
 // --config FILE.json: {"ccdit": {...}, "decoder": {...}, "controlnet": {...}}, each a stage
-// configuration ("base" and "train" overrides; `come train finetune --print-config`).
-void applyConfigFile(FinetunePlan& plan, const std::string& path, bool decoder) {
+// configuration ("base" and "train" overrides; `come train finetune --print-config`); a
+// "decoder" object turns the decoder phase on.
+void applyConfigFile(FinetunePlan& plan, const std::string& path) {
     const nlohmann::json j = come::stages::readJsonFile(path);
     if (!j.is_object()) throw std::runtime_error(path + ": must be a JSON object");
     come::stages::requireKnownKeys(j, {"ccdit", "decoder", "controlnet"}, path);
     if (j.contains("ccdit"))
         plan.ccdit = come::stages::CcditFinetuneConfig::fromJson(j["ccdit"], path + ": ccdit");
-    if (j.contains("decoder") && decoder)
+    if (j.contains("decoder"))
         plan.decoder = come::stages::DecoderStageConfig::fromJson(j["decoder"], path + ": decoder");
     if (j.contains("controlnet"))
         plan.controlnetConfig =
@@ -91,12 +92,15 @@ int runTrainFinetune(const std::vector<std::string>& argv) {
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     FinetunePlan plan;
-    const int64_t decoderSteps = steps(args, "decoder-steps");
-    if (decoderSteps > 0) {
-        plan.decoder = come::stages::DecoderStageConfig::byName("embedded");
+    if (auto file = args.optional("config")) applyConfigFile(plan, *file);
+    // --decoder-steps N: the decoder phase (the file's "decoder" settings, if any) for N steps;
+    // 0 leaves the decoder as it is even when the file has settings for it.
+    if (const int64_t decoderSteps = steps(args, "decoder-steps"); decoderSteps == 0) {
+        plan.decoder.reset();
+    } else if (decoderSteps > 0) {
+        if (!plan.decoder) plan.decoder = come::stages::DecoderStageConfig::byName("embedded");
         plan.decoder->train.steps = decoderSteps;
     }
-    if (auto file = args.optional("config")) applyConfigFile(plan, *file, decoderSteps != 0);
     if (args.has("print-config")) {
         nlohmann::json j = {
             {"ccdit", plan.ccdit.toJson()},
