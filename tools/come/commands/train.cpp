@@ -49,9 +49,15 @@ int runTrain(const std::vector<std::string>& argv) {
     // `come train evaluator|finetune ...` is `come train-evaluator|train-finetune ...` (their
     // own options).
     if (!argv.empty() && (argv[0] == "evaluator" || argv[0] == "finetune")) {
-        for (const auto& command : come::cli::commands())
-            if (command.name == "train-" + argv[0])
-                return command.run(std::vector<std::string>(argv.begin() + 1, argv.end()));
+        for (const auto& command : come::cli::commands()) {
+            if (command.name != "train-" + argv[0]) continue;
+            if (argv.size() > 1 && (argv[1] == "--help" || argv[1] == "-h")) {
+                std::printf("usage: come train %s %s\n%s\n", argv[0].c_str(),
+                            command.usage.c_str(), command.summary.c_str());
+                return 0;
+            }
+            return command.run(std::vector<std::string>(argv.begin() + 1, argv.end()));
+        }
         throw come::cli::UsageError("this build has no " + argv[0] + " training");
     }
     const come::cli::Args args(argv,
