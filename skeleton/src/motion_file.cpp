@@ -88,6 +88,11 @@ float metresPerUnit(const Skeleton& skeleton, const JointMap& map, const std::st
 
 // The rotation that turns the file's up axis (the pelvis-to-head direction of the first frame)
 // into +Y, and the axis it found ("+Y" when the file is Y-up already).
+// The named up axes, as unit vectors.
+const std::pair<const char*, glm::vec3> kUpAxes[] = {{"+X", {1, 0, 0}}, {"-X", {-1, 0, 0}},
+                                                     {"+Y", {0, 1, 0}}, {"-Y", {0, -1, 0}},
+                                                     {"+Z", {0, 0, 1}}, {"-Z", {0, 0, -1}}};
+
 // `forced` names the axis instead ("" detects it).
 std::pair<glm::mat3, std::string> uprightRotation(const SampledSkeleton& s, const JointMap& map,
                                                   const std::string& forced,
@@ -95,11 +100,8 @@ std::pair<glm::mat3, std::string> uprightRotation(const SampledSkeleton& s, cons
     const int top = map.bone[kHead] >= 0 ? map.bone[kHead] : map.bone[kNeck];
     glm::vec3 up = s.positions.front()[top] - s.positions.front()[map.bone[kPelvis]];
     if (!forced.empty()) {
-        static const std::pair<const char*, glm::vec3> kAxes[] = {
-            {"+X", {1, 0, 0}},  {"-X", {-1, 0, 0}}, {"+Y", {0, 1, 0}},
-            {"-Y", {0, -1, 0}}, {"+Z", {0, 0, 1}},  {"-Z", {0, 0, -1}}};
         bool known = false;
-        for (const auto& [name, axis] : kAxes)
+        for (const auto& [name, axis] : kUpAxes)
             if (forced == name) up = axis, known = true;
         if (!known)
             throw std::runtime_error(path + ": up axis '" + forced +
@@ -152,6 +154,12 @@ void placeUnmappedJoints(const JointMap& map, JointClip& clip) {
 }
 
 }  // namespace
+
+bool isUpAxisName(const std::string& name) {
+    for (const auto& [axis, direction] : kUpAxes)
+        if (name == axis) return true;
+    return false;
+}
 
 bool isMotionFilePath(const std::string& path) {
     const std::string ext = lowerExtension(path);

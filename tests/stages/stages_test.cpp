@@ -335,23 +335,40 @@ TEST_F(Pipeline, TextEncoderRetrievesItsClips) {
 
 namespace {
 
-// Each caption's samples are nearer (best-matching window, normalised features) to its own
-// training clip than to the other: the model learned which caption is which motion.
-void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data) {
+// Each sample of the two captions (seed 5, 3.2 s) and its nearest-window MSE (normalised
+// features) to the training clips A and B.
+struct SampleDistance {
+    std::string prompt;
+    int sample = 0, frames = 0;
+    double toA = 0.0, toB = 0.0;
+};
+std::vector<SampleDistance> sampleDistances(const Generator& generator, const fs::path& data,
+                                            int samplesPerPrompt) {
     GenerationRequest request;
     request.prompts = {kOriginal, kMirrored};
     request.seconds = 3.2f;
     request.seed = 5;
-    request.samplesPerPrompt = 2;
-    const auto clips = generator.generate(request);
-    ASSERT_EQ(clips.size(), 4u);
+    request.samplesPerPrompt = samplesPerPrompt;
     const auto stats = loadNormalizationStats(data / "Mean.npy", data / "Std.npy");
     const auto a = normalisedTensor(readFeatureClip(data / "new_joint_vecs/A.npy"), stats);
     const auto b = normalisedTensor(readFeatureClip(data / "new_joint_vecs/B.npy"), stats);
-    for (const auto& clip : clips) {
-        EXPECT_EQ(clip.features.frames, 64);
+    std::vector<SampleDistance> out;
+    for (const auto& clip : generator.generate(request)) {
         const auto x = normalisedTensor(clip.features, stats);
-        const double da = nearestWindowMse(x, a), db = nearestWindowMse(x, b);
+        out.push_back({clip.prompt, clip.sample, clip.features.frames, nearestWindowMse(x, a),
+                       nearestWindowMse(x, b)});
+    }
+    return out;
+}
+
+// Each caption's samples are nearer (best-matching window, normalised features) to its own
+// training clip than to the other: the model learned which caption is which motion.
+void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data) {
+    const auto clips = sampleDistances(generator, data, 2);
+    ASSERT_EQ(clips.size(), 4u);
+    for (const auto& clip : clips) {
+        EXPECT_EQ(clip.frames, 64);
+        const double da = clip.toA, db = clip.toB;
         std::printf("\"%s\" sample %d: nearest-window MSE original %.3f, mirrored %.3f\n",
                     clip.prompt.c_str(), clip.sample, da, db);
         if (clip.prompt == kOriginal)
@@ -751,20 +768,9 @@ std::string fileBytes(const fs::path& path) {
 // Of 8 samples of each caption (16 clips), how many are nearer (best-matching window) to the
 // clip the caption does not name in the fixture's data: the swapped reading.
 int swappedSamples(const Generator& generator, const fs::path& data) {
-    GenerationRequest request;
-    request.prompts = {kOriginal, kMirrored};
-    request.seconds = 3.2f;
-    request.seed = 5;
-    request.samplesPerPrompt = 8;
-    const auto stats = loadNormalizationStats(data / "Mean.npy", data / "Std.npy");
-    const auto a = normalisedTensor(readFeatureClip(data / "new_joint_vecs/A.npy"), stats);
-    const auto b = normalisedTensor(readFeatureClip(data / "new_joint_vecs/B.npy"), stats);
     int swapped = 0;
-    for (const auto& clip : generator.generate(request)) {
-        const auto x = normalisedTensor(clip.features, stats);
-        const bool nearerA = nearestWindowMse(x, a) < nearestWindowMse(x, b);
-        swapped += nearerA == (clip.prompt == kMirrored);
-    }
+    for (const auto& clip : sampleDistances(generator, data, 8))
+        swapped += (clip.toA < clip.toB) == (clip.prompt == kMirrored);
     return swapped;
 }
 

@@ -1,9 +1,8 @@
 // `come import`: a folder of takes (BVH, FBX, GLB, glTF, COLLADA; any rig) and a captions table
 // -> a HumanML3D-format text-to-motion dataset.
-#include <string>
-
 #include "come/command.hpp"
 #include "come/import_options.hpp"
+#include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/takes_import.hpp"
 
 namespace {
@@ -22,11 +21,7 @@ int runImport(const std::vector<std::string>& argv) {
     options.jointMap = args.str("joint-map", "");
     options.lexicon = args.str("lexicon", "");
     options.upAxis = args.str("up-axis", "");
-    if (!options.upAxis.empty() && options.upAxis.size() != 2)
-        throw come::cli::UsageError("--up-axis must be one of +Y, -Y, +Z, -Z, +X, -X");
-    if (!options.upAxis.empty() &&
-        (std::string("+-").find(options.upAxis[0]) == std::string::npos ||
-         std::string("XYZ").find(options.upAxis[1]) == std::string::npos))
+    if (!options.upAxis.empty() && !come::isUpAxisName(options.upAxis))
         throw come::cli::UsageError("--up-axis must be one of +Y, -Y, +Z, -Z, +X, -X");
     return come::cli::printImportReport(come::importTakeFolder(options), options);
 }

@@ -51,6 +51,20 @@ int64_t steps(const come::cli::Args& args, const char* name) {
     return n;
 }
 
+// Before training: the caption words the model cannot hear, so a fine-tune cannot teach them.
+void warnUnknownWords(const come::stages::CaptionCoverage& coverage) {
+    std::fprintf(stderr,
+                 "finetune: %lld captions; the model's text encoder knows %.1f%% of their words\n",
+                 static_cast<long long>(coverage.captions), 100.0 * coverage.knownShare());
+    if (coverage.mostFrequentUnknown.empty()) return;
+    std::string list;
+    for (const auto& [word, n] : coverage.mostFrequentUnknown)
+        list += (list.empty() ? "" : ", ") + word + " (" + std::to_string(n) + ")";
+    std::fprintf(stderr,
+                 "finetune: words it does not know are not heard, so they cannot be learned: %s\n",
+                 list.c_str());
+}
+
 // The card's section: what was trained on what, how long, and the held-out report.
 std::string cardSection(const FinetunePlan& plan, const come::stages::FinetuneOutcome& outcome,
                         const come::stages::CaptionCoverage& coverage,
@@ -145,15 +159,17 @@ int runTrainFinetune(const std::vector<std::string>& argv) {
     come::cli::applyThreadsOption(args);
     come::train::Trainer::installSignalHandlers();
 
+    // The base model: what the report compares with; its text encoder is the fine-tune's.
+    const come::LoadedModel base = come::loadModelDirectory(plan.model);
+    const auto coverage = come::stages::captionCoverage(
+        *base.textEncoder, come::stages::loadMotionClips(plan.data, "train", &base.featureStats));
+    warnUnknownWords(coverage);
     const come::stages::FinetuneOutcome outcome = come::stages::runFinetune(plan);
     if (outcome.stoppedEarly) {
         std::printf("finetune: stopped early; continue with --resume\n");
         return 0;
     }
-    const come::LoadedModel base = come::loadModelDirectory(plan.model);
     const come::LoadedModel tuned = come::loadModelDirectory(outcome.lastModel);
-    const auto coverage = come::stages::captionCoverage(
-        *tuned.textEncoder, come::stages::loadMotionClips(plan.data, "train", &base.featureStats));
     // Each held-out clip generated `repeats` times by both models (when the T2M rows run).
     const std::string split = come::eval::heldOutSplit(plan.data);
     const int64_t heldOut =

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -155,20 +154,6 @@ StageResult fineTuneCcdit(const CcditFinetuneConfig& configIn, const fs::path& m
         val = loadMotionClips(options.data, "val", &loaded.featureStats);
     // Frozen and each caption encoded once, as in `come train ccdit`.
     const auto text = std::make_shared<text::CachingTextEncoder>(loaded.textEncoder);
-    const CaptionCoverage coverage = captionCoverage(*text, data);
-    std::fprintf(stderr,
-                 "finetune: %lld captions; the model's text encoder knows %.1f%% of their "
-                 "words\n",
-                 static_cast<long long>(coverage.captions), 100.0 * coverage.knownShare());
-    if (!coverage.mostFrequentUnknown.empty()) {
-        std::string list;
-        for (const auto& [word, n] : coverage.mostFrequentUnknown)
-            list += (list.empty() ? "" : ", ") + word + " (" + std::to_string(n) + ")";
-        std::fprintf(stderr,
-                     "finetune: words it does not know are not heard, so they cannot be learned: "
-                     "%s\n",
-                     list.c_str());
-    }
     const model::CcditConfig& cc = loaded.manifest.config.ccdit;
     CcditObjective objective(loaded.mocmae, text, cc, loaded.manifest.latentStats,
                              loaded.manifest.schedule);

@@ -30,7 +30,8 @@ struct CcditFinetuneConfig {
 };
 
 // How much of a dataset's caption text a model's text encoder hears: the embedded encoder
-// drops words outside its vocabulary, so a fine-tune cannot teach them.
+// drops words outside its vocabulary, so a fine-tune cannot teach them (`come train finetune`
+// warns before training and lists them in the card).
 struct CaptionCoverage {
     int64_t captions = 0, words = 0, unknownWords = 0;
     std::vector<std::pair<std::string, int64_t>> mostFrequentUnknown;  // at most 10

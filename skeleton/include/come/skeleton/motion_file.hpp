@@ -12,6 +12,9 @@ namespace come {
 // .bvh, .glb, .gltf, .fbx or .dae (case-insensitive).
 bool isMotionFilePath(const std::string& path);
 
+// "+Y", "-Y", "+Z", "-Z", "+X" or "-X": what readMotionFileJoints' `upAxis` accepts.
+bool isUpAxisName(const std::string& name);
+
 struct MotionFileJoints {
     JointClip joints;         // 20 fps, HumanML3D order, legs scaled to HumanML3D's length; joints
                               // the map leaves out are placed where HumanML3D's skeleton has them
