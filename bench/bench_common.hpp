@@ -27,13 +27,26 @@ inline double medianSeconds(const std::function<void()>& f, int runs, int warmup
     return t[t.size() / 2];
 }
 
-// Float32 GFLOP/s of a 1024-square matrix product at the current thread count (best of 5).
-inline double matmulGflops() {
-    const int64_t n = 1024;
-    const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+// Waits for the device's queued work (a copy of one element to the host), so times are real.
+inline void synchronize(const torch::Tensor& t) {
+    if (t.is_cuda()) (void)t.flatten()[0].item<float>();
+}
+
+// GFLOP/s of a square matrix product (1024 on the CPU at the current thread count, 8192 on a
+// GPU) in `dtype` on `device` (best of 5).
+inline double matmulGflops(const torch::Device& device = torch::kCPU,
+                           torch::ScalarType dtype = torch::kFloat32) {
+    const int64_t n = device.is_cuda() ? 8192 : 1024;
+    const auto options = torch::TensorOptions().device(device).dtype(dtype);
+    const torch::Tensor a = torch::randn({n, n}, options), b = torch::randn({n, n}, options);
     torch::Tensor c = torch::mm(a, b);
+    synchronize(c);
     double best = 1e30;
-    for (int i = 0; i < 5; ++i) best = std::min(best, seconds([&] { c = torch::mm(a, b); }));
+    for (int i = 0; i < 5; ++i)
+        best = std::min(best, seconds([&] {
+                            c = torch::mm(a, b);
+                            synchronize(c);
+                        }));
     return 2.0 * n * n * n / best / 1e9;
 }
 
@@ -45,22 +58,39 @@ inline std::string option(int argc, char** argv, const std::string& name,
     return fallback;
 }
 
-inline std::vector<int> threadCounts(int argc, char** argv) {
-    std::vector<int> out;
-    const std::string list = option(argc, argv, "threads", "1,2");
+// "--name a,b,c" split at commas (or the fallback list).
+inline std::vector<std::string> listOption(int argc, char** argv, const std::string& name,
+                                           const std::string& fallback) {
+    std::vector<std::string> out;
+    const std::string list = option(argc, argv, name, fallback);
     size_t start = 0;
     while (start <= list.size()) {
         const size_t end = std::min(list.find(',', start), list.size());
-        const int v = std::atoi(list.substr(start, end - start).c_str());
-        if (v < 1 || v > 256) {
-            std::fprintf(stderr, "--threads: '%s' is not a list of counts in 1..256\n",
-                         list.c_str());
-            std::exit(2);
-        }
-        out.push_back(v);
+        out.push_back(list.substr(start, end - start));
         start = end + 1;
     }
     return out;
+}
+
+// "--name 1,2" as integers in lo..hi (exits with a message otherwise).
+inline std::vector<int> intListOption(int argc, char** argv, const std::string& name,
+                                      const std::string& fallback, int lo, int hi) {
+    std::vector<int> out;
+    for (const std::string& item : listOption(argc, argv, name, fallback)) {
+        char* end = nullptr;
+        const long v = std::strtol(item.c_str(), &end, 10);
+        if (item.empty() || *end != '\0' || v < lo || v > hi) {
+            std::fprintf(stderr, "--%s: '%s' is not a list of counts in %d..%d\n", name.c_str(),
+                         option(argc, argv, name, fallback).c_str(), lo, hi);
+            std::exit(2);
+        }
+        out.push_back(static_cast<int>(v));
+    }
+    return out;
+}
+
+inline std::vector<int> threadCounts(int argc, char** argv) {
+    return intListOption(argc, argv, "threads", "1,2", 1, 256);
 }
 
 }  // namespace come::bench

@@ -1,15 +1,18 @@
-// Generation latency of one 196-frame clip (text encoding, 10 guided DPM-Solver++ steps, MoCMAE
-// decoding), median over repeated runs after warm-up, at each thread count, for the paper-size
-// configuration (random weights: speed does not depend on their values), the embedded
-// configuration and the shipped default model; in the same run the machine's matrix-multiply
-// rate and each model's analytic FLOPs per clip, so the report states the achieved fraction.
-//   bench_latency [--runs 7] [--threads 1,2] [--model DIR]
+// Generation latency of 196-frame clips (text encoding, 10 guided DPM-Solver++ steps, MoCMAE
+// decoding), median over repeated runs after warm-up, at each thread count, device precision and
+// batch size, for the paper-size configuration (random weights: speed does not depend on their
+// values), the embedded configuration and the shipped default model; in the same run the
+// device's matrix-multiply rate and each model's analytic FLOPs per clip, so the report states
+// the achieved fraction.
+//   bench_latency [--runs 7] [--threads 1,2] [--model DIR] [--device cpu|cuda:N]
+//                 [--precision float32,bfloat16,float16] [--batch 1,32]
 #include <unistd.h>
 
 #include <filesystem>
 
 #include "bench_common.hpp"
 #include "model/flops.hpp"
+#include "runtime/compute_device.hpp"
 #include "runtime/latent_generation.hpp"
 #include "runtime/model_directory.hpp"
 #include "runtime/random_model.hpp"
@@ -50,30 +53,52 @@ int main(int argc, char** argv) {
 
     const std::string prompt = "a person walks forward and waves the right hand";
     const int frames = 196, steps = 10;
+    const std::string deviceOption = come::bench::option(argc, argv, "device", "cpu");
+    std::vector<come::ComputePlacement> placements;
+    for (const std::string& precision :
+         come::bench::listOption(argc, argv, "precision", "float32")) {
+        try {
+            placements.push_back(come::resolveCompute({deviceOption, precision}));
+        } catch (const std::exception& e) {
+            return std::fprintf(stderr, "%s\n", e.what()), 2;
+        }
+    }
+    const auto batches = come::bench::intListOption(argc, argv, "batch", "1", 1, 64);
     std::printf(
-        "| model | ccDIT | threads | latency (s) | GFLOP / clip | achieved GFLOP/s | "
-        "matmul GFLOP/s | fraction |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        "| model | ccDIT | device | precision | threads | batch | latency (s) | per clip (ms) | "
+        "GFLOP / clip | achieved GFLOP/s | matmul GFLOP/s | fraction |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (int t : threads) {
         at::set_num_threads(t);
-        const double peak = come::bench::matmulGflops();
-        for (const auto& s : subjects) {
-            const come::LoadedModel m = come::loadModelDirectory(s.dir);
-            come::LatentBatchRequest request;  // exactly come::Generator's pipeline
-            request.prompts = {prompt};
-            request.frames = {frames};
-            request.steps = steps;
-            torch::NoGradGuard noGrad;
-            const double latency =
-                come::bench::medianSeconds([&] { come::generateBatch(m, request); }, runs);
-            const auto words = static_cast<int64_t>(
-                m.textEncoder->encode({prompt}).wordMask.sum().item<int64_t>());
-            const double gflop = clipFlops(m.manifest, frames, steps, words) / 1e9;
-            const auto& c = m.manifest.config.ccdit;
-            std::printf("| %s | %lld x %lld | %d | %.3f | %.2f | %.1f | %.1f | %.1f%% |\n",
+        for (const auto& placement : placements) {
+            const double peak = come::bench::matmulGflops(placement.device, placement.dtype);
+            for (const auto& s : subjects) {
+                const come::LoadedModel m = come::loadModelDirectory(s.dir, {}, placement);
+                for (int batch : batches) {
+                    come::LatentBatchRequest request;  // exactly come::Generator's pipeline
+                    request.prompts.assign(static_cast<size_t>(batch), prompt);
+                    request.frames.assign(static_cast<size_t>(batch), frames);
+                    request.steps = steps;
+                    c10::InferenceMode inference;
+                    // generateBatch returns its clips on the CPU: each run ends synchronised.
+                    const double latency =
+                        come::bench::medianSeconds([&] { come::generateBatch(m, request); }, runs);
+                    const auto words = static_cast<int64_t>(
+                        m.textEncoder->encode({prompt}).wordMask.sum().item<int64_t>());
+                    const double gflop = clipFlops(m.manifest, frames, steps, words) / 1e9;
+                    const double perClip = latency / batch;
+                    const auto& c = m.manifest.config.ccdit;
+                    std::printf(
+                        "| %s | %lld x %lld | %s | %s | %d | %d | %.3f | %.1f | %.2f | %.1f | "
+                        "%.1f | %.1f%% |\n",
                         s.name.c_str(), static_cast<long long>(c.depth),
-                        static_cast<long long>(c.width), t, latency, gflop, gflop / latency, peak,
-                        100.0 * gflop / latency / peak);
-            std::fflush(stdout);
+                        static_cast<long long>(c.width), come::deviceName(placement.device).c_str(),
+                        come::precisionName(placement.dtype).c_str(), t, batch, latency,
+                        1e3 * perClip, gflop, gflop / perClip, peak,
+                        100.0 * gflop / perClip / peak);
+                    std::fflush(stdout);
+                }
+            }
         }
     }
     std::filesystem::remove_all(scratch);

@@ -7,6 +7,27 @@ add_library(come_torch INTERFACE)
 target_link_libraries(come_torch INTERFACE ${TORCH_LIBRARIES})
 target_include_directories(come_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
 target_compile_options(come_torch INTERFACE ${TORCH_CXX_FLAGS})
+# A LibTorch outside the system's library folders (the PyPI wheel, a zip): libcome records where
+# (install runpath), and the links of libcome's users are told (come::come's link options).
+get_filename_component(come_torch_lib_dir "${TORCH_LIBRARY}" DIRECTORY)
+set(COME_TORCH_LINK_DIRS)
+if(NOT come_torch_lib_dir MATCHES "^/usr/lib")
+    set(COME_TORCH_LINK_DIRS "${come_torch_lib_dir}")
+endif()
+if(TORCH_CUDA_LIBRARIES)  # this LibTorch has CUDA (the PyPI wheel); Debian's 1.13 has not
+    target_compile_definitions(come_torch INTERFACE COME_TORCH_CUDA)
+    message(STATUS "LibTorch ${Torch_VERSION} with CUDA (${TORCH_LIBRARY})")
+    # The PyPI wheel finds its CUDA libraries (NCCL, cuDNN, cuBLAS ...) in the sibling nvidia/
+    # packages through its own RPATH; the linker must see those same ones, not an older CUDA
+    # toolkit's that ld.so.conf lists.
+    file(GLOB come_wheel_cuda_dirs LIST_DIRECTORIES true "${TORCH_INSTALL_PREFIX}/../nvidia/*/lib")
+    list(APPEND COME_TORCH_LINK_DIRS ${come_wheel_cuda_dirs})
+    foreach(dir IN LISTS come_wheel_cuda_dirs)
+        target_link_options(come_torch INTERFACE "LINKER:-rpath-link,${dir}")
+    endforeach()
+else()
+    message(STATUS "LibTorch ${Torch_VERSION}, CPU only (${TORCH_LIBRARY})")
+endif()
 add_library(come_torch_pch STATIC "${CMAKE_CURRENT_SOURCE_DIR}/src/torch_pch.cpp")
 target_link_libraries(come_torch_pch PUBLIC come_torch)
 target_precompile_headers(come_torch_pch PRIVATE <torch/torch.h>)
@@ -94,8 +115,13 @@ if(TARGET come_plugin)
     include(GNUInstallDirs)
     include(CMakePackageConfigHelpers)
     set_target_properties(come_plugin PROPERTIES EXPORT_NAME come)
-    # An engine links libcome alone: every dependency is resolved inside it or by its runpath.
-    set_target_properties(come_plugin PROPERTIES INSTALL_RPATH "$ORIGIN")
+    # An engine links libcome alone: every dependency is resolved inside it or by its runpath
+    # ($ORIGIN, and a LibTorch outside the system's folders, such as the PyPI wheel's, where it
+    # was built). Its link then needs to see that LibTorch's own libraries: come::come says where.
+    set_target_properties(come_plugin PROPERTIES INSTALL_RPATH "$ORIGIN;${COME_TORCH_LINK_DIRS}")
+    foreach(dir IN LISTS COME_TORCH_LINK_DIRS)
+        target_link_options(come_plugin INTERFACE "LINKER:-rpath-link,${dir}")
+    endforeach()
     target_link_options(come_plugin PRIVATE -Wl,--no-undefined -Wl,--exclude-libs,ALL)
     install(TARGETS come_plugin EXPORT comeTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian 12, apt-get), then configures and builds COME (Release).
-# Safe to re-run. Usage: tools/setup.sh [--deps-only] [--with-test-tools] [--target T]...
-#   [extra CMake arguments...]
+# Safe to re-run. Usage: tools/setup.sh [--deps-only] [--with-test-tools] [--libtorch-pip]
+#   [--target T]... [extra CMake arguments...]
+# --libtorch-pip: build against LibTorch 2.x with CUDA from the pinned PyPI wheel
+#   (tools/libtorch/requirements.txt, installed into .venv-libtorch) instead of Debian's 1.13
+#   (CPU); give it its own BUILD_DIR.
 # --with-test-tools: also the independent checkers the tests run (Blender, Node.js with the Khronos
 #   glTF validator) and, in .venv, pytest for the Python binding; --target: build only these targets (default: everything, tests included).
 # Environment: BUILD_DIR (default build), BUILD_TYPE (default Release), JOBS (default nproc),
@@ -24,11 +27,13 @@ packages=(
 
 deps_only=0
 test_tools=0
+libtorch_pip=0
 targets=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --deps-only) deps_only=1; shift ;;
         --with-test-tools) test_tools=1; shift ;;
+        --libtorch-pip) libtorch_pip=1; shift ;;
         --target) targets+=(--target "$2"); shift 2 ;;
         *) break ;;
     esac
@@ -104,10 +109,28 @@ if grep -qs '"kind": "sentence"' "$default_model/model.json" &&
     mv "$default_model/sentence_encoder.tmp" "$default_model/sentence_encoder"
 fi
 
+# LibTorch 2.x with CUDA: the pinned wheels into their own virtual environment, remade only when
+# the pins change (about 2.5 GB; a few minutes to download).
+torch_args=()
+if ((libtorch_pip)); then
+    requirements=tools/libtorch/requirements.txt
+    if ! cmp -s "$requirements" .venv-libtorch/requirements.txt; then
+        echo "setup: making .venv-libtorch with $(grep -m1 '^torch==' "$requirements")"
+        rm -rf .venv-libtorch
+        python3 -m venv .venv-libtorch
+        .venv-libtorch/bin/python -m pip install --quiet --disable-pip-version-check \
+            --progress-bar off --no-deps -r "$requirements"
+        cp "$requirements" .venv-libtorch/requirements.txt
+    fi
+    torch_prefix=$(.venv-libtorch/bin/python -c \
+        "import pathlib, sysconfig; print(pathlib.Path(sysconfig.get_paths()['purelib']) / 'torch')")
+    torch_args=(-DCMAKE_PREFIX_PATH="$torch_prefix")
+fi
+
 if ((deps_only)); then
     exit 0
 fi
 
 build_dir=${BUILD_DIR:-build}
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" "$@"
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" "${torch_args[@]}" "$@"
 cmake --build "$build_dir" -j"${JOBS:-$(nproc)}" "${targets[@]}"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The full test suite on a fresh Debian 12 machine: install, build, run every test.
-# Safe to re-run. Environment: BUILD_DIR (default build), FUZZ_SECONDS (per fuzz target after the
+# Safe to re-run. Environment: BUILD_DIR (default build), LIBTORCH2 (0 skips the second build,
+# against LibTorch 2.x with CUDA, in LIBTORCH2_BUILD_DIR, default build-libtorch2), FUZZ_SECONDS (per fuzz target after the
 # tests, default 60; 0 skips fuzzing), FUZZ_SEED (default 1, so a run repeats the last one's
 # search; set it empty for a fresh one), CI (true: a test whose independent checker, such as the
 # glTF validator, Blender or Xvfb, is missing fails instead of skipping).
@@ -8,6 +9,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh --with-test-tools
 ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure -j"$(nproc)"
+# The same suite built against LibTorch 2.x with CUDA (the pinned PyPI wheel) in its own folder;
+# its tests run on the CPU, and those that need a GPU skip saying so (tools/gpu_check.sh runs
+# them on one).
+if [ "${LIBTORCH2:-1}" != 0 ]; then
+    BUILD_DIR=${LIBTORCH2_BUILD_DIR:-build-libtorch2} tools/setup.sh --libtorch-pip
+    ctest --test-dir "${LIBTORCH2_BUILD_DIR:-build-libtorch2}" --output-on-failure -j"$(nproc)"
+fi
 # Short fuzzing runs (separate clang build in build-fuzz/); a finding fails the suite and lands in
 # fuzz/regressions/, which the ctest run above replays from then on.
 if [ "${FUZZ_SECONDS:-60}" != 0 ]; then

@@ -35,7 +35,7 @@ App::App(GLFWwindow* window, const AppOptions& options)
     characterPath_ = options.character;
     jointMapPath_ = options.jointMap;
     mesh_ = std::make_unique<SkinnedMesh>(rig_.character);
-    if (!options.model.empty()) generation_.loadModel(options.model);
+    if (!options.model.empty()) generation_.loadModel(options.model, options.compute);
     if (generation_.hasModel()) {
         const auto examples = generation_.generator()->examplePrompts();
         if (!examples.empty()) prompt_ = examples.front();
@@ -169,7 +169,17 @@ void App::cancelGeneration() {
     generation_.cancel();
 }
 
+void App::setCompute(const ComputeOptions& compute) {
+    generation_.reloadOn(compute);
+}
+
+std::string App::waitForCompute() {
+    if (auto moved = generation_.waitForReload()) status_ = *moved;
+    return status_;
+}
+
 void App::waitForGeneration() {
+    if (auto moved = generation_.waitForReload()) status_ = *moved;
     generation_.waitForJob();
     if (auto clips = generation_.poll()) takeGeneratedClips(std::move(*clips));
 }
@@ -256,6 +266,7 @@ glm::vec3 App::takeOffset(size_t index) const {
 // ---------------------------------------------------------------- frame
 
 void App::frame(float dt) {
+    if (auto moved = generation_.pollReload()) status_ = *moved;
     if (auto clips = generation_.poll()) takeGeneratedClips(std::move(*clips));
     if (const MotionTake* take = currentTake(); take && playing_) {
         const float length = float(take->frames()) / kFps;

@@ -23,6 +23,7 @@ struct AppOptions {
     std::string clip, data, model, character = "builtin:mannequin";
     std::string jointMap;  // --joint-map: the character's bones by a JSON map
     std::string split = "test";
+    ComputeOptions compute;  // --device, --precision
 };
 
 struct ExportOptions {
@@ -56,6 +57,11 @@ class App {
     void setPrompt(const std::string& text);
     void generate();  // throws with the reason when it cannot start
     void cancelGeneration();
+    // Moves the model to another device or precision in the background (scripts' "set_device";
+    // the panel's dropdowns); throws with the reason when it cannot start.
+    void setCompute(const ComputeOptions& compute);
+    // Waits for that move; what became of it ("model on cpu (bfloat16)", or why not).
+    std::string waitForCompute();
     void waitForGeneration();  // blocks, then takes the result in
     void setFrame(int frame);
     void setPlaying(bool playing) { playing_ = playing; }
@@ -91,6 +97,7 @@ class App {
     void datasetTab();
     void characterTab();
     void clipTab();
+    void devicePanel();  // in the prompt panel: device and precision
     void handleMouse(int width, int height);
     void takeGeneratedClips(std::vector<GeneratedClip> clips);
     glm::vec3 takeOffset(size_t index) const;

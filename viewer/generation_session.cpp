@@ -3,13 +3,16 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "runtime/compute_device.hpp"
 #include "runtime/request_validation.hpp"
 
 namespace come::viewer {
 
-void GenerationSession::loadModel(const std::string& dir) {
+void GenerationSession::loadModel(const std::string& dir, const ComputeOptions& compute) {
+    modelDir_ = dir;
+    compute_ = compute;
     try {
-        generator_ = Generator::load(dir);
+        generator_ = Generator::load(dir, {}, compute);
         reason_.clear();
     } catch (const std::exception& e) {
         generator_.reset();
@@ -17,8 +20,50 @@ void GenerationSession::loadModel(const std::string& dir) {
     }
 }
 
+void GenerationSession::reloadOn(const ComputeOptions& compute) {
+    if (!generator_) throw std::runtime_error("device: " + reason_);
+    if (running()) throw std::runtime_error("device: wait for the generation to finish");
+    if (reloading()) throw std::runtime_error("device: the model is already being moved");
+    resolveCompute(compute);  // an unknown or unavailable device is refused here, not later
+    auto loaded = std::make_shared<std::shared_ptr<const Generator>>();
+    reloaded_ = loaded;
+    reloadCompute_ = compute;
+    lastError_.clear();
+    const std::string dir = modelDir_;
+    reload_ = std::make_unique<Job>(
+        [dir, compute, loaded](Job::Context&) { *loaded = Generator::load(dir, {}, compute); });
+}
+
+std::optional<std::string> GenerationSession::pollReload() {
+    if (!reload_ || reload_->state() == Job::State::kRunning) return std::nullopt;
+    std::string outcome;
+    if (reload_->state() == Job::State::kDone && *reloaded_) {
+        generator_ = *reloaded_;
+        compute_ = reloadCompute_;
+        outcome = "model on " + generator_->device() + " (" + generator_->precision() + ")";
+    } else {
+        outcome = "the model stays on " + generator_->device() + ": ";
+        try {
+            if (auto error = reload_->error()) std::rethrow_exception(error);
+            outcome += "it could not be moved";
+        } catch (const std::exception& e) {
+            outcome += e.what();
+        }
+        lastError_ = outcome;
+    }
+    reload_.reset();
+    reloaded_.reset();
+    return outcome;
+}
+
+std::optional<std::string> GenerationSession::waitForReload() {
+    if (reload_) reload_->wait(std::chrono::milliseconds(-1));
+    return pollReload();
+}
+
 void GenerationSession::start(const GenerationRequest& request) {
     if (!generator_) throw std::runtime_error("generate: " + reason_);
+    if (reloading()) throw std::runtime_error("generate: the model is being moved to a device");
     if (running()) throw std::runtime_error("generate: a generation is already running");
     validateRequest(request, *generator_);  // refused here, not later on the worker
     job_.reset();

@@ -14,8 +14,19 @@ namespace come::viewer {
 
 class GenerationSession {
   public:
-    // Loads the model now; a failure is kept as the reason Generate is unavailable.
-    void loadModel(const std::string& dir);
+    // Loads the model now on `compute`; a failure is kept as the reason Generate is unavailable.
+    void loadModel(const std::string& dir, const ComputeOptions& compute = {});
+    // Loads the same model again on another device or precision in the background (the viewer
+    // keeps drawing); the loaded model stays in use until the new one is in. Refused while a
+    // job or another reload runs, or without a model.
+    void reloadOn(const ComputeOptions& compute);
+    bool reloading() const { return reload_ != nullptr; }
+    // Swaps in a finished reload; returns what became of it once it ends ("model on cuda:0
+    // (float16)", or why it stays where it was), nullopt otherwise. Called every frame.
+    std::optional<std::string> pollReload();
+    // Blocks until a reload ends (scripts' "wait"); its outcome as pollReload's.
+    std::optional<std::string> waitForReload();
+    const ComputeOptions& compute() const { return compute_; }
     bool hasModel() const { return generator_ != nullptr; }
     const std::string& unavailableReason() const { return reason_; }
     const Generator* generator() const { return generator_.get(); }
@@ -35,6 +46,11 @@ class GenerationSession {
 
   private:
     std::shared_ptr<const Generator> generator_;
+    std::string modelDir_;
+    ComputeOptions compute_;
+    std::unique_ptr<Job> reload_;
+    ComputeOptions reloadCompute_;
+    std::shared_ptr<std::shared_ptr<const Generator>> reloaded_;
     std::string reason_ = "no model loaded (start with --model DIR)";
     std::unique_ptr<Job> job_;
     std::shared_ptr<std::vector<GeneratedClip>> result_;

@@ -138,6 +138,15 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
     } else if (name == "generate") {
         a.allowOnly({"action"});
         app.generate();
+    } else if (name == "set_device") {
+        // {"device": "cpu" | "cuda:0" | "auto", "precision": "float32" | "bfloat16" | ...}:
+        // the panel's dropdowns; the script goes on once the model has moved.
+        a.allowOnly({"action", "device", "precision"});
+        ComputeOptions compute;
+        compute.device = a.string("device");
+        if (a.has("precision")) compute.precision = a.string("precision");
+        app.setCompute(compute);
+        std::printf("%s\n", app.waitForCompute().c_str());
     } else if (name == "wait") {
         a.allowOnly({"action"});
         app.waitForGeneration();

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "runtime/compute_device.hpp"
+
 namespace come::viewer {
 namespace {
 
@@ -27,6 +29,8 @@ const char* viewerUsage() {
     return "usage: come-viewer [--clip FILE] [--data DIR [--split NAME]] [--model DIR | "
            "--no-model]\n"
            "                   [--character FILE|builtin:mannequin [--joint-map MAP.json]]\n"
+           "                   [--device auto|cpu|cuda|cuda:N] [--precision float32|float16|"
+           "bfloat16]\n"
            "                   [--size WxH]\n"
            "       (--clip: HumanML3D .npy, or an exported .bvh / .glb / .gltf / .fbx to preview)\n"
            "       come-viewer --headless (--clip FILE.npy | --prompt TEXT --model DIR)\n"
@@ -59,6 +63,10 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
             o.app.model = value();
         else if (a == "--no-model")
             noModel = true;
+        else if (a == "--device")
+            o.app.compute.device = value();
+        else if (a == "--precision")
+            o.app.compute.precision = value();
         else if (a == "--character")
             o.app.character = value();
         else if (a == "--joint-map")
@@ -89,6 +97,7 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
         const std::string dir = env && *env ? env : COME_DEFAULT_MODEL_DIR;
         if (std::filesystem::exists(std::filesystem::path(dir) / "model.json")) o.app.model = dir;
     }
+    resolveCompute(o.app.compute);  // an unknown or unavailable device fails here, named
     if (!o.prompt.empty() && o.app.model.empty() && o.benchmarkFrames == 0)
         throw std::runtime_error("--prompt needs --model DIR");
     if (o.headless && o.screenshot.empty() && o.script.empty())

@@ -12,6 +12,7 @@
 #include <imgui_stdlib.h>
 
 #include "app.hpp"
+#include "runtime/compute_device.hpp"
 
 namespace come::viewer {
 namespace {
@@ -98,6 +99,7 @@ void App::promptPanel(int, int height) {
         seed_ = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
     ImGui::SliderInt("samples", &samples_, 1, 4);
     ImGui::Checkbox("side by side", &sideBySide_);
+    devicePanel();
 
     const bool running = generation_.running();
     {
@@ -336,6 +338,41 @@ void App::clipTab() {
             status_ = e.what();
         }
     }
+}
+
+// Where the model runs: the devices this build sees and the diffusion networks' precision.
+// A change moves the model in the background; the current one serves until the new one is in.
+void App::devicePanel() {
+    if (!generation_.hasModel()) return;
+    static const std::vector<std::string> devices = selectableDevices();
+    static const std::vector<std::string> precisions = {"float32", "bfloat16", "float16"};
+    const ComputeOptions current = generation_.compute();
+    ComputeOptions wanted = current;
+    Disabled off(generation_.running() || generation_.reloading());
+    const auto combo = [](const char* label, const std::vector<std::string>& items,
+                          std::string& value) {
+        if (!ImGui::BeginCombo(label, value.c_str())) return;
+        for (const auto& item : items)
+            if (ImGui::Selectable(item.c_str(), item == value)) value = item;
+        ImGui::EndCombo();
+    };
+    ImGui::SetNextItemWidth(120);
+    combo("device", devices, wanted.device);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(120);
+    combo("precision", precisions, wanted.precision);
+    if (wanted.device != current.device || wanted.precision != current.precision) {
+        try {
+            setCompute(wanted);
+        } catch (const std::exception& e) {
+            status_ = e.what();
+        }
+    }
+    if (generation_.reloading())
+        ImGui::TextDisabled("moving the model ...");
+    else
+        ImGui::TextDisabled("running on %s (%s)", generation_.generator()->device().c_str(),
+                            generation_.generator()->precision().c_str());
 }
 
 }  // namespace come::viewer

@@ -17,8 +17,7 @@ COME_LAYOUT_CHECK(generate_steps, offsetof(come_generate_params, steps) == 24);
 COME_LAYOUT_CHECK(generate_sampler, offsetof(come_generate_params, sampler) == 28);
 COME_LAYOUT_CHECK(generate_seed, offsetof(come_generate_params, seed) == 32);
 COME_LAYOUT_CHECK(generate_trajectory_xyz, offsetof(come_generate_params, trajectory_xyz) == 40);
-COME_LAYOUT_CHECK(generate_trajectory_mask,
-                  offsetof(come_generate_params, trajectory_mask) == 48);
+COME_LAYOUT_CHECK(generate_trajectory_mask, offsetof(come_generate_params, trajectory_mask) == 48);
 COME_LAYOUT_CHECK(generate_trajectory_frames,
                   offsetof(come_generate_params, trajectory_frames) == 56);
 COME_LAYOUT_CHECK(generate_control_scale, offsetof(come_generate_params, control_scale) == 60);
@@ -30,8 +29,10 @@ COME_LAYOUT_CHECK(generate_prompt_count, offsetof(come_generate_params, prompt_c
 COME_LAYOUT_CHECK(generate_samples_per_prompt,
                   offsetof(come_generate_params, samples_per_prompt) == 92);
 
-/* The by-value version-1 struct is the first COME_GENERATE_PARAMS_V1_SIZE bytes of the current one. */
-COME_LAYOUT_CHECK(generate_v1_size, sizeof(come_generate_params_v1) == COME_GENERATE_PARAMS_V1_SIZE);
+/* The by-value version-1 struct is the first COME_GENERATE_PARAMS_V1_SIZE bytes of the current one.
+ */
+COME_LAYOUT_CHECK(generate_v1_size,
+                  sizeof(come_generate_params_v1) == COME_GENERATE_PARAMS_V1_SIZE);
 COME_LAYOUT_CHECK(generate_v1_prompt, offsetof(come_generate_params_v1, prompt) ==
                                           offsetof(come_generate_params, prompt));
 COME_LAYOUT_CHECK(generate_v1_seed,
@@ -52,12 +53,18 @@ COME_LAYOUT_CHECK(retarget_fps, offsetof(come_retarget_params, fps) == 4);
 COME_LAYOUT_CHECK(retarget_in_place, offsetof(come_retarget_params, in_place) == 8);
 COME_LAYOUT_CHECK(retarget_foot_lock, offsetof(come_retarget_params, foot_lock) == 12);
 
-COME_LAYOUT_CHECK(load_size, sizeof(come_model_load_params) == COME_MODEL_LOAD_PARAMS_V1_SIZE);
+COME_LAYOUT_CHECK(load_size, sizeof(come_model_load_params) == COME_MODEL_LOAD_PARAMS_V2_SIZE);
+COME_LAYOUT_CHECK(load_v1_size,
+                  sizeof(come_model_load_params_v1) == COME_MODEL_LOAD_PARAMS_V1_SIZE);
 COME_LAYOUT_CHECK(load_struct_size, offsetof(come_model_load_params, struct_size) == 0);
 COME_LAYOUT_CHECK(load_reserved0, offsetof(come_model_load_params, reserved0) == 4);
 COME_LAYOUT_CHECK(load_device, offsetof(come_model_load_params, device) == 8);
 COME_LAYOUT_CHECK(load_progress, offsetof(come_model_load_params, progress) == 16);
 COME_LAYOUT_CHECK(load_user_data, offsetof(come_model_load_params, user_data) == 24);
+COME_LAYOUT_CHECK(load_precision, offsetof(come_model_load_params, precision) == 32);
+COME_LAYOUT_CHECK(load_threads, offsetof(come_model_load_params, threads) == 40);
+COME_LAYOUT_CHECK(load_v1_user_data, offsetof(come_model_load_params_v1, user_data) ==
+                                         offsetof(come_model_load_params, user_data));
 
 /* Fixed-size fields: the statuses and callbacks' integer types. */
 COME_LAYOUT_CHECK(status_is_32_bit, sizeof(come_status) == 4);

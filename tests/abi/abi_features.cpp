@@ -170,9 +170,16 @@ void paramsSizes(come_model* model) {
     expectError(come_retarget_params_init(&r, 12), COME_ERR_ARG, "retarget init: small");
     come_model_load_params l;
     CHECK(come_model_load_params_init(&l, sizeof l) == COME_OK && !l.device && !l.progress &&
-              l.struct_size == COME_MODEL_LOAD_PARAMS_V1_SIZE,
+              !l.precision && l.threads == 0 && l.struct_size == COME_MODEL_LOAD_PARAMS_V2_SIZE,
           "load init: %s", come_last_error());
     expectError(come_model_load_params_init(&l, 31), COME_ERR_ARG, "load init: small");
+    expectError(come_model_load_params_init(&l, 40), COME_ERR_ARG, "load init: between sizes");
+    // A version-1 caller's struct: the fields after it are not touched.
+    l.precision = "untouched";
+    CHECK(come_model_load_params_init(&l, COME_MODEL_LOAD_PARAMS_V1_SIZE) == COME_OK &&
+              l.struct_size == COME_MODEL_LOAD_PARAMS_V1_SIZE &&
+              std::strcmp(l.precision, "untouched") == 0,
+          "load init v1: %s", come_last_error());
 }
 
 // Every getter's documented failure value, with a message; a successful call clears it.
@@ -569,10 +576,62 @@ void modelLoad(const std::string& modelDir) {
               "device '%s': %s", device, come_last_error());
         come_model_free(model);
     }
-    params.device = "cuda:0";
+    // Where it runs, as the model reports it.
+    const int32_t gpus = come_cuda_device_count();
+    CHECK(gpus >= 0, "cuda device count %d", gpus);
+    char where[32];
+    params.device = "cpu";
+    params.precision = "bfloat16";
+    CHECK(come_model_load_with_params(modelDir.c_str(), &params, &model) == COME_OK,
+          "cpu bfloat16: %s", come_last_error());
+    CHECK(come_model_device(model, where, sizeof where) == 4 && std::strcmp(where, "cpu") == 0,
+          "device: %s", where);
+    CHECK(come_model_precision(model, where, sizeof where) == 9 &&
+              std::strcmp(where, "bfloat16") == 0,
+          "precision: %s", where);
+    come_model_free(model);
+    expectError(come_model_device(nullptr, where, sizeof where), COME_ERR_ARG, "device(NULL)");
+    // A device past the last GPU (every device where there is none), float16 on the CPU: what
+    // this build or machine lacks. Unknown names: the caller's mistake.
+    const std::string pastLast = "cuda:" + std::to_string(gpus);
+    params.precision = nullptr;
+    params.device = pastLast.c_str();
     expectError(come_model_load_with_params(modelDir.c_str(), &params, &model),
-                COME_ERR_UNSUPPORTED, "device cuda:0");
-    CHECK(std::strstr(come_last_error(), "cuda:0") != nullptr, "message: %s", come_last_error());
+                COME_ERR_UNSUPPORTED, "device past the last GPU");
+    CHECK(std::strstr(come_last_error(), pastLast.c_str()) != nullptr, "message: %s",
+          come_last_error());
+    CHECK(model == nullptr, "a model from a refused device");
+    params.device = "cpu";
+    params.precision = "float16";
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model),
+                COME_ERR_UNSUPPORTED, "float16 on the cpu");
+    params.precision = "half";
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_ARG,
+                "precision half");
+    CHECK(std::strstr(come_last_error(), "params.precision") != nullptr, "message: %s",
+          come_last_error());
+    params.precision = nullptr;
+    params.device = "gpu";
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_ARG,
+                "device gpu");
+    params.device = nullptr;
+    params.threads = -2;
+    expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_ARG,
+                "threads -2");
+    params.threads = 0;
+    // A version-1 caller: struct_size 32, whatever lies past it is ignored.
+    params.struct_size = COME_MODEL_LOAD_PARAMS_V1_SIZE;
+    params.precision = "garbage past the caller's struct";
+    params.threads = -7;
+    CHECK(come_model_load_with_params(modelDir.c_str(), &params, &model) == COME_OK,
+          "load v1 size: %s", come_last_error());
+    CHECK(
+        come_model_precision(model, where, sizeof where) > 0 && std::strcmp(where, "float32") == 0,
+        "v1 precision: %s", where);
+    come_model_free(model);
+    params.struct_size = COME_MODEL_LOAD_PARAMS_V2_SIZE;
+    params.precision = nullptr;
+    params.threads = 0;
     params.device = nullptr;
     params.struct_size = 16;
     expectError(come_model_load_with_params(modelDir.c_str(), &params, &model), COME_ERR_ARG,

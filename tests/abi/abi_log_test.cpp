@@ -3,6 +3,7 @@
 // without one, or with no callback set, they stay with LibTorch's own handler.
 #include <c10/util/Exception.h>
 #include <gtest/gtest.h>
+#include <torch/version.h>
 
 #include <mutex>
 #include <string>
@@ -27,10 +28,29 @@ void capture(int32_t level, const char* message, void* userData) {
 
 // A handler that records what LibTorch's own path would have printed.
 struct Recording final : c10::WarningHandler {
+#if TORCH_VERSION_MAJOR >= 2
+    void process(const c10::Warning& warning) override {
+        messages.push_back(warning.msg());
+    }
+#else
     void process(const c10::SourceLocation&, const std::string& message, bool) override {
         messages.push_back(message);
     }
+#endif
     std::vector<std::string> messages;
+};
+
+// Installs a handler on this thread for its scope.
+class HandlerScope {
+  public:
+    explicit HandlerScope(c10::WarningHandler* handler)
+        : previous_(come::abi::torchWarningHandler()) {
+        come::abi::setTorchWarningHandler(handler);
+    }
+    ~HandlerScope() { come::abi::setTorchWarningHandler(previous_); }
+
+  private:
+    c10::WarningHandler* previous_;
 };
 
 TEST(AbiLog, TorchWarningsOnALibraryThreadReachTheCallback) {
@@ -50,7 +70,7 @@ TEST(AbiLog, TorchWarningsOnALibraryThreadReachTheCallback) {
     // A thread without the route keeps LibTorch's handler: nothing reaches the callback.
     std::thread([] {
         Recording own;
-        c10::Warning::WarningHandlerGuard guard(&own);
+        HandlerScope guard(&own);
         TORCH_WARN("a warning elsewhere");
         EXPECT_EQ(own.messages.size(), 1u);
     }).join();
@@ -61,14 +81,14 @@ TEST(AbiLog, TorchWarningsOnALibraryThreadReachTheCallback) {
 TEST(AbiLog, TheRouteRestoresTheHandlerAndFallsBackWithoutACallback) {
     ASSERT_EQ(come_set_log_callback(nullptr, nullptr, 0), COME_OK);
     Recording own;
-    c10::Warning::WarningHandlerGuard guard(&own);
+    HandlerScope guard(&own);
     {
         come::abi::TorchWarningsToLog route;
-        EXPECT_NE(c10::Warning::get_warning_handler(), &own);
+        EXPECT_NE(come::abi::torchWarningHandler(), &own);
         // No callback: the warning goes to LibTorch's default handler (stderr), not lost in ours.
         TORCH_WARN("printed by LibTorch");
     }
-    EXPECT_EQ(c10::Warning::get_warning_handler(), &own);
+    EXPECT_EQ(come::abi::torchWarningHandler(), &own);
     TORCH_WARN("after the route");
     EXPECT_EQ(own.messages.size(), 1u);
 }

@@ -120,7 +120,9 @@ TEST(TimestepSpacing, KarrasGridAndInverse) {
     const auto& table = s.trainSigmas();
     const auto k = karrasSigmas(table.front(), table.back(), 10);
     ASSERT_EQ(k.size(), 10u);
-    EXPECT_DOUBLE_EQ(k.front(), table.back());
+    // (max^(1/rho))^rho: the reference's formula, exact to rounding (1e-12 relative), not bit
+    // for bit on every libm.
+    EXPECT_NEAR(k.front(), table.back(), 1e-12 * table.back());
     EXPECT_NEAR(k.back(), table.front(), 1e-15);
     std::vector<int64_t> t;
     for (double sigma : k)

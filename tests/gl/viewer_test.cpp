@@ -236,6 +236,43 @@ TEST_F(ViewerTest, ScriptErrorsNameTheActionAndGenerateExplainsWhyItIsUnavailabl
     EXPECT_NE(out.find("nested"), std::string::npos) << out;
 }
 
+// The device and precision dropdowns (the script's set_device): the model moves in the
+// background and generation goes on there; a device this machine lacks is refused by name and
+// the model stays where it was.
+TEST_F(ViewerTest, TheModelMovesToAnotherPrecisionAndGenerationGoesOn) {
+    const fs::path model = come::test::sourceDir() / "assets/models/default";
+    if (!fs::exists(model / "model.json")) GTEST_SKIP() << model << " not found (no shipped model)";
+    const fs::path dir = come::test::scratchDir("viewer_device");
+    writeText(dir / "move.json",
+              "[{\"action\": \"set_device\", \"device\": \"cpu\", \"precision\": "
+              "\"bfloat16\"},"
+              " {\"action\": \"set_prompt\", \"text\": \"A person walks forward.\"},"
+              " {\"action\": \"generate\"}, {\"action\": \"wait\"},"
+              " {\"action\": \"export\", \"path\": " +
+                  q(dir / "walk.bvh") + "}]");
+    std::string out;
+    ASSERT_EQ(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "move.json"), out), 0)
+        << out;
+    EXPECT_NE(out.find("model on cpu (bfloat16)"), std::string::npos) << out;
+    std::ifstream bvh(dir / "walk.bvh");
+    std::string first;
+    std::getline(bvh, first);
+    EXPECT_EQ(first.rfind("HIERARCHY", 0), 0u) << first;
+
+    writeText(dir / "missing.json", "[{\"action\": \"set_device\", \"device\": \"cuda:99\"}]");
+    EXPECT_NE(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "missing.json"), out),
+        0);
+    EXPECT_NE(out.find("cuda:99"), std::string::npos) << out;
+    EXPECT_NE(out.find("action 0"), std::string::npos) << out;
+    EXPECT_NE(runViewer("--headless --device gpu --model " + q(model) + " --script " +
+                            q(dir / "move.json"),
+                        out),
+              0);
+    EXPECT_NE(out.find("unknown device \"gpu\""), std::string::npos) << out;
+}
+
 // `--prompt` generates with the shipped default model and shoots: the scene shows the same clip
 // `come generate` makes from that prompt and seed (drawn at the same frame, nearly the same
 // pixels), and not another frame of it.

@@ -8,7 +8,16 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #endif
 #ifdef USE_C10D_NCCL
+// LibTorch 2.16 moved its NCCL process group to c10d/nccl2 (communicators made when the group is
+// bound to its device); earlier versions have it in c10d, made eagerly.
+#if __has_include(<torch/csrc/distributed/c10d/nccl2/ProcessGroupNCCL.hpp>)
+#include <torch/csrc/distributed/c10d/nccl2/ProcessGroupNCCL.hpp>
+#define COME_NCCL_BOUND_TO_DEVICE 1
+using NcclProcessGroup = c10d::nccl2::ProcessGroupNCCL;
+#else
 #include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
+using NcclProcessGroup = c10d::ProcessGroupNCCL;
+#endif
 #endif
 
 namespace come::train {
@@ -147,12 +156,14 @@ Distributed::Distributed(const DistributedEnv& env, const std::string& backend,
 #endif
 #ifdef USE_C10D_NCCL
     if (chosen == "nccl") {
-        auto options = c10d::ProcessGroupNCCL::Options::create();
+        auto options = NcclProcessGroup::Options::create();
         options->timeout = timeout;
-        auto b = std::make_unique<GroupBackend<c10d::ProcessGroupNCCL>>();
+        auto b = std::make_unique<GroupBackend<NcclProcessGroup>>();
         b->store = store;
-        b->group =
-            c10::make_intrusive<c10d::ProcessGroupNCCL>(store, env.rank, env.worldSize, options);
+        b->group = c10::make_intrusive<NcclProcessGroup>(store, env.rank, env.worldSize, options);
+#ifdef COME_NCCL_BOUND_TO_DEVICE
+        b->group->setBoundDeviceId(device_);
+#endif
         backend_ = std::move(b);
     }
 #endif

@@ -4,7 +4,14 @@
 # WORLD_SIZE > 1 is refused with a clear error.
 set(_come_dist_src "${CMAKE_CURRENT_LIST_DIR}/distributed.cpp")
 if(TARGET come_train AND EXISTS "${_come_dist_src}")
-    find_path(COME_GLOO_INCLUDE_DIR gloo/context.h HINTS ${TORCH_INCLUDE_DIRS})
+    # Gloo's headers must be the ones this LibTorch was built with: Debian's libgloo-dev goes
+    # with Debian's LibTorch in /usr/include; a pip or zip LibTorch elsewhere must carry its own
+    # (the 2.x wheels carry none: there, CPU training stays single-process).
+    if(TORCH_INCLUDE_DIRS MATCHES "^/usr/include")
+        find_path(COME_GLOO_INCLUDE_DIR gloo/context.h HINTS ${TORCH_INCLUDE_DIRS})
+    else()
+        find_path(COME_GLOO_INCLUDE_DIR gloo/context.h PATHS ${TORCH_INCLUDE_DIRS} NO_DEFAULT_PATH)
+    endif()
     set(_come_dist_defs "")
     if(COME_GLOO_INCLUDE_DIR)
         list(APPEND _come_dist_defs USE_C10D_GLOO)
@@ -14,7 +21,9 @@ if(TARGET come_train AND EXISTS "${_come_dist_src}")
         message(STATUS "come_train: Gloo headers not found; distributed training disabled")
     endif()
     # NCCL only exists in CUDA builds of LibTorch.
-    find_path(COME_NCCL_INCLUDE_DIR nccl.h HINTS ${TORCH_INCLUDE_DIRS} ${CUDA_INCLUDE_DIRS})
+    # The wheel's own NCCL (nvidia-nccl) first: the one its libtorch_cuda loads.
+    find_path(COME_NCCL_INCLUDE_DIR nccl.h HINTS "${TORCH_INSTALL_PREFIX}/../nvidia/nccl/include"
+        ${TORCH_INCLUDE_DIRS} ${CUDA_INCLUDE_DIRS})
     if((CAFFE2_USE_CUDA OR TORCH_CUDA_LIBRARIES) AND COME_NCCL_INCLUDE_DIR)
         list(APPEND _come_dist_defs USE_C10D_NCCL)
         target_include_directories(come_train SYSTEM PRIVATE ${COME_NCCL_INCLUDE_DIR})

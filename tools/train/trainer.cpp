@@ -117,6 +117,15 @@ void Trainer::writeRunConfig(bool resume) {
     writeFileAtomically(path, doc.dump(2) + "\n");
 }
 
+torch::Device trainingDevice(const TrainConfig& config) {
+    if (config.device == "cuda") {
+        // Each distributed rank takes its local GPU.
+        const auto env = DistributedEnv::fromEnvironment();
+        return come::resolveDevice("cuda:" + std::to_string(env.localRank), "train.device");
+    }
+    return come::resolveDevice(config.device, "train.device");
+}
+
 void Trainer::setUp(const RunOptions& options) {
     at::set_num_threads(config_.threads > 0
                             ? config_.threads
@@ -126,16 +135,7 @@ void Trainer::setUp(const RunOptions& options) {
         throw std::runtime_error("training: batch_size " + std::to_string(config_.batchSize) +
                                  " is not divisible by WORLD_SIZE " +
                                  std::to_string(env.worldSize));
-    if (config_.device == "cpu") {
-        device_ = torch::kCPU;
-    } else {
-        if (!torch::cuda::is_available())
-            throw std::runtime_error("training: device " + config_.device +
-                                     " requested but CUDA is not available");
-        device_ = config_.device == "cuda"
-                      ? torch::Device(torch::kCUDA, static_cast<c10::DeviceIndex>(env.localRank))
-                      : torch::Device(config_.device);
-    }
+    device_ = trainingDevice(config_);
     model_.to(device_);
     dist_ = env.enabled() ? std::make_unique<Distributed>(env, config_.distributedBackend, device_)
                           : std::make_unique<Distributed>();

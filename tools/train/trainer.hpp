@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "runtime/compute_device.hpp"
 #include "train/batch_sampler.hpp"
 #include "train/checkpoint.hpp"
 #include "train/distributed.hpp"
@@ -35,6 +36,11 @@
 #include "train/training_log.hpp"
 
 namespace come::train {
+
+// The device a training run's config names ("cuda": this distributed rank's local GPU); throws
+// come::DeviceUnavailable where this build or machine has none. Frozen networks a stage feeds
+// the trained one (the ControlNet's ccDIT and decoder) go there too.
+torch::Device trainingDevice(const TrainConfig& config);
 
 // What a step callback sees. All fields are identical on every process except `rank`,
 // `indices` and `shardBegin`.

@@ -58,6 +58,21 @@ def test_model_information_is_the_model_json(model, model_dir):
     assert parents[0] == -1 and all(0 <= p < j for j, p in enumerate(parents) if j)
 
 
+def test_the_device_and_precision_are_chosen_at_load(come, model_dir):
+    gpus = come.cuda_device_count()
+    assert gpus >= 0
+    cpu = come.Model(model_dir, device="cpu", precision="bfloat16")
+    assert (cpu.device, cpu.precision) == ("cpu", "bfloat16")
+    clip = cpu.generate("A person walks forward.", seconds=2, steps=4, seed=3)[0]
+    assert clip.frames >= 40
+    with pytest.raises(come.Unsupported, match=f"cuda:{gpus}"):
+        come.Model(model_dir, device=f"cuda:{gpus}")
+    with pytest.raises(come.InvalidArgument, match="params.device"):
+        come.Model(model_dir, device="gpu")
+    with pytest.raises(come.Unsupported, match="float16"):
+        come.Model(model_dir, device="cpu", precision="float16")
+
+
 def test_nearest_captions_name_what_the_prompt_asks(model):
     captions, familiar = model.nearest_captions("A person kicks with the right leg.", count=3)
     assert len(captions) == 3 and familiar

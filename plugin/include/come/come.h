@@ -69,24 +69,24 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 2
+#define COME_VERSION_MINOR 3
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
 typedef struct come_job come_job;     /* one generation: owns all mutable state */
-typedef struct come_clip come_clip;   /* a motion clip: features and joints (from a job or a file) */
+typedef struct come_clip come_clip; /* a motion clip: features and joints (from a job or a file) */
 typedef struct come_character come_character; /* a target skeleton (and skin) to retarget onto */
 typedef struct come_animation come_animation; /* a clip retargeted onto a character */
 
 typedef int32_t come_status;
 #define COME_OK 0
-#define COME_PENDING 1             /* come_job_wait: the job is still running */
-#define COME_ERR_ARG (-1)          /* a parameter is invalid (null, NaN, out of range, bad size) */
-#define COME_ERR_IO (-2)           /* a file could not be read or written */
-#define COME_ERR_MODEL (-3)        /* the model directory is missing, malformed or incompatible */
-#define COME_ERR_CANCELLED (-4)    /* the job (or model load) was cancelled */
-#define COME_ERR_INTERNAL (-5)     /* an unexpected failure inside the library */
-#define COME_ERR_UNSUPPORTED (-6)  /* the request needs something the model or build lacks */
+#define COME_PENDING 1            /* come_job_wait: the job is still running */
+#define COME_ERR_ARG (-1)         /* a parameter is invalid (null, NaN, out of range, bad size) */
+#define COME_ERR_IO (-2)          /* a file could not be read or written */
+#define COME_ERR_MODEL (-3)       /* the model directory is missing, malformed or incompatible */
+#define COME_ERR_CANCELLED (-4)   /* the job (or model load) was cancelled */
+#define COME_ERR_INTERNAL (-5)    /* an unexpected failure inside the library */
+#define COME_ERR_UNSUPPORTED (-6) /* the request needs something the model or build lacks */
 
 /* Trajectory mask values (come_generate_params.trajectory_mask). */
 #define COME_TRAJECTORY_FREE 0
@@ -123,6 +123,7 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 #define COME_GENERATE_PARAMS_V2_SIZE 96u /* + prompts, prompt_count, samples_per_prompt */
 #define COME_RETARGET_PARAMS_V1_SIZE 16u
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
+#define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
 
 typedef struct come_generate_params {
     uint32_t struct_size; /* the caller's sizeof(come_generate_params) */
@@ -186,11 +187,30 @@ typedef come_retarget_params come_retarget_params_v1;
 
 typedef struct come_model_load_params {
     uint32_t struct_size;
-    uint32_t reserved0;             /* padding: ignored */
-    const char* device;             /* NULL, "", "auto" or "cpu" (this build runs on the CPU) */
+    uint32_t reserved0; /* padding: ignored */
+    /* NULL, "" or "auto" (the first CUDA device when this build has CUDA and the machine a GPU,
+     * else the CPU), "cpu", "cuda" or "cuda:N". A device this build or machine lacks is
+     * COME_ERR_UNSUPPORTED (come_cuda_device_count says what there is). */
+    const char* device;
     come_load_progress_fn progress; /* NULL: none */
     void* user_data;                /* for progress; valid until the load returns */
+    /* ---- version 1 ends here (COME_MODEL_LOAD_PARAMS_V1_SIZE) ---- */
+    /* The diffusion networks' precision: NULL, "" or "float32" (the default), "float16" (CUDA
+     * only) or "bfloat16". The decoder always runs in float32. */
+    const char* precision;
+    /* LibTorch's intra-op CPU threads: 0 leaves the count as it is; > 0 sets it as
+     * come_set_num_threads(threads) does (only the first setting in a process takes effect). */
+    int32_t threads;
+    uint32_t reserved1; /* padding: ignored */
 } come_model_load_params;
+/* Its version-1 layout. */
+typedef struct come_model_load_params_v1 {
+    uint32_t struct_size;
+    uint32_t reserved0;
+    const char* device;
+    come_load_progress_fn progress;
+    void* user_data;
+} come_model_load_params_v1;
 
 /* Library */
 COME_API uint32_t come_abi_version(void); /* COME_ABI_VERSION of the library */
@@ -309,9 +329,9 @@ COME_API come_status come_model_load_with_params(const char* model_dir,
  * return a negative come_status, float queries -1.0f, for a bad handle or index. */
 COME_API int64_t come_model_name(const come_model* model, char* dst, int64_t capacity);
 COME_API int64_t come_model_description(const come_model* model, char* dst, int64_t capacity);
-COME_API float come_model_min_seconds(const come_model* model); /* 2.0 */
-COME_API float come_model_max_seconds(const come_model* model); /* 9.8 */
-COME_API float come_model_fps(const come_model* model);         /* 20.0 */
+COME_API float come_model_min_seconds(const come_model* model);         /* 2.0 */
+COME_API float come_model_max_seconds(const come_model* model);         /* 9.8 */
+COME_API float come_model_fps(const come_model* model);                 /* 20.0 */
 COME_API int32_t come_model_max_clips_per_job(const come_model* model); /* prompts x samples */
 COME_API int32_t come_model_joint_count(const come_model* model);       /* 22 */
 /* HumanML3D's joint names: "pelvis", "l_hip", ..., "r_wrist". */
@@ -361,8 +381,8 @@ COME_API come_status come_generate(come_model* model, const come_generate_params
 COME_API int64_t come_character_joint_map(const come_character* character, char* dst,
                                           int64_t capacity);
 /* The name of bone `bone` (0 .. bone count - 1), copied as above. */
-COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone,
-                                          char* dst, int64_t capacity);
+COME_API int64_t come_character_bone_name(const come_character* character, int32_t bone, char* dst,
+                                          int64_t capacity);
 /* A clip from a file: HumanML3D features (.npy, frames x 263) or a motion file of any rig (.bvh,
  * or the first animation of a .glb / .gltf / .fbx / .dae, such as an exported clip), its
  * skeleton mapped as a character's is (automatically, or by joint_map_json_path; NULL: the
@@ -377,6 +397,17 @@ COME_API come_status come_clip_load(const char* path, const char* joint_map_json
  * floats needed, or a negative status. */
 COME_API int64_t come_animation_copy_translations(const come_animation* animation, float* dst,
                                                   int64_t capacity);
+
+/* ---- Since 1.3 ---- */
+
+/* CUDA devices this build of libcome can use here: 0 where its LibTorch has no CUDA or the
+ * machine shows no GPU. Never fails. */
+COME_API int32_t come_cuda_device_count(void);
+/* Where the model runs ("cpu", "cuda:0", ...) and its diffusion networks' precision ("float32",
+ * "float16", "bfloat16"), copied into dst (NUL terminated, truncated to capacity); returns the
+ * bytes needed including the NUL, or a negative come_status. */
+COME_API int64_t come_model_device(const come_model* model, char* dst, int64_t capacity);
+COME_API int64_t come_model_precision(const come_model* model, char* dst, int64_t capacity);
 
 #ifdef __cplusplus
 }

@@ -160,6 +160,14 @@ class Model {
         return detail::copyString(
             [&](char* dst, int64_t cap) { return come_model_description(model_.get(), dst, cap); });
     }
+    std::string device() const {  // "cpu", "cuda:0", ...
+        return detail::copyString(
+            [&](char* dst, int64_t cap) { return come_model_device(model_.get(), dst, cap); });
+    }
+    std::string precision() const {  // "float32", "float16", "bfloat16"
+        return detail::copyString(
+            [&](char* dst, int64_t cap) { return come_model_precision(model_.get(), dst, cap); });
+    }
     float minSeconds() const { return detail::checkedFloat(come_model_min_seconds(model_.get())); }
     float maxSeconds() const { return detail::checkedFloat(come_model_max_seconds(model_.get())); }
     float fps() const { return detail::checkedFloat(come_model_fps(model_.get())); }

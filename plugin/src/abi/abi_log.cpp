@@ -1,6 +1,7 @@
 #include "abi/abi_log.hpp"
 
 #include <c10/util/Exception.h>
+#include <torch/version.h>
 
 #include <atomic>
 #include <mutex>
@@ -26,6 +27,25 @@ Sink& sink() {
 
 thread_local bool tlsInCallback = false;
 
+void logTorchWarning(const c10::SourceLocation& where, const std::string& message) {
+    logMessage(COME_LOG_WARNING, std::string("LibTorch: ") + message + " (" + where.file + ":" +
+                                     std::to_string(where.line) + ")");
+}
+
+// LibTorch 2 hands the handler one c10::Warning and moved the handler's accessors to
+// c10::WarningUtils; 1.13 passes the parts.
+#if TORCH_VERSION_MAJOR >= 2
+class ToLog final : public c10::WarningHandler {
+  public:
+    void process(const c10::Warning& warning) override {
+        if (!logEnabled(COME_LOG_WARNING)) {
+            c10::WarningHandler::process(warning);  // stderr, as by default
+            return;
+        }
+        logTorchWarning(warning.source_location(), warning.msg());
+    }
+};
+#else
 class ToLog final : public c10::WarningHandler {
   public:
     void process(const c10::SourceLocation& where, const std::string& message,
@@ -34,10 +54,10 @@ class ToLog final : public c10::WarningHandler {
             c10::WarningHandler::process(where, message, verbatim);  // stderr, as by default
             return;
         }
-        logMessage(COME_LOG_WARNING, std::string("LibTorch: ") + message + " (" + where.file + ":" +
-                                         std::to_string(where.line) + ")");
+        logTorchWarning(where, message);
     }
 };
+#endif
 
 ToLog& torchHandler() {
     static ToLog* handler = new ToLog;  // never destroyed: LibTorch may hold it on any thread
@@ -64,13 +84,29 @@ void logMessage(int32_t level, const std::string& message) {
     }
 }
 
-TorchWarningsToLog::TorchWarningsToLog() : previous_(c10::Warning::get_warning_handler()) {
-    c10::Warning::set_warning_handler(&torchHandler());
+TorchWarningsToLog::TorchWarningsToLog() : previous_(torchWarningHandler()) {
+    setTorchWarningHandler(&torchHandler());
 }
 
 TorchWarningsToLog::~TorchWarningsToLog() {
-    c10::Warning::set_warning_handler(static_cast<c10::WarningHandler*>(previous_));
+    setTorchWarningHandler(static_cast<c10::WarningHandler*>(previous_));
 }
+
+#if TORCH_VERSION_MAJOR >= 2
+c10::WarningHandler* torchWarningHandler() {
+    return c10::WarningUtils::get_warning_handler();
+}
+void setTorchWarningHandler(c10::WarningHandler* handler) {
+    c10::WarningUtils::set_warning_handler(handler);
+}
+#else
+c10::WarningHandler* torchWarningHandler() {
+    return c10::Warning::get_warning_handler();
+}
+void setTorchWarningHandler(c10::WarningHandler* handler) {
+    c10::Warning::set_warning_handler(handler);
+}
+#endif
 
 }  // namespace come::abi
 

@@ -4,6 +4,10 @@
 #include <cstdint>
 #include <string>
 
+namespace c10 {
+class WarningHandler;
+}
+
 namespace come::abi {
 
 // Sends `message` to the callback when one is set for `level`; never throws. Calls made while
@@ -24,5 +28,10 @@ class TorchWarningsToLog {
   private:
     void* previous_;
 };
+
+// This thread's LibTorch warning handler, read and set alike on LibTorch 1.13 (c10::Warning)
+// and 2.x (c10::WarningUtils).
+c10::WarningHandler* torchWarningHandler();
+void setTorchWarningHandler(c10::WarningHandler* handler);
 
 }  // namespace come::abi

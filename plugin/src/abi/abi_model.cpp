@@ -1,5 +1,6 @@
 // Model loading and queries.
 #include <chrono>
+#include <cstddef>
 #include <cstring>
 #include <filesystem>
 
@@ -8,14 +9,18 @@
 #include "abi/abi_log.hpp"
 #include "abi/abi_params.hpp"
 #include "abi/abi_strings.hpp"
+#include "runtime/compute_device.hpp"
 #include "runtime/request_validation.hpp"
 
 using namespace come::abi;
 
 namespace {
 
-static_assert(sizeof(come_model_load_params) == COME_MODEL_LOAD_PARAMS_V1_SIZE);
-constexpr std::initializer_list<uint32_t> kLoadParamsSizes = {COME_MODEL_LOAD_PARAMS_V1_SIZE};
+static_assert(sizeof(come_model_load_params_v1) == COME_MODEL_LOAD_PARAMS_V1_SIZE);
+static_assert(sizeof(come_model_load_params) == COME_MODEL_LOAD_PARAMS_V2_SIZE);
+static_assert(offsetof(come_model_load_params, precision) == COME_MODEL_LOAD_PARAMS_V1_SIZE);
+constexpr std::initializer_list<uint32_t> kLoadParamsSizes = {COME_MODEL_LOAD_PARAMS_V1_SIZE,
+                                                              COME_MODEL_LOAD_PARAMS_V2_SIZE};
 
 come_model_load_params loadDefaults() {
     come_model_load_params p;
@@ -26,11 +31,17 @@ come_model_load_params loadDefaults() {
 
 come_model* loadModel(const char* modelDir, const come_model_load_params& p) {
     const std::string dir = checkedString(modelDir, 4096, "model_dir");
-    const std::string device = p.device ? checkedString(p.device, 256, "params.device") : "";
-    if (!device.empty() && device != "auto" && device != "cpu")
-        throw AbiError(COME_ERR_UNSUPPORTED, "params.device \"" + device +
-                                                 "\": this build of libcome runs on the CPU "
-                                                 "only (use \"cpu\", \"auto\" or NULL)");
+    come::ComputeOptions compute;
+    if (p.device) compute.device = checkedString(p.device, 256, "params.device");
+    if (p.precision) compute.precision = checkedString(p.precision, 256, "params.precision");
+    require(p.threads >= 0 && p.threads <= 4096,
+            "params.threads " + std::to_string(p.threads) + " is not in 0..4096");
+    try {
+        come::resolveCompute(compute, "params");  // an unknown name: COME_ERR_ARG (abiCall)
+    } catch (const come::DeviceUnavailable& e) {
+        throw AbiError(COME_ERR_UNSUPPORTED, e.what());
+    }
+    if (p.threads > 0) come_set_num_threads(p.threads);
     TorchWarningsToLog torchWarnings;
     const auto start = std::chrono::steady_clock::now();
     auto model = std::make_unique<come_model>();
@@ -40,7 +51,7 @@ come_model* loadModel(const char* modelDir, const come_model_load_params& p) {
     try {
         // The caller's bytes are UTF-8: u8path keeps them so on Windows too (a std::string
         // there would be read in the ANSI code page).
-        model->generator = come::Generator::load(std::filesystem::u8path(dir), progress);
+        model->generator = come::Generator::load(std::filesystem::u8path(dir), progress, compute);
     } catch (const come::Cancelled&) {
         throw AbiError(COME_ERR_CANCELLED, dir + ": model load aborted by the progress callback");
     } catch (const std::exception& e) {
@@ -49,7 +60,8 @@ come_model* loadModel(const char* modelDir, const come_model_load_params& p) {
     if (logEnabled(COME_LOG_INFO))
         logMessage(COME_LOG_INFO,
                    "loaded model " + dir +
-                       (model->generator->hasControlNet() ? " (ControlNet)" : "") + " in " +
+                       (model->generator->hasControlNet() ? " (ControlNet)" : "") + " on " +
+                       model->generator->device() + " (" + model->generator->precision() + ") in " +
                        std::to_string(
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
                                .count()) +
@@ -143,6 +155,26 @@ COME_API int64_t come_model_nearest_captions(const come_model* model, const char
         }
         if (familiar) *familiar = result.familiar ? 1 : 0;
         return copyString(lines, dst, capacity);
+    });
+}
+
+COME_API int32_t come_cuda_device_count(void) {
+    try {
+        return come::cudaDeviceCount();
+    } catch (...) {
+        return 0;  // a driver that fails to answer shows no device
+    }
+}
+
+COME_API int64_t come_model_device(const come_model* model, char* dst, int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        return copyString(live(model, "model")->generator->device(), dst, capacity);
+    });
+}
+
+COME_API int64_t come_model_precision(const come_model* model, char* dst, int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        return copyString(live(model, "model")->generator->precision(), dst, capacity);
     });
 }
 

@@ -3,6 +3,7 @@
 
 #include "come/skeleton/features.hpp"
 #include "diffusion/cancelled.hpp"
+#include "runtime/compute_device.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/job.hpp"
 #include "runtime/latent_generation.hpp"
@@ -97,6 +98,8 @@ class ComeGenerator final : public Generator {
     std::string name() const override { return model_.manifest.name; }
     std::string description() const override { return model_.manifest.description; }
     const GeneratorLimits& limits() const override { return limits_; }
+    std::string device() const override { return deviceName(model_.placement.device); }
+    std::string precision() const override { return precisionName(model_.placement.dtype); }
 
   private:
     void requirePromptFits(const std::string& prompt) const {
@@ -112,9 +115,11 @@ class ComeGenerator final : public Generator {
 }  // namespace
 
 std::shared_ptr<const Generator> Generator::load(const std::filesystem::path& modelDir,
-                                                 const LoadProgress& progress) {
+                                                 const LoadProgress& progress,
+                                                 const ComputeOptions& compute) {
+    const ComputePlacement placement = resolveCompute(compute);  // before any file is read
     c10::InferenceMode inference;
-    return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir, progress));
+    return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir, progress, placement));
 }
 
 }  // namespace come

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "come/skeleton/humanml3d.hpp"
+#include "runtime/compute_options.hpp"
 #include "runtime/prompt_familiarity.hpp"
 
 namespace come {
@@ -81,9 +82,12 @@ struct GeneratorLimits {
 class Generator {
   public:
     virtual ~Generator() = default;
-    // Loads `modelDir`; throws std::runtime_error naming the file and the first mismatch.
+    // Loads `modelDir` onto `compute`'s device and precision; throws std::runtime_error naming
+    // the file and the first mismatch, std::invalid_argument for a device or precision this
+    // build or machine cannot run.
     static std::shared_ptr<const Generator> load(const std::filesystem::path& modelDir,
-                                                 const LoadProgress& progress = {});
+                                                 const LoadProgress& progress = {},
+                                                 const ComputeOptions& compute = {});
 
     // Validates the request (validateRequest) before any work, then generates.
     virtual std::vector<GeneratedClip> generate(const GenerationRequest& request,
@@ -102,6 +106,9 @@ class Generator {
     virtual std::string name() const = 0;
     virtual std::string description() const = 0;
     virtual const GeneratorLimits& limits() const = 0;
+    // Where it runs: "cpu", "cuda:0", ...; "float32", "float16" or "bfloat16".
+    virtual std::string device() const = 0;
+    virtual std::string precision() const = 0;
 };
 
 }  // namespace come

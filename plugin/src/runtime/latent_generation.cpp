@@ -91,8 +91,13 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
         tokens.push_back(static_cast<int>(f / factor));
     }
     const int64_t maxTokens = maxFrames / factor;
-    const torch::Tensor frameMask = lengthMask(request.frames, maxFrames);
-    const torch::Tensor latentMask = lengthMask(tokens, maxTokens);
+    // Everything the steps touch lives on the model's device; the diffusion networks' inputs
+    // are in their precision, the sampler's state in float32.
+    const torch::Device device = model.placement.device;
+    const torch::ScalarType dtype = model.placement.dtype;
+    const torch::Tensor frameMaskCpu = lengthMask(request.frames, maxFrames);
+    const torch::Tensor frameMask = frameMaskCpu.to(device);
+    const torch::Tensor latentMask = lengthMask(tokens, maxTokens).to(device);
 
     // Text: the prompts and the empty prompt (the unconditional branch of guidance).
     text::TextEncoding cond = model.textEncoder->encode(request.prompts);
@@ -101,18 +106,21 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     auto [condWords, condMask] = padWords(cond.words, cond.wordMask, words);
     auto [uncondWords, uncondMask] = padWords(uncond.words, uncond.wordMask, words);
     const torch::Tensor sentence2 =
-        torch::cat({cond.sentence, uncond.sentence.expand({batch, -1})}, 0);
-    const torch::Tensor words2 = torch::cat({condWords, uncondWords.expand({batch, -1, -1})}, 0);
-    const torch::Tensor wordMask2 = torch::cat({condMask, uncondMask.expand({batch, -1})}, 0);
+        torch::cat({cond.sentence, uncond.sentence.expand({batch, -1})}, 0).to(device, dtype);
+    const torch::Tensor words2 =
+        torch::cat({condWords, uncondWords.expand({batch, -1, -1})}, 0).to(device, dtype);
+    const torch::Tensor wordMask2 =
+        torch::cat({condMask, uncondMask.expand({batch, -1})}, 0).to(device);
     const torch::Tensor latentMask2 = torch::cat({latentMask, latentMask}, 0);
 
     torch::Tensor control2, positions, constrained, fitted;
     if (request.controlPositions.defined()) {
         if (!model.controlnet) throw std::invalid_argument("this model has no ControlNet");
-        positions = toFrames(request.controlPositions, maxFrames);
-        constrained = toFrames(request.controlMask, maxFrames) & frameMask;
-        if (request.fitMask.defined()) fitted = toFrames(request.fitMask, maxFrames) & constrained;
-        const torch::Tensor signal = model::makeControlSignal(positions, constrained);
+        positions = toFrames(request.controlPositions.to(device), maxFrames);
+        constrained = toFrames(request.controlMask.to(device), maxFrames) & frameMask;
+        if (request.fitMask.defined())
+            fitted = toFrames(request.fitMask.to(device), maxFrames) & constrained;
+        const torch::Tensor signal = model::makeControlSignal(positions, constrained).to(dtype);
         control2 = torch::cat({signal, signal}, 0);
     }
 
@@ -121,20 +129,24 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     model::Ccdit ccdit = model.ccdit;
     model::ControlNet controlnet = model.controlnet;
     model::MoCmae mocmae = model.mocmae;
-    auto batched = [&](const torch::Tensor& x2, const torch::Tensor& t2) {
+    auto batched = [&](const torch::Tensor& x2Float, const torch::Tensor& t2) {
+        const torch::Tensor x2 = x2Float.to(dtype);  // no copy in float32
         if (control2.defined()) {
             const model::ControlResiduals residuals = controlnet->forward(
                 x2, t2, sentence2, words2, wordMask2, latentMask2, control2, request.controlScale);
-            return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2, &residuals);
+            return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2, &residuals)
+                .to(torch::kFloat32);
         }
-        return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2);
+        return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2)
+            .to(torch::kFloat32);
     };
     const diffusion::Denoiser denoiser = diffusion::guided(batched, request.cfgScale);
 
-    // Each job owns its random streams: initial noise and the sampler's per-step noise.
+    // Each job owns its random streams: initial noise and the sampler's per-step noise, drawn
+    // on the CPU so a seed gives the same clip on every device (up to rounding).
     auto generator = at::make_generator<at::CPUGeneratorImpl>(request.seed);
     const int64_t channels = config.ccdit.latentDim;
-    torch::Tensor noise = torch::randn({batch, maxTokens, channels}, generator);
+    torch::Tensor noise = torch::randn({batch, maxTokens, channels}, generator).to(device);
     const auto samplerConfig = samplerConfigFor(model.manifest, request.sampler, request.steps);
     const diffusion::NoiseSource stepNoise =
         diffusion::generatorNoise(request.seed ^ 0x9E3779B97F4A7C15ull);
@@ -142,18 +154,20 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
 
     // Undo the latent standardisation, zero padded tokens, decode, denormalise.
     const auto& stats = model.manifest.latentStats;
-    const torch::Tensor mean = torch::tensor(stats.mean).view({1, 1, channels});
-    const torch::Tensor std = torch::tensor(stats.std).view({1, 1, channels});
+    const torch::Tensor mean = torch::tensor(stats.mean).view({1, 1, channels}).to(device);
+    const torch::Tensor std = torch::tensor(stats.std).view({1, 1, channels}).to(device);
     z = (z * std + mean) * latentMask.unsqueeze(-1).to(z.dtype());
     torch::Tensor features = mocmae->decode(z, latentMask, frameMask);
-    const torch::Tensor fmean = torch::tensor(model.featureStats.mean).view({1, 1, kFeatureDim});
-    const torch::Tensor fstd = torch::tensor(model.featureStats.std).view({1, 1, kFeatureDim});
+    const torch::Tensor fmean =
+        torch::tensor(model.featureStats.mean).view({1, 1, kFeatureDim}).to(device);
+    const torch::Tensor fstd =
+        torch::tensor(model.featureStats.std).view({1, 1, kFeatureDim}).to(device);
     features = (features * fstd + fmean) * frameMask.unsqueeze(-1).to(features.dtype());
     if (fitted.defined()) features = model::fitRootPath(features, frameMask, positions, fitted);
 
     LatentBatchResult result;
-    result.features = features.contiguous();
-    result.frameMask = frameMask;
+    result.features = features.to(torch::kCPU).contiguous();
+    result.frameMask = frameMaskCpu;
     result.unknownWords = std::move(cond.unknownWords);
     return result;
 }

@@ -36,6 +36,7 @@ struct LatentBatchRequest {
 };
 
 struct LatentBatchResult {
+    // On the CPU whatever the model's device (every tensor of the steps stays on the model's).
     torch::Tensor features;   // (B, Tmax, 263) real (denormalised) features; padded rows are 0
     torch::Tensor frameMask;  // (B, Tmax) bool
     std::vector<std::vector<std::string>> unknownWords;

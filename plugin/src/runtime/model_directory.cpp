@@ -210,7 +210,8 @@ bool isModelDirectory(const fs::path& dir) {
 }
 
 LoadedModel loadModelDirectory(const fs::path& dir,
-                               const std::function<bool(int done, int total)>& progress) {
+                               const std::function<bool(int done, int total)>& progress,
+                               const ComputePlacement& placement) {
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a model directory");
     int done = 0, total = 6;
     const auto loaded = [&] {
@@ -282,8 +283,22 @@ LoadedModel loadModelDirectory(const fs::path& dir,
 
     out.captionIndex = CaptionIndex::load(dir, out.textEncoder->sentenceDim());
     out.featureStats = loadNormalizationStats(dir / "Mean.npy", dir / "Std.npy");
+    placeModel(out, placement);
     loaded();
     return out;
+}
+
+void placeModel(LoadedModel& model, const ComputePlacement& placement) {
+    if (placement.dtype != torch::kFloat32 && placement.dtype != torch::kFloat16 &&
+        placement.dtype != torch::kBFloat16)
+        throw std::invalid_argument(
+            "placeModel: the precision must be float32, float16 or bfloat16");
+    // The decoder runs once per clip and its root integration accumulates over 196 frames:
+    // float32 everywhere. The diffusion networks run every step: the chosen precision.
+    model.mocmae->to(placement.device, torch::kFloat32);
+    model.ccdit->to(placement.device, placement.dtype);
+    if (model.controlnet) model.controlnet->to(placement.device, placement.dtype);
+    model.placement = placement;
 }
 
 void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {

@@ -32,6 +32,7 @@
 #include "model/controlnet.hpp"
 #include "model/mocmae.hpp"
 #include "runtime/caption_index.hpp"
+#include "runtime/compute_device.hpp"
 #include "tensor/safetensors_torch.hpp"
 #include "text/text_encoder.hpp"
 #include "text/word_vocabulary.hpp"
@@ -82,6 +83,10 @@ struct LoadedModel {
     std::shared_ptr<const text::TextEncoder> textEncoder;
     std::shared_ptr<const CaptionIndex> captionIndex;  // null without training_captions.json
     NormalizationStats featureStats;
+    // Where the networks run: the ccDIT and the ControlNet on `device` in `dtype`, the MoCMAE on
+    // `device` in float32. The text encoder stays on the CPU: it runs once per request, and its
+    // outputs are moved once, not per step.
+    ComputePlacement placement;
 };
 
 // `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, text
@@ -90,7 +95,10 @@ struct LoadedModel {
 bool isModelDirectory(const std::filesystem::path& dir);
 
 LoadedModel loadModelDirectory(const std::filesystem::path& dir,
-                               const std::function<bool(int done, int total)>& progress = {});
+                               const std::function<bool(int done, int total)>& progress = {},
+                               const ComputePlacement& placement = {});
+// Moves a loaded model's networks to `placement` (see LoadedModel::placement).
+void placeModel(LoadedModel& model, const ComputePlacement& placement);
 
 // What a training run hands over to be packaged.
 struct ModelDirectoryContents {

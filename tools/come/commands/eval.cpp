@@ -8,6 +8,7 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/compute_option.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/progress.hpp"
 #include "come/threads_option.hpp"
@@ -71,7 +72,8 @@ int runEval(const std::vector<std::string>& argv) {
     const come::cli::Args args(
         argv,
         {"model", "data", "evaluator", "repeats", "mm-samples", "mm-captions", "split", "out",
-         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control", "synonyms"},
+         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control", "synonyms",
+         "device", "precision"},
         {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -103,7 +105,8 @@ int runEval(const std::vector<std::string>& argv) {
     for (const auto& item : data.items) items.push_back(&item);
     come::eval::TrainedEvaluator evaluator =
         come::eval::TrainedEvaluator::load(args.str("evaluator"));
-    const come::LoadedModel model = come::loadModelDirectory(args.str("model"));
+    const come::LoadedModel model =
+        come::loadModelDirectory(args.str("model"), {}, come::cli::computePlacement(args));
 
     if (auto mode = args.optional("control"))
         return runControlEval(args, model, evaluator, items, gen, options.seed,
@@ -192,7 +195,8 @@ int runEval(const std::vector<std::string>& argv) {
 COME_COMMAND("eval",
              "--model DIR --data DATASET --evaluator DIR --out REPORT.md [--json OUT.json] "
              "[--repeats 20] [--mm-samples 10] [--mm-captions 100] [--split test] [--seed 0] "
-             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-ode] [--threads N] "
+             "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-ode] [--threads N] [--device "
+             "auto|cpu|cuda:N] [--precision float32|float16|bfloat16] "
              "[--control dense|sparse|end] [--synonyms TABLE.json]",
              "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1; "
              "with --synonyms, SATO's synonym-perturbed captions",

@@ -12,6 +12,7 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/compute_option.hpp"
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/captions.hpp"
 #include "come/skeleton/dataset.hpp"
@@ -25,10 +26,11 @@
 namespace {
 
 int runEvalPrompts(const std::vector<std::string>& argv) {
-    const come::cli::Args args(argv,
-                               {"model", "suite", "seeds", "seed", "data", "split", "out", "json",
-                                "measures", "captions", "cfg", "steps", "sampler", "threads"},
-                               {"real-only"});
+    const come::cli::Args args(
+        argv,
+        {"model", "suite", "seeds", "seed", "data", "split", "out", "json", "measures", "captions",
+         "cfg", "steps", "sampler", "threads", "device", "precision"},
+        {"real-only"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     const bool realOnly = args.has("real-only");
@@ -36,6 +38,7 @@ int runEvalPrompts(const std::vector<std::string>& argv) {
     if (args.has("measures") && !args.has("data"))
         throw come::cli::UsageError("--measures needs --data");
     come::cli::applyThreadsOption(args);
+    const come::ComputeOptions compute = come::cli::computeOptions(args);
     const std::string suitePath = args.str("suite");
     const come::eval::PromptSuite suite = come::eval::readPromptSuite(suitePath);
     // With the caption table: the suite's wording rules (and, with --data, its unseen
@@ -97,7 +100,7 @@ int runEvalPrompts(const std::vector<std::string>& argv) {
             const char* env = std::getenv("COME_MODEL_DIR");
             info.model = env && *env ? env : COME_DEFAULT_MODEL_DIR;
         }
-        const auto generator = come::Generator::load(info.model);
+        const auto generator = come::Generator::load(info.model, {}, compute);
         come::ProgressBar bar("generate", static_cast<int64_t>(suite.prompts.size()) * seeds);
         outcomes = come::eval::evaluatePrompts(
             *generator, suite, options,
@@ -129,7 +132,8 @@ COME_COMMAND("eval-prompts",
              "--suite FILE [--model DIR] [--seeds 4] [--seed 1] [--data DATASET [--split test] "
              "[--measures OUT.tsv] [--real-only]] [--captions TABLE.json] [--out REPORT.md] "
              "[--json OUT.json] [--cfg 2.5] "
-             "[--steps 10] [--sampler NAME] [--threads N]",
+             "[--steps 10] [--sampler NAME] [--threads N] [--device auto|cpu|cuda:N] [--precision "
+             "float32|float16|bfloat16]",
              "per-content pass rates of joint-space checks for a prompt suite (in-vocabulary, "
              "paraphrased, unseen combinations), next to real takes' rates",
              runEvalPrompts);

@@ -9,6 +9,7 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/compute_option.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/trajectory.hpp"
 #include "come/threads_option.hpp"
@@ -45,7 +46,7 @@ int runGenerate(const std::vector<std::string>& argv) {
     }
     const come::cli::Args args(
         rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints",
-               "trajectory", "control-scale", "fit-trajectory", "threads"});
+               "trajectory", "control-scale", "fit-trajectory", "threads", "device", "precision"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     if (prompts.empty()) throw come::cli::UsageError("at least one --prompt is needed");
@@ -77,6 +78,7 @@ int runGenerate(const std::vector<std::string>& argv) {
         throw come::cli::UsageError(e.what());
     }
     come::cli::applyThreadsOption(args);
+    const come::ComputeOptions compute = come::cli::computeOptions(args);
 
     // Without --model: the embedded default model ($COME_MODEL_DIR overrides its place).
     std::string modelDir = args.str("model", "");
@@ -84,7 +86,9 @@ int runGenerate(const std::vector<std::string>& argv) {
         const char* env = std::getenv("COME_MODEL_DIR");
         modelDir = env && *env ? env : COME_DEFAULT_MODEL_DIR;
     }
-    const auto generator = come::Generator::load(modelDir);
+    const auto generator = come::Generator::load(modelDir, {}, compute);
+    std::fprintf(stderr, "model on %s (%s)\n", generator->device().c_str(),
+                 generator->precision().c_str());
     if (auto file = args.optional("trajectory")) {
         // Parsed for the clip's real length, so keyframes past its end are named errors.
         const auto constraint = come::readTrajectory(*file, generator->framesFor(request.seconds));
@@ -160,5 +164,6 @@ COME_COMMAND(
     "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
-    "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N]",
+    "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N] [--device auto|cpu|cuda|cuda:N] "
+    "[--precision float32|float16|bfloat16]",
     "generate motion clips from text prompts", runGenerate);

@@ -4,6 +4,7 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/compute_option.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
@@ -52,8 +53,8 @@ int runTrain(const std::vector<std::string>& argv) {
         for (const auto& command : come::cli::commands()) {
             if (command.name != "train-" + argv[0]) continue;
             if (argv.size() > 1 && (argv[1] == "--help" || argv[1] == "-h")) {
-                std::printf("usage: come train %s %s\n%s\n", argv[0].c_str(),
-                            command.usage.c_str(), command.summary.c_str());
+                std::printf("usage: come train %s %s\n%s\n", argv[0].c_str(), command.usage.c_str(),
+                            command.summary.c_str());
                 return 0;
             }
             return command.run(std::vector<std::string>(argv.begin() + 1, argv.end()));
@@ -62,7 +63,7 @@ int runTrain(const std::vector<std::string>& argv) {
     }
     const come::cli::Args args(argv,
                                {"data", "out", "config", "config-name", "steps", "threads",
-                                "mocmae", "text", "model", "max-steps-this-run"},
+                                "device", "mocmae", "text", "model", "max-steps-this-run"},
                                {"resume", "print-config"});
     if (args.positional().size() != 1)
         throw come::cli::UsageError(std::string("expected one stage: ") + kStages);
@@ -93,6 +94,7 @@ int runTrain(const std::vector<std::string>& argv) {
     options.steps = args.integer("steps", -1);
     options.threads = static_cast<int>(args.integer("threads", -1));
     options.maxStepsThisRun = args.integer("max-steps-this-run", -1);
+    if (auto device = args.optional("device")) options.device = come::cli::trainingDevice(*device);
     if (options.steps < -1 || options.steps > 100'000'000)
         throw come::cli::UsageError("--steps must be in 0..100000000");
     if (options.threads < -1 || options.threads > 1024)
@@ -136,7 +138,7 @@ COME_COMMAND(
     "RUN] "
     "[--text RUN] [--model DIR (controlnet, decoder)] "
     "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
-    "[--threads N] [--resume] [--print-config]",
+    "[--threads N] [--device auto|cpu|cuda|cuda:N] [--resume] [--print-config]",
     "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet; decoder: fine-tune a "
     "model's MoCMAE decoder, encoder frozen; finetune: a packaged model on a new dataset)",
     runTrain);

@@ -153,7 +153,8 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
                             const StageOptions& options) {
     ControlNetStageConfig config = configIn;
     applyOverrides(config.train, options);
-    LoadedModel frozen = loadModelDirectory(modelDir);
+    // The frozen ccDIT and decoder run beside the trained ControlNet, on its device.
+    LoadedModel frozen = loadModelDirectory(modelDir, {}, {train::trainingDevice(config.train)});
     // Normalised as the model was trained, whatever data it is.
     const MotionClips data = loadMotionClips(options.data, "train", &frozen.featureStats);
     std::optional<MotionClips> val;

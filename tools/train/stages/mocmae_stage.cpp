@@ -74,6 +74,7 @@ MocmaeStageConfig MocmaeStageConfig::fromJson(const nlohmann::json& json,
 void applyOverrides(train::TrainConfig& train, const StageOptions& options) {
     if (options.steps >= 0) train.steps = options.steps;
     if (options.threads >= 0) train.threads = options.threads;
+    if (!options.device.empty()) train.device = options.device;
     train.validate();
 }
 

@@ -29,6 +29,7 @@ struct StageOptions {
     bool resume = false;
     int64_t steps = -1;  // overrides train.steps when >= 0
     int threads = -1;    // overrides train.threads when >= 0
+    std::string device;  // overrides train.device when not empty ("cpu", "cuda", "cuda:N")
     int64_t maxStepsThisRun = -1;
 };
 

@@ -19,7 +19,7 @@ from .errors import (Cancelled, ComeError, FileError, InvalidArgument, ModelErro
                      Unsupported, check)
 from .model import Job, Model
 
-__version__ = "1.2.0"
+__version__ = "1.3.0"
 
 LOG_DEBUG, LOG_INFO, LOG_WARNING, LOG_ERROR = 0, 1, 2, 3
 
@@ -32,6 +32,11 @@ def load_library(path=None):
 def version():
     """The library's version string, "come MAJOR.MINOR.PATCH"."""
     return _library.load().come_version_string().decode()
+
+
+def cuda_device_count():
+    """CUDA devices libcome can use here (0 where its LibTorch has no CUDA or there is no GPU)."""
+    return int(_library.load().come_cuda_device_count())
 
 
 def set_num_threads(threads):

@@ -72,12 +72,15 @@ class ModelLoadParams(ctypes.Structure):
         ("device", ctypes.c_char_p),
         ("progress", LOAD_PROGRESS_FN),
         ("user_data", ctypes.c_void_p),
+        ("precision", ctypes.c_char_p),  # since 1.3
+        ("threads", ctypes.c_int32),
+        ("reserved1", ctypes.c_uint32),
     ]
 
 
 assert ctypes.sizeof(GenerateParams) == 96, "come_generate_params is 96 bytes (64-bit)"
 assert ctypes.sizeof(RetargetParams) == 16
-assert ctypes.sizeof(ModelLoadParams) == 32
+assert ctypes.sizeof(ModelLoadParams) == 48
 
 _p = ctypes.c_void_p  # opaque handles
 _i32, _i64, _u32, _f32 = ctypes.c_int32, ctypes.c_int64, ctypes.c_uint32, ctypes.c_float
@@ -94,6 +97,9 @@ _PROTOTYPES = {
     "come_model_load_params_init": (_i32, [ctypes.POINTER(ModelLoadParams), _u32]),
     "come_model_load_with_params": (_i32, [_char_p, ctypes.POINTER(ModelLoadParams), _out]),
     "come_model_free": (None, [_p]),
+    "come_cuda_device_count": (_i32, []),
+    "come_model_device": (_i64, [_p, _char_p, _i64]),
+    "come_model_precision": (_i64, [_p, _char_p, _i64]),
     "come_model_has_controlnet": (_i32, [_p]),
     "come_model_name": (_i64, [_p, _char_p, _i64]),
     "come_model_description": (_i64, [_p, _char_p, _i64]),

@@ -128,14 +128,19 @@ class Model(Handle):
 
     _free_name = "come_model_free"
 
-    def __init__(self, model_dir, device="auto", progress=None):
-        """Loads `model_dir` on `device` ("auto", "cpu"); progress(done, total) may return False
-        to abort the load (Cancelled)."""
+    def __init__(self, model_dir, device="auto", progress=None, precision=None, threads=0):
+        """Loads `model_dir` on `device` ("auto": the first GPU when libcome has CUDA, else
+        "cpu"; "cuda", "cuda:N") with the diffusion networks in `precision` (None: "float32";
+        "float16" on CUDA, "bfloat16"); threads > 0 sets the CPU threads as set_num_threads
+        does. progress(done, total) may return False to abort the load (Cancelled). A device
+        this build or machine lacks raises Unsupported."""
         lib = L.load()
         params = L.ModelLoadParams()
         check(lib.come_model_load_params_init(ctypes.byref(params), ctypes.sizeof(params)),
               "come_model_load_params_init")
         params.device = device.encode("utf-8") if device else None
+        params.precision = precision.encode("utf-8") if precision else None
+        params.threads = int(threads)
 
         def call(done, total, _user_data):
             try:
@@ -152,6 +157,16 @@ class Model(Handle):
 
     def _text(self, function, *args):
         return copied_string(lambda d, c: function(self._h, *args, d, c), function.__name__)
+
+    @property
+    def device(self):
+        """Where the model runs: "cpu", "cuda:0", ..."""
+        return self._text(self._lib.come_model_device)
+
+    @property
+    def precision(self):
+        """The diffusion networks' precision: "float32", "float16" or "bfloat16"."""
+        return self._text(self._lib.come_model_precision)
 
     @property
     def name(self):
