@@ -304,20 +304,24 @@ TEST(CachingTextEncoderTest, EqualsTheWrappedEncoderAndEncodesEachPromptOnce) {
     const std::vector<std::string> first = {"a person walks", "", "a person moonwalks"};
     const std::vector<std::string> second = {"the old man walked to the left slowly",
                                              "a person walks", "a person walks", ""};
+    // A cached prompt was encoded in another batch than the one compared against: matrix
+    // products block differently by batch size, so the values agree to float32 rounding of
+    // activations of magnitude ~10 (1.2e-6 seen), not bit for bit.
+    const double tolerance = 1e-5;
     for (const auto* batch : {&first, &second, &first}) {
         const auto want = inner->encode(*batch);
         const auto got = cached.encode(*batch);
         ASSERT_EQ(got.words.sizes(), want.words.sizes());
         EXPECT_TRUE(torch::equal(got.wordMask, want.wordMask));
-        EXPECT_LT((got.sentence - want.sentence).abs().max().item<double>(), 1e-6);
-        EXPECT_LT((got.words - want.words).abs().max().item<double>(), 1e-6);
+        EXPECT_LT((got.sentence - want.sentence).abs().max().item<double>(), tolerance);
+        EXPECT_LT((got.words - want.words).abs().max().item<double>(), tolerance);
         EXPECT_EQ(got.unknownWords, want.unknownWords);
     }
     EXPECT_EQ(cached.cachedPrompts(), 4u) << "each distinct prompt is kept once";
 
     come::text::CachingTextEncoder tiny(inner, /*maxBytes=*/1);  // nothing fits: still correct
     const auto want = inner->encode(second);
-    EXPECT_LT((tiny.encode(second).words - want.words).abs().max().item<double>(), 1e-6);
+    EXPECT_LT((tiny.encode(second).words - want.words).abs().max().item<double>(), tolerance);
     EXPECT_EQ(tiny.cachedPrompts(), 0u);
     EXPECT_THROW(cached.encode({}), std::runtime_error);
 }

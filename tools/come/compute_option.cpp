@@ -2,17 +2,28 @@
 
 namespace come::cli {
 
-ComputeOptions computeOptions(const Args& args) {
-    ComputeOptions options;
-    options.device = args.str("device", options.device);
-    options.precision = args.str("precision", options.precision);
+namespace {
+
+// Runs `check`: a name it does not know is the user's typo (UsageError); a device this build or
+// machine lacks stays a DeviceUnavailable.
+template <typename Check>
+void asUsageError(Check&& check) {
     try {
-        resolveCompute(options, "--device / --precision");
+        check();
     } catch (const DeviceUnavailable&) {
         throw;
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
     }
+}
+
+}  // namespace
+
+ComputeOptions computeOptions(const Args& args) {
+    ComputeOptions options;
+    options.device = args.str("device", options.device);
+    options.precision = args.str("precision", options.precision);
+    asUsageError([&] { resolveCompute(options, "--device / --precision"); });
     return options;
 }
 
@@ -22,13 +33,7 @@ ComputePlacement computePlacement(const Args& args) {
 
 std::string trainingDevice(const std::string& name) {
     if (name == "auto") return cudaAvailable() ? "cuda" : "cpu";
-    try {
-        resolveDevice(name, "--device");
-    } catch (const DeviceUnavailable&) {
-        throw;
-    } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-    }
+    asUsageError([&] { resolveDevice(name, "--device"); });
     return name;
 }
 

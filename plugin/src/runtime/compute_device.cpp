@@ -19,8 +19,7 @@ std::string prefixed(const std::string& where, const std::string& message) {
 std::string cudaAbsence() {
 #ifdef COME_TORCH_CUDA
     return "no CUDA device is visible (LibTorch " TORCH_VERSION
-           " with CUDA; check the driver and "
-           "CUDA_VISIBLE_DEVICES)";
+           " with CUDA; check the driver and CUDA_VISIBLE_DEVICES)";
 #else
     return "this build's LibTorch (" TORCH_VERSION ") has no CUDA";
 #endif

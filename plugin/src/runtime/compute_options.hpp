@@ -10,9 +10,10 @@ inline constexpr const char* kDeviceNames = "auto, cpu, cuda, cuda:N";
 inline constexpr const char* kPrecisionNames = "float32, float16, bfloat16";
 
 struct ComputeOptions {
-    std::string device = "auto";  // "auto": the first CUDA device when there is one, else cpu
-    std::string precision =
-        "float32";  // of the ccDIT and the ControlNet (the decoder stays float32)
+    // "auto": the first CUDA device when there is one, else the CPU.
+    std::string device = "auto";
+    // Of the ccDIT and the ControlNet; the decoder stays in float32.
+    std::string precision = "float32";
 };
 
 }  // namespace come
