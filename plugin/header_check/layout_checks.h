@@ -66,5 +66,21 @@ COME_LAYOUT_CHECK(load_threads, offsetof(come_model_load_params, threads) == 40)
 COME_LAYOUT_CHECK(load_v1_user_data, offsetof(come_model_load_params_v1, user_data) ==
                                          offsetof(come_model_load_params, user_data));
 
+COME_LAYOUT_CHECK(compose_size, sizeof(come_compose_params) == COME_COMPOSE_PARAMS_V1_SIZE);
+COME_LAYOUT_CHECK(compose_prompt, offsetof(come_compose_params, prompt) == 8);
+COME_LAYOUT_CHECK(compose_seconds, offsetof(come_compose_params, seconds) == 16);
+COME_LAYOUT_CHECK(compose_cfg_scale, offsetof(come_compose_params, cfg_scale) == 20);
+COME_LAYOUT_CHECK(compose_steps, offsetof(come_compose_params, steps) == 24);
+COME_LAYOUT_CHECK(compose_sampler, offsetof(come_compose_params, sampler) == 28);
+COME_LAYOUT_CHECK(compose_seed, offsetof(come_compose_params, seed) == 32);
+COME_LAYOUT_CHECK(compose_segments, offsetof(come_compose_params, segments) == 40);
+COME_LAYOUT_CHECK(compose_segment_count, offsetof(come_compose_params, segment_count) == 48);
+COME_LAYOUT_CHECK(compose_progress, offsetof(come_compose_params, progress) == 56);
+COME_LAYOUT_CHECK(compose_user_data, offsetof(come_compose_params, user_data) == 64);
+COME_LAYOUT_CHECK(segment_size, sizeof(come_timeline_segment) == COME_TIMELINE_SEGMENT_SIZE);
+COME_LAYOUT_CHECK(segment_start, offsetof(come_timeline_segment, start_seconds) == 8);
+COME_LAYOUT_CHECK(segment_end, offsetof(come_timeline_segment, end_seconds) == 12);
+COME_LAYOUT_CHECK(segment_cfg_scale, offsetof(come_timeline_segment, cfg_scale) == 16);
+
 /* Fixed-size fields: the statuses and callbacks' integer types. */
 COME_LAYOUT_CHECK(status_is_32_bit, sizeof(come_status) == 4);

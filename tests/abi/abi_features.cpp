@@ -813,6 +813,128 @@ void characterJointMap(come_model* model) {
                 "joint_map(freed)");
 }
 
+// 1.4: composition. A timeline's segment array checked field by field, a continuation keeping
+// its clip bit for bit (from a handle freed while the job runs), a span redone and an
+// in-between through clip handles, transitions readable.
+come_compose_params composeDefaults() {
+    come_compose_params p;
+    CHECK(come_compose_params_init(&p, sizeof p) == COME_OK, "compose init: %s", come_last_error());
+    CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.sampler == COME_SAMPLER_DPMPP_ODE &&
+              !p.segments && p.segment_count == 0,
+          "compose defaults");
+    p.steps = 3;
+    return p;
+}
+
+come_clip* takeOne(come_job* job, const char* what) {
+    come_clip* clip = nullptr;
+    CHECK(job && come_job_wait(job, -1) == COME_OK, "%s wait: %s", what, come_last_error());
+    CHECK(job && come_job_take_clip(job, &clip) == COME_OK, "%s take: %s", what, come_last_error());
+    come_job_free(job);
+    return clip;
+}
+
+void composition(come_model* model) {
+    come_compose_params p = composeDefaults();
+    come_timeline_segment segments[3] = {{"walk forward", 0.0f, 2.0f, -1.0f, 0},
+                                         {"wave", 2.0f, 3.5f, 4.0f, 0},
+                                         {"walk forward", 3.5f, 12.0f, -1.0f, 0}};
+    p.segments = segments;
+    p.segment_count = 3;
+    come_job* job = nullptr;
+    CHECK(come_timeline_start(model, &p, &job) == COME_OK, "timeline: %s", come_last_error());
+    come_clip* timeline = takeOne(job, "timeline");
+    CHECK(come_clip_frames(timeline) == 240, "timeline frames %d", come_clip_frames(timeline));
+    CHECK(come_clip_transition_count(timeline) == 2 &&
+              come_clip_transition_frame(timeline, 0) == 40 &&
+              come_clip_transition_frame(timeline, 1) == 70 &&
+              come_clip_transition_frame(timeline, 2) == -1,
+          "transitions");
+
+    // Hostile segment arrays and values: refused, naming the field, and no job.
+    const auto refused = [&](come_compose_params q, const char* needle) {
+        come_job* j = nullptr;
+        expectError(come_timeline_start(model, &q, &j), COME_ERR_ARG, needle);
+        CHECK(std::strstr(come_last_error(), needle), "'%s' not in: %s", needle, come_last_error());
+        CHECK(j == nullptr, "a job from a refused timeline (%s)", needle);
+    };
+    come_compose_params q = p;
+    q.segments = nullptr;
+    refused(q, "params.segments is NULL");
+    q = p;
+    q.segment_count = -1;
+    refused(q, "params.segment_count -1");
+    q.segment_count = 1000000;
+    refused(q, "params.segment_count 1000000");
+    come_timeline_segment bad[2] = {segments[0], segments[1]};
+    q = p;
+    q.segments = bad;
+    q.segment_count = 2;
+    bad[1].prompt = nullptr;
+    refused(q, "params.segments[1].prompt");
+    bad[1] = segments[1];
+    bad[1].start_seconds = 2.5f;
+    refused(q, "segment 1: starts at frame 50, leaving a gap");
+    bad[1] = segments[1];
+    bad[1].end_seconds = std::nanf("");
+    refused(q, "params.segments[1].end_seconds");
+    bad[1] = segments[1];
+    bad[1].cfg_scale = std::nanf("");
+    refused(q, "segment 1: cfg scale");
+    q = p;
+    q.struct_size = 40;
+    refused(q, "struct_size");
+
+    // Continuation from a handle freed right after the start: the given frames come back exactly.
+    const std::vector<float> given = featuresOf(timeline);
+    come_compose_params e = composeDefaults();
+    e.prompt = "wave";
+    e.seconds = 2.0f;
+    CHECK(come_extend_start(model, timeline, &e, &job) == COME_OK, "extend: %s", come_last_error());
+    come_clip_free(timeline);
+    come_clip* extended = takeOne(job, "extend");
+    CHECK(come_clip_frames(extended) == 280, "extended frames %d", come_clip_frames(extended));
+    const std::vector<float> out = featuresOf(extended);
+    CHECK(out.size() > given.size() &&
+              std::memcmp(out.data(), given.data(), given.size() * sizeof(float)) == 0,
+          "extend changed the given frames");
+    CHECK(come_clip_transition_count(extended) == 0, "a continuation has no transitions");
+
+    // A span made anew (frames 20..40) and an in-between; bad handles and values refused.
+    CHECK(come_redo_span_start(model, extended, 1.0f, 2.0f, &e, &job) == COME_OK, "span: %s",
+          come_last_error());
+    come_clip* redone = takeOne(job, "span");
+    const std::vector<float> spanOut = featuresOf(redone);
+    const size_t row = out.size() / 280;
+    CHECK(spanOut.size() == out.size() &&
+              std::memcmp(spanOut.data(), out.data(), 20 * row * sizeof(float)) == 0 &&
+              std::memcmp(spanOut.data() + 40 * row, out.data() + 40 * row,
+                          (out.size() - 40 * row) * sizeof(float)) == 0 &&
+              std::memcmp(spanOut.data() + 20 * row, out.data() + 20 * row,
+                          20 * row * sizeof(float)) != 0,
+          "span: kept frames changed or the span did not");
+    CHECK(come_inbetween_start(model, redone, extended, &e, &job) == COME_OK, "inbetween: %s",
+          come_last_error());
+    come_clip* between = takeOne(job, "inbetween");
+    CHECK(come_clip_frames(between) == 280 + 40 + 280, "in-between frames %d",
+          come_clip_frames(between));
+    come_job* none = nullptr;
+    expectError(come_redo_span_start(model, extended, 2.0f, 1.0f, &e, &none), COME_ERR_ARG,
+                "span backwards");
+    expectError(come_extend_start(model, nullptr, &e, &none), COME_ERR_ARG, "extend(NULL)");
+    come_clip* freed = extended;
+    come_clip_free(extended);
+    expectError(come_inbetween_start(model, redone, freed, &e, &none), COME_ERR_ARG,
+                "in-between with a freed clip");
+    e.seconds = -1.0f;
+    expectError(come_extend_start(model, redone, &e, &none), COME_ERR_ARG, "negative seconds");
+    CHECK(none == nullptr, "a job from a refused composition");
+    CHECK(come_clip_transition_count(nullptr) < 0 && come_clip_transition_frame(nullptr, 0) == -1,
+          "transitions of NULL");
+    come_clip_free(redone);
+    come_clip_free(between);
+}
+
 int main(int argc, char** argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: abi_features MODEL_DIR\n");
@@ -836,6 +958,7 @@ int main(int argc, char** argv) {
     pollsRacingFree(model);
     trajectoryCopyAndCut(model);
     characterJointMap(model);
+    composition(model);
     come_model_free(model);
     if (failures)
         std::fprintf(stderr, "%d check(s) failed\n", failures.load());

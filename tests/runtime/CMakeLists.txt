@@ -2,3 +2,11 @@
 # request on every placement this machine has (a random tiny model; CUDA cases skip without a GPU).
 come_add_test(NAME test_compute_device LABEL unit SOURCES compute_device_test.cpp
     LIBS come_runtime)
+
+# Timeline files and composition requests: parsing, the builders, every refusal naming its field.
+come_add_test(NAME test_timeline_file LABEL unit SOURCES timeline_file_test.cpp
+    LIBS come_runtime)
+
+# Composition on the shipped model: a 16 s timeline, continuation, in-betweening, a span redone.
+come_add_test(NAME test_composition LABEL model SOURCES composition_test.cpp
+    LIBS come_runtime come_skeleton TIMEOUT 600)

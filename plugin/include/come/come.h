@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 3
+#define COME_VERSION_MINOR 4
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -124,6 +124,8 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 #define COME_RETARGET_PARAMS_V1_SIZE 16u
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
 #define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
+#define COME_COMPOSE_PARAMS_V1_SIZE 72u    /* since 1.4 */
+#define COME_TIMELINE_SEGMENT_SIZE 24u     /* since 1.4; arrays of it are not versioned */
 
 typedef struct come_generate_params {
     uint32_t struct_size; /* the caller's sizeof(come_generate_params) */
@@ -211,6 +213,36 @@ typedef struct come_model_load_params_v1 {
     come_load_progress_fn progress;
     void* user_data;
 } come_model_load_params_v1;
+
+/* Composition (since 1.4): one clip of up to 60 s made in one denoising pass, from prompts over
+ * a timeline or around frames that are kept exactly (a clip continued, the motion between two
+ * clips, a span of a clip made anew). Kept frames come out bit for bit; the made ones join them
+ * with continuous position and velocity. */
+typedef struct come_timeline_segment {
+    const char* prompt;
+    /* Seconds at 20 fps: the first segment starts at 0, each next one where the previous ends;
+     * each lasts at least 1 s; the last one ends the clip, at most 60 s. */
+    float start_seconds;
+    float end_seconds;
+    float cfg_scale;    /* < 0: the params' cfg_scale */
+    uint32_t reserved0; /* padding: ignored */
+} come_timeline_segment;
+
+typedef struct come_compose_params {
+    uint32_t struct_size; /* the caller's sizeof(come_compose_params) */
+    uint32_t reserved0;   /* padding: ignored */
+    const char* prompt;   /* extend, in-between, span: what the made frames show */
+    float seconds;        /* extend, in-between: the length made, > 0 (the clip stays <= 60 s) */
+    float cfg_scale;      /* 0 .. 20, default 2.5 */
+    int32_t steps;        /* 1 .. 1000, default 10 */
+    int32_t sampler;      /* COME_SAMPLER_* */
+    uint64_t seed;
+    const come_timeline_segment* segments; /* come_timeline_start: segment_count (1 .. 64) */
+    int32_t segment_count;
+    uint32_t reserved1; /* padding: ignored */
+    come_progress_fn progress;
+    void* user_data;
+} come_compose_params;
 
 /* Library */
 COME_API uint32_t come_abi_version(void); /* COME_ABI_VERSION of the library */
@@ -408,6 +440,29 @@ COME_API int32_t come_cuda_device_count(void);
  * bytes needed including the NUL, or a negative come_status. */
 COME_API int64_t come_model_device(const come_model* model, char* dst, int64_t capacity);
 COME_API int64_t come_model_precision(const come_model* model, char* dst, int64_t capacity);
+
+/* ---- Since 1.4 ---- */
+
+COME_API come_status come_compose_params_init(come_compose_params* params, uint32_t size);
+/* Each starts a job of one clip (come_job_* as for come_job_start). The clips given are copied
+ * at the call: they may be freed while the job runs. */
+COME_API come_status come_timeline_start(come_model* model, const come_compose_params* params,
+                                         come_job** out);
+/* clip followed by params->seconds of params->prompt. */
+COME_API come_status come_extend_start(come_model* model, const come_clip* clip,
+                                       const come_compose_params* params, come_job** out);
+/* first, params->seconds of params->prompt, then second (a pose is a one-frame clip). */
+COME_API come_status come_inbetween_start(come_model* model, const come_clip* first,
+                                          const come_clip* second,
+                                          const come_compose_params* params, come_job** out);
+/* clip with [start_seconds, end_seconds) made anew from params->prompt, the rest kept. */
+COME_API come_status come_redo_span_start(come_model* model, const come_clip* clip,
+                                          float start_seconds, float end_seconds,
+                                          const come_compose_params* params, come_job** out);
+/* A composed clip's transitions: the frames where a timeline segment starts (after the first);
+ * 0 for other clips. Returns the count, or a negative come_status; frame: the frame, or -1. */
+COME_API int32_t come_clip_transition_count(const come_clip* clip);
+COME_API int32_t come_clip_transition_frame(const come_clip* clip, int32_t index);
 
 #ifdef __cplusplus
 }

@@ -20,6 +20,7 @@ struct come_clip {
     come::FeatureClip features;
     come::JointClip joints;
     float fps = come::kFps;
+    std::vector<int> transitions;  // a composed clip's segment starts
 };
 
 struct come_job {

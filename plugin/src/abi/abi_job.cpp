@@ -136,6 +136,7 @@ std::unique_ptr<come_clip> clipOf(come::GeneratedClip&& generated) {
     auto clip = std::make_unique<come_clip>();
     clip->features = std::move(generated.features);
     clip->joints = std::move(generated.joints);
+    clip->transitions = std::move(generated.transitions);
     return clip;
 }
 

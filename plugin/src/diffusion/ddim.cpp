@@ -1,5 +1,6 @@
 #include "diffusion/ddim.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "diffusion/float32_scalar.hpp"
@@ -14,6 +15,14 @@ DdimScheduler::DdimScheduler(const SamplerConfig& config) : Scheduler(config) {
         timesteps_.push_back(static_cast<double>(t));
     finalAlphaCumprod_ = config.setAlphaToOne ? 1.0f : schedule_.alphaBar(0);
     initNoiseSigma_ = 1.0;
+}
+
+NoiseLevel DdimScheduler::sampleLevel(int step) const {
+    if (step <= 0 || step > numSteps()) return Scheduler::sampleLevel(step);
+    const auto previous = static_cast<int64_t>(timesteps_[static_cast<size_t>(step) - 1]);
+    const int64_t t = previous - schedule_.size() / static_cast<int64_t>(timesteps_.size());
+    const double alphaBar = t >= 0 ? schedule_.alphaBar(t) : finalAlphaCumprod_;
+    return {std::sqrt(alphaBar), std::sqrt(1.0 - alphaBar)};
 }
 
 StepOutput DdimScheduler::doStep(int step, const torch::Tensor& modelOutput,

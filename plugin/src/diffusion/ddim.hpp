@@ -8,6 +8,8 @@ namespace come::diffusion {
 class DdimScheduler final : public Scheduler {
   public:
     explicit DdimScheduler(const SamplerConfig& config);
+    // After a step the sample is at the previous timestep DDIM steps back to.
+    NoiseLevel sampleLevel(int step) const override;
 
   protected:
     StepOutput doStep(int step, const torch::Tensor& modelOutput, const torch::Tensor& sample,

@@ -58,6 +58,14 @@ torch::Tensor DpmSolverScheduler::toDataPrediction(int step, const torch::Tensor
     throw std::invalid_argument("DpmSolverScheduler: bad prediction type");
 }
 
+NoiseLevel DpmSolverScheduler::sampleLevel(int step) const {
+    if (step < 0 || step > numSteps()) throw std::out_of_range("DpmSolverScheduler: sample level");
+    const float sigma = sigmas_[static_cast<size_t>(step)];
+    if (sigma == 0.0f) return {};
+    const AlphaSigmaF c = vpCoefficients(sigma);
+    return {static_cast<double>(c.alpha), static_cast<double>(c.sigma)};
+}
+
 StepOutput DpmSolverScheduler::doStep(int step, const torch::Tensor& modelOutput,
                                       const torch::Tensor& sample, const NoiseSource& noise) {
     const int n = numSteps();

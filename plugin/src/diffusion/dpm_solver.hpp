@@ -9,6 +9,7 @@ namespace come::diffusion {
 class DpmSolverScheduler final : public Scheduler {
   public:
     explicit DpmSolverScheduler(const SamplerConfig& config);
+    NoiseLevel sampleLevel(int step) const override;  // VP coefficients of sigmas()[step]
 
   protected:
     StepOutput doStep(int step, const torch::Tensor& modelOutput, const torch::Tensor& sample,

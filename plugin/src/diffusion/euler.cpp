@@ -39,6 +39,11 @@ torch::Tensor EulerScheduler::scaleModelInput(const torch::Tensor& sample, int s
     return sample / static_cast<double>(f32::sqrt(sigma * sigma + 1.0f));
 }
 
+NoiseLevel EulerScheduler::sampleLevel(int step) const {
+    if (step < 0 || step > numSteps()) throw std::out_of_range("EulerScheduler: sample level");
+    return {1.0, static_cast<double>(sigmas_[static_cast<size_t>(step)])};
+}
+
 StepOutput EulerScheduler::doStep(int step, const torch::Tensor& modelOutput,
                                   const torch::Tensor& sample, const NoiseSource& noise) {
     const auto i = static_cast<size_t>(step);

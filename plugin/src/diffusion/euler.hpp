@@ -11,6 +11,7 @@ class EulerScheduler final : public Scheduler {
     explicit EulerScheduler(const SamplerConfig& config);
 
     torch::Tensor scaleModelInput(const torch::Tensor& sample, int step) const override;
+    NoiseLevel sampleLevel(int step) const override;  // VE: x = clean + sigma * noise
 
   protected:
     StepOutput doStep(int step, const torch::Tensor& modelOutput, const torch::Tensor& sample,

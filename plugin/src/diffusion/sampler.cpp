@@ -1,5 +1,6 @@
 #include "diffusion/sampler.hpp"
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -15,7 +16,7 @@ NoiseSource generatorNoise(uint64_t seed) {
 
 torch::Tensor sample(const SamplerConfig& config, const Denoiser& model,
                      const torch::Tensor& initialNoise, const NoiseSource& noise,
-                     const StepCallback& onStep, Trace* trace) {
+                     const StepCallback& onStep, Trace* trace, const KnownSample* known) {
     if (!model) throw std::invalid_argument("sample: no model given");
     if (!initialNoise.defined() || initialNoise.dim() < 1 || initialNoise.size(0) < 1 ||
         !at::isFloatingType(initialNoise.scalar_type()))
@@ -29,6 +30,24 @@ torch::Tensor sample(const SamplerConfig& config, const Denoiser& model,
     const auto& sigmas = scheduler->sigmas();
 
     torch::Tensor x = initialNoise * scheduler->initNoiseSigma();
+    std::function<void(int)> holdKnown = [](int) {};
+    if (known) {
+        if (!known->clean.defined() || known->clean.sizes() != initialNoise.sizes() ||
+            !known->mask.defined() || known->mask.scalar_type() != torch::kBool ||
+            (known->noise.defined() && known->noise.sizes() != initialNoise.sizes()))
+            throw std::invalid_argument(
+                "sample: the known sample needs clean values of the sample's shape and a bool "
+                "mask");
+        const torch::Tensor clean = known->clean.to(x.device(), x.scalar_type());
+        const torch::Tensor mask = known->mask.to(x.device());
+        const torch::Tensor unit =
+            (known->noise.defined() ? known->noise : initialNoise).to(x.device(), x.scalar_type());
+        holdKnown = [&, clean, mask, unit](int level) {
+            const NoiseLevel l = scheduler->sampleLevel(level);
+            x = torch::where(mask, clean * l.signal + unit * l.noise, x);
+        };
+    }
+    holdKnown(0);
     if (trace) {
         *trace = Trace{};
         trace->timesteps = timesteps;
@@ -67,6 +86,7 @@ torch::Tensor sample(const SamplerConfig& config, const Denoiser& model,
             trace->steps.push_back(std::move(record));
         }
         x = out.prevSample;
+        holdKnown(i + 1);
         if (onStep && !onStep(i + 1, steps) && i + 1 < steps)
             throw Cancelled("sampling cancelled after step " + std::to_string(i + 1) + " of " +
                             std::to_string(steps));

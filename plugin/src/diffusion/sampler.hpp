@@ -46,10 +46,22 @@ struct Trace {
 // device) and moved to the sample's device by the scheduler.
 NoiseSource generatorNoise(uint64_t seed);
 
+// Inpainting: parts of the sample that are known. Before the first step and after every step,
+// where `mask` is true the sample is replaced by `clean` noised to that point's level
+// (Scheduler::sampleLevel) with `noise` (the initial noise when undefined), so the model sees
+// the known values as it would see any sample of that level and the unknown rest follows them;
+// the result holds `clean` exactly there when the last level is noise-free.
+struct KnownSample {
+    torch::Tensor clean;  // the sample's shape
+    torch::Tensor mask;   // bool, broadcastable to the sample
+    torch::Tensor noise;  // optional, the sample's shape
+};
+
 // Runs the whole loop. `initialNoise` is unit Gaussian noise of the output's shape and dtype;
 // `noise` is needed by stochastic samplers (DPM-Solver++ SDE, DDPM, DDIM with eta > 0).
 torch::Tensor sample(const SamplerConfig& config, const Denoiser& model,
                      const torch::Tensor& initialNoise, const NoiseSource& noise = {},
-                     const StepCallback& onStep = {}, Trace* trace = nullptr);
+                     const StepCallback& onStep = {}, Trace* trace = nullptr,
+                     const KnownSample* known = nullptr);
 
 }  // namespace come::diffusion

@@ -1,5 +1,6 @@
 #include "diffusion/scheduler.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,15 @@ Scheduler::Scheduler(const SamplerConfig& config)
 
 torch::Tensor Scheduler::scaleModelInput(const torch::Tensor& sample, int step) const {
     return sample;
+}
+
+NoiseLevel Scheduler::sampleLevel(int step) const {
+    if (step < 0 || step > numSteps())
+        throw std::out_of_range("scheduler: no sample level for step " + std::to_string(step));
+    if (step == numSteps()) return {};
+    const double alphaBar =
+        schedule_.alphaBar(static_cast<int64_t>(timesteps_[static_cast<size_t>(step)]));
+    return {std::sqrt(alphaBar), std::sqrt(1.0 - alphaBar)};
 }
 
 StepOutput Scheduler::step(int step, const torch::Tensor& modelOutput, const torch::Tensor& sample,

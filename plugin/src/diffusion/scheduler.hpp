@@ -20,6 +20,12 @@ namespace come::diffusion {
 using NoiseSource =
     std::function<torch::Tensor(int step, at::IntArrayRef shape, at::ScalarType dtype)>;
 
+// The sample's composition at one point of the loop: x = signal * clean + noise * unit noise.
+struct NoiseLevel {
+    double signal = 1.0;
+    double noise = 0.0;
+};
+
 struct StepOutput {
     torch::Tensor prevSample;
     torch::Tensor x0Pred;              // the data prediction the update used (after clipping)
@@ -42,6 +48,10 @@ class Scheduler {
     double initNoiseSigma() const { return initNoiseSigma_; }
 
     virtual torch::Tensor scaleModelInput(const torch::Tensor& sample, int step) const;
+    // The level of the sample that enters step `step` (0..numSteps(); numSteps(): the result),
+    // in the sampler's own parameterisation: what a known clean value is noised to in order to
+    // stand in that sample (inpainting). Default: alpha_bar of timesteps()[step], 1 at the end.
+    virtual NoiseLevel sampleLevel(int step) const;
     // Steps must be taken in order 0, 1, ..., numSteps() - 1 (multistep solvers keep history).
     StepOutput step(int step, const torch::Tensor& modelOutput, const torch::Tensor& sample,
                     const NoiseSource& noise);

@@ -1,4 +1,5 @@
 // come::Generator on a model directory: request validation, batching, and clips out.
+#include <algorithm>
 #include <stdexcept>
 
 #include "come/skeleton/features.hpp"
@@ -8,6 +9,7 @@
 #include "runtime/job.hpp"
 #include "runtime/latent_generation.hpp"
 #include "runtime/model_directory.hpp"
+#include "runtime/motion_composition.hpp"
 #include "runtime/request_validation.hpp"
 
 namespace come {
@@ -73,6 +75,26 @@ class ComeGenerator final : public Generator {
             clips.push_back(std::move(clip));
         }
         return clips;
+    }
+
+    GeneratedClip compose(const CompositionRequest& request,
+                          const StepCallback& onStep) const override {
+        validateComposition(request, limits_);
+        c10::InferenceMode inference;
+        ComposedMotion composed = composeMotion(
+            model_, request, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
+        GeneratedClip clip;
+        for (const TimelineSegment& segment : request.segments)
+            clip.prompt += (clip.prompt.empty() ? "" : " | ") + segment.prompt;
+        clip.features = std::move(composed.features);
+        clip.joints = jointsFromFeatures(clip.features);
+        for (auto& words : composed.unknownWords)
+            for (auto& word : words)
+                if (std::find(clip.unknownWords.begin(), clip.unknownWords.end(), word) ==
+                    clip.unknownWords.end())
+                    clip.unknownWords.push_back(std::move(word));
+        clip.transitions = std::move(composed.transitions);
+        return clip;
     }
 
     std::vector<std::string> unknownWords(const std::string& prompt) const override {

@@ -61,12 +61,15 @@ struct GenerationRequest {
 };
 
 struct GeneratedClip {
-    std::string prompt;
+    std::string prompt;    // a composition's: its segments' prompts joined by " | "
     int sample = 0;        // index among the prompt's samples
     FeatureClip features;  // real (denormalised) 263-dim features, 20 fps
     JointClip joints;      // recovered joint positions, metres
     std::vector<std::string> unknownWords;
+    std::vector<int> transitions;  // a composition's: the frames where a segment starts
 };
+
+struct CompositionRequest;  // runtime/composition_request.hpp
 
 // Called after each diffusion step; return false to cancel (generate then throws come::Cancelled).
 using StepCallback = std::function<bool(int step, int steps)>;
@@ -92,6 +95,10 @@ class Generator {
     // Validates the request (validateRequest) before any work, then generates.
     virtual std::vector<GeneratedClip> generate(const GenerationRequest& request,
                                                 const StepCallback& onStep = {}) const = 0;
+    // A timeline, a continuation, an in-between or a span redone (runtime/composition_request):
+    // validated (validateComposition), then sampled in one pass (runtime/motion_composition).
+    virtual GeneratedClip compose(const CompositionRequest& request,
+                                  const StepCallback& onStep = {}) const = 0;
     virtual std::vector<std::string> unknownWords(const std::string& prompt) const = 0;
     // The `count` training captions nearest to `prompt` and whether it is like any of them
     // (nothing is listed for models packaged without training_captions.json). The first call

@@ -6,13 +6,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
+#include <set>
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/composition_options.hpp"
 #include "come/compute_option.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/trajectory.hpp"
 #include "come/threads_option.hpp"
+#include "runtime/composition_request.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/request_validation.hpp"
 
@@ -33,6 +37,51 @@ fs::path numbered(const fs::path& path, size_t index, size_t count) {
     return p;
 }
 
+// What the model knows of each prompt: its nearest training captions, or a warning when none
+// is close.
+void printFamiliarity(const come::Generator& generator, const std::vector<std::string>& prompts) {
+    for (const auto& prompt : prompts) {
+        const auto familiarity = generator.familiarity(prompt, 3);
+        const std::string warning = come::unfamiliarPromptWarning(familiarity);
+        if (!warning.empty()) {
+            std::printf("warning: \"%s\": %s\n", prompt.c_str(), warning.c_str());
+            continue;
+        }
+        if (familiarity.nearest.empty()) continue;
+        std::string line = "closest training captions to \"" + prompt + "\":";
+        for (const auto& m : familiarity.nearest) {
+            char similarity[32];
+            std::snprintf(similarity, sizeof similarity, " (%.2f)", m.similarity);
+            line += (&m == &familiarity.nearest.front() ? " \"" : ", \"") + m.caption + "\"" +
+                    similarity;
+        }
+        std::printf("%s\n", line.c_str());
+    }
+    std::fflush(stdout);  // before the progress on stderr
+}
+
+bool printProgress(int step, int total) {
+    std::fprintf(stderr, "\rdenoising %d/%d", step, total);
+    if (step == total) std::fprintf(stderr, "\n");
+    return true;
+}
+
+void writeClip(const come::GeneratedClip& clip, const fs::path& path,
+               const std::optional<std::string>& jointsPath) {
+    for (const auto& w : clip.unknownWords)
+        std::printf("unknown word in \"%s\": %s\n", clip.prompt.c_str(), w.c_str());
+    if (path.extension() == ".npy") {
+        come::writeFeatureClip(path, clip.features);
+    } else {
+#ifdef COME_GENERATE_HAS_BVH
+        come::ExportRequest exportRequest;
+        exportRequest.output = path.string();
+        come::exportMotion(clip.joints, &clip.features, exportRequest);
+#endif
+    }
+    if (jointsPath) come::writeJointClip(*jointsPath, clip.joints);
+}
+
 int runGenerate(const std::vector<std::string>& argv) {
     // Several --prompt options: the parser keeps the last; collect them here first.
     std::vector<std::string> prompts, rest;
@@ -44,12 +93,19 @@ int runGenerate(const std::vector<std::string>& argv) {
             rest.push_back(argv[i]);
         }
     }
-    const come::cli::Args args(
-        rest, {"model", "seconds", "cfg", "steps", "sampler", "seed", "samples", "out", "joints",
-               "trajectory", "control-scale", "fit-trajectory", "threads", "device", "precision"});
+    std::set<std::string> valued = {"model",   "seconds",    "cfg",           "steps",
+                                    "sampler", "seed",       "samples",       "out",
+                                    "joints",  "trajectory", "control-scale", "fit-trajectory",
+                                    "threads", "device",     "precision"};
+    for (const auto& name : come::cli::compositionOptionNames()) valued.insert(name);
+    const come::cli::Args args(rest, valued);
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
-    if (prompts.empty()) throw come::cli::UsageError("at least one --prompt is needed");
+    // The clips and the timeline file are read and checked before the model loads.
+    std::optional<come::CompositionRequest> composition =
+        come::cli::compositionRequest(args, prompts);
+    if (prompts.empty() && !composition)
+        throw come::cli::UsageError("at least one --prompt (or a --timeline) is needed");
     const fs::path out = args.str("out");
     const std::string ext = out.extension().string();
     if (ext != ".npy" && ext != ".bvh")
@@ -72,8 +128,17 @@ int runGenerate(const std::vector<std::string>& argv) {
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
     request.samplesPerPrompt = toInt(args.integer("samples", 1));
-    try {
-        come::validateRequest(request);  // before the model loads: a bad option fails at once
+    if (composition) {
+        composition->cfgScale = request.cfgScale;
+        composition->steps = request.steps;
+        composition->sampler = request.sampler;
+        composition->seed = request.seed;
+    }
+    try {  // before the model loads: a bad option fails at once
+        if (composition)
+            come::validateComposition(*composition);
+        else
+            come::validateRequest(request);
     } catch (const std::invalid_argument& e) {
         throw come::cli::UsageError(e.what());
     }
@@ -89,6 +154,25 @@ int runGenerate(const std::vector<std::string>& argv) {
     const auto generator = come::Generator::load(modelDir, {}, compute);
     std::fprintf(stderr, "model on %s (%s)\n", generator->device().c_str(),
                  generator->precision().c_str());
+    if (composition) {
+        std::vector<std::string> segmentPrompts;
+        for (const auto& segment : composition->segments) segmentPrompts.push_back(segment.prompt);
+        printFamiliarity(*generator, segmentPrompts);
+        const come::GeneratedClip clip = generator->compose(*composition, printProgress);
+        writeClip(clip, out, args.optional("joints"));
+        std::string transitions;
+        for (int frame : clip.transitions) {
+            char at[32];
+            std::snprintf(at, sizeof at, "%.2f s", frame / 20.0);
+            transitions += (transitions.empty() ? "; transitions at " : ", ") + std::string(at);
+        }
+        const std::string what = composition->segments.size() == 1
+                                     ? "\"" + composition->segments[0].prompt + "\""
+                                     : std::to_string(composition->segments.size()) + " segments";
+        std::printf("wrote %s: %s, %d frames (%.1f s)%s\n", out.string().c_str(), what.c_str(),
+                    clip.features.frames, clip.features.frames / 20.0, transitions.c_str());
+        return 0;
+    }
     if (auto file = args.optional("trajectory")) {
         // Parsed for the clip's real length, so keyframes past its end are named errors.
         const auto constraint = come::readTrajectory(*file, generator->framesFor(request.seconds));
@@ -109,47 +193,15 @@ int runGenerate(const std::vector<std::string>& argv) {
     } catch (const std::invalid_argument& e) {
         throw std::runtime_error(modelDir + ": " + e.what());
     }
-    // What the model knows of each prompt: its nearest training captions, or a warning when
-    // none is close.
-    for (const auto& prompt : request.prompts) {
-        const auto familiarity = generator->familiarity(prompt, 3);
-        const std::string warning = come::unfamiliarPromptWarning(familiarity);
-        if (!warning.empty()) {
-            std::printf("warning: \"%s\": %s\n", prompt.c_str(), warning.c_str());
-            continue;
-        }
-        if (familiarity.nearest.empty()) continue;
-        std::string line = "closest training captions to \"" + prompt + "\":";
-        for (const auto& m : familiarity.nearest) {
-            char similarity[32];
-            std::snprintf(similarity, sizeof similarity, " (%.2f)", m.similarity);
-            line += (&m == &familiarity.nearest.front() ? " \"" : ", \"") + m.caption + "\"" +
-                    similarity;
-        }
-        std::printf("%s\n", line.c_str());
-    }
-    std::fflush(stdout);  // before the progress on stderr
-    const auto clips = generator->generate(request, [&](int step, int total) {
-        std::fprintf(stderr, "\rdenoising %d/%d", step, total);
-        if (step == total) std::fprintf(stderr, "\n");
-        return true;
-    });
+    printFamiliarity(*generator, request.prompts);
+    const auto clips = generator->generate(request, printProgress);
     for (size_t i = 0; i < clips.size(); ++i) {
         const auto& clip = clips[i];
-        for (const auto& w : clip.unknownWords)
-            std::printf("unknown word in \"%s\": %s\n", clip.prompt.c_str(), w.c_str());
         const fs::path path = numbered(out, i, clips.size());
-        if (ext == ".npy") {
-            come::writeFeatureClip(path, clip.features);
-        } else {
-#ifdef COME_GENERATE_HAS_BVH
-            come::ExportRequest exportRequest;
-            exportRequest.output = path.string();
-            come::exportMotion(clip.joints, &clip.features, exportRequest);
-#endif
-        }
-        if (auto joints = args.optional("joints"))
-            come::writeJointClip(numbered(*joints, i, clips.size()), clip.joints);
+        const auto joints = args.optional("joints");
+        writeClip(clip, path,
+                  joints ? std::optional<std::string>(numbered(*joints, i, clips.size()).string())
+                         : std::nullopt);
         std::printf("wrote %s: \"%s\" sample %d, %d frames (%.1f s)\n", path.string().c_str(),
                     clip.prompt.c_str(), clip.sample, clip.features.frames,
                     clip.features.frames / 20.0);
@@ -165,5 +217,7 @@ COME_COMMAND(
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
     "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N] [--device auto|cpu|cuda|cuda:N] "
-    "[--precision float32|float16|bfloat16]",
-    "generate motion clips from text prompts", runGenerate);
+    "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json | --extend CLIP.npy "
+    "--prompt TEXT --seconds N | --from A.npy --to B.npy --prompt TEXT --seconds N | --redo "
+    "CLIP.npy --span START:END --prompt TEXT",
+    "generate motion clips from text prompts, or compose one over a timeline", runGenerate);

@@ -19,7 +19,7 @@ from .errors import (Cancelled, ComeError, FileError, InvalidArgument, ModelErro
                      Unsupported, check)
 from .model import Job, Model
 
-__version__ = "1.3.0"
+__version__ = "1.4.0"
 
 LOG_DEBUG, LOG_INFO, LOG_WARNING, LOG_ERROR = 0, 1, 2, 3
 

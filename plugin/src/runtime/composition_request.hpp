@@ -1,0 +1,58 @@
+#pragma once
+// Directing a sequence, as a request: prompts over a timeline of up to 60 s, and frames that are
+// given and kept exactly. Continuation, in-betweening and redoing a span of a clip are the same
+// request with kept frames; the builders below make them. Torch-free, so every front end can
+// build and check one before a model is loaded.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "come/skeleton/humanml3d.hpp"
+#include "runtime/generator.hpp"
+
+namespace come {
+
+inline constexpr int kMaxCompositionFrames = 1200;  // 60 s at 20 fps
+inline constexpr int kMinSegmentFrames = 20;        // 1 s: five latent steps
+inline constexpr int kMaxSegments = 64;
+
+struct TimelineSegment {
+    std::string prompt;
+    int startFrame = 0;  // [startFrame, endFrame) of the composed clip, 20 fps
+    int endFrame = 0;
+    std::optional<float> cfgScale;  // the request's when unset
+};
+
+struct CompositionRequest {
+    int frames = 0;  // the composed clip's length
+    // In order, covering [0, frames) with no gap and no overlap, each at least 1 s.
+    std::vector<TimelineSegment> segments;
+    // Optional: keep[f] != 0 takes frame f as given, kept.frame(f) (real 263-dim features);
+    // either both empty or both `frames` long.
+    std::vector<uint8_t> keep;
+    FeatureClip kept;
+    float cfgScale = 2.5f;
+    int steps = 10;
+    SamplerChoice sampler = kDefaultSampler;
+    uint64_t seed = 0;
+};
+
+// Throws std::invalid_argument naming the first field out of range (segment i's prompt, start,
+// end, cfg; the kept frames; the sampling numbers, in the ranges single clips have).
+void validateComposition(const CompositionRequest& request, const GeneratorLimits& limits = {});
+
+// Frames for `seconds` at 20 fps (rounded); throws naming `field` unless finite and positive.
+int compositionFrames(float seconds, const char* field);
+
+// `clip` followed by `seconds` more of `prompt`; every frame of `clip` kept.
+CompositionRequest continuationRequest(const FeatureClip& clip, const std::string& prompt,
+                                       float seconds);
+// `before`, `seconds` of `prompt`, then `after`; both clips kept. A pose is a one-frame clip.
+CompositionRequest inbetweenRequest(const FeatureClip& before, const FeatureClip& after,
+                                    const std::string& prompt, float seconds);
+// `clip` with frames [startFrame, endFrame) made anew from `prompt`, the rest kept.
+CompositionRequest spanRequest(const FeatureClip& clip, int startFrame, int endFrame,
+                               const std::string& prompt);
+
+}  // namespace come
