@@ -190,9 +190,11 @@ void App::takeGeneratedClips(std::vector<GeneratedClip> clips) {
         return;
     }
     std::vector<MotionTake> takes;
-    for (auto& clip : clips)
+    for (auto& clip : clips) {
         takes.push_back(makeTake(clip.prompt + " #" + std::to_string(clip.sample),
                                  std::move(clip.features), std::move(clip.joints), rig_));
+        takes.back().transitions = std::move(clip.transitions);
+    }
     takes_ = std::move(takes);
     current_ = 0;
     time_ = 0.0f;

@@ -12,6 +12,7 @@
 #include "generation_session.hpp"
 #include "motion_take.hpp"
 #include "renderer.hpp"
+#include "sequence_track.hpp"
 #include "skinned_mesh.hpp"
 #include "trajectory_tool.hpp"
 
@@ -70,6 +71,26 @@ class App {
     void clearTrajectory() { trajectory_.clear(); }
     void setTrajectoryMode(TrajectoryTool::Mode mode) { trajectory_.mode = mode; }
     std::string exportCurrent(const std::string& path, const ExportOptions& options);
+
+    // --- sequences: the timeline track and compositions (app_sequence.cpp) ---
+    void addSegment(const std::string& prompt, float seconds);
+    void removeSegment(size_t index);
+    void resizeSegment(size_t index, float seconds);
+    void setSegmentPrompt(size_t index, const std::string& prompt);
+    void saveSequence(const std::string& path);  // a timeline file (come generate --timeline)
+    void openSequence(const std::string& path);
+    // Each starts one job (the panel's sampling settings); throw with the reason when they
+    // cannot. The whole track as one clip:
+    void composeSequence();
+    // Segment `index` of the current clip (the track's, composed) made anew, the rest kept.
+    void regenerateSegment(size_t index);
+    // The current clip followed by `seconds` of the prompt box's prompt.
+    void extendCurrent(float seconds);
+    // Sample `first`, `seconds` of the prompt, then sample `second`.
+    void inbetweenTakes(size_t first, size_t second, float seconds);
+    // Seconds [start, end) of the current clip made anew from the prompt.
+    void redoSpan(float startSeconds, float endSeconds);
+    const SequenceTrack& sequence() const { return sequence_; }
     void setShow(bool character, bool skeleton, bool trajectory, bool contacts);
     void setCamera(const Camera& camera) { camera_ = camera; }
     void frameCurrentTake();  // the framing camera on the current take's frame
@@ -97,7 +118,10 @@ class App {
     void datasetTab();
     void characterTab();
     void clipTab();
-    void devicePanel();  // in the prompt panel: device and precision
+    void devicePanel();                    // in the prompt panel: device and precision
+    void sequenceTrackPanel(float width);  // in the timeline panel (ui_sequence.cpp)
+    void startComposition(const CompositionRequest& request, const std::string& what);
+    const FeatureClip& currentFeatures(const char* what) const;
     void handleMouse(int width, int height);
     void takeGeneratedClips(std::vector<GeneratedClip> clips);
     glm::vec3 takeOffset(size_t index) const;
@@ -125,6 +149,12 @@ class App {
     // sampler_ indexes the panel list, which is in SamplerChoice order.
     int steps_ = 10, sampler_ = static_cast<int>(kDefaultSampler), samples_ = 1;
     unsigned long long seed_ = 1;
+
+    SequenceTrack sequence_;
+    int selectedSegment_ = -1, resizingSegment_ = -1;
+    float extendSeconds_ = 3.0f;
+    float markIn_ = -1.0f, markOut_ = -1.0f;  // seconds of the current clip, -1: unset
+    std::string sequencePath_ = "sequence.json";
 
     TrajectoryTool trajectory_;
     bool drawingTrajectory_ = false, useTrajectory_ = true, fitTrajectory_ = true;

@@ -62,22 +62,37 @@ std::optional<std::string> GenerationSession::waitForReload() {
 }
 
 void GenerationSession::start(const GenerationRequest& request) {
-    if (!generator_) throw std::runtime_error("generate: " + reason_);
-    if (reloading()) throw std::runtime_error("generate: the model is being moved to a device");
-    if (running()) throw std::runtime_error("generate: a generation is already running");
-    validateRequest(request, *generator_);  // refused here, not later on the worker
+    if (generator_) validateRequest(request, *generator_);  // refused here, not on the worker
+    startJob("generate", [request](const Generator& generator, const StepCallback& onStep) {
+        return generator.generate(request, onStep);
+    });
+}
+
+void GenerationSession::startComposition(const CompositionRequest& request) {
+    if (generator_) validateComposition(request, generator_->limits());
+    startJob("compose", [request](const Generator& generator, const StepCallback& onStep) {
+        return std::vector<GeneratedClip>{generator.compose(request, onStep)};
+    });
+}
+
+void GenerationSession::startJob(const char* what, Work work) {
+    const std::string name = what;
+    if (!generator_) throw std::runtime_error(name + ": " + reason_);
+    if (reloading()) throw std::runtime_error(name + ": the model is being moved to a device");
+    if (running()) throw std::runtime_error(name + ": a generation is already running");
     job_.reset();
     auto generator = generator_;
     auto result = std::make_shared<std::vector<GeneratedClip>>();
     result_ = result;
     lastError_.clear();
-    job_ = std::make_unique<Job>([generator, request, result](Job::Context& context) {
-        *result = generator->generate(request, [&context](int step, int steps) {
-            context.setProgress(steps > 0 ? float(step) / float(steps) : 0.0f);
-            return !context.cancelled();
+    job_ =
+        std::make_unique<Job>([generator, work = std::move(work), result](Job::Context& context) {
+            *result = work(*generator, [&context](int step, int steps) {
+                context.setProgress(steps > 0 ? float(step) / float(steps) : 0.0f);
+                return !context.cancelled();
+            });
+            context.setProgress(1.0f);
         });
-        context.setProgress(1.0f);
-    });
 }
 
 bool GenerationSession::running() const {

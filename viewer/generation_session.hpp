@@ -1,12 +1,14 @@
 #pragma once
 // The viewer's link to come::Generator: the loaded model (or the reason there is none) and at
 // most one running come::Job. The UI thread only polls; the job's thread never touches GL.
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "runtime/composition_request.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/job.hpp"
 
@@ -34,6 +36,9 @@ class GenerationSession {
 
     // Starts a job; throws when a job is running or no model is loaded (the message says why).
     void start(const GenerationRequest& request);
+    // The same for a composition (a timeline, an extension, an in-between, a span redone): its
+    // one clip comes out of poll().
+    void startComposition(const CompositionRequest& request);
     bool running() const;
     float progress() const { return job_ ? job_->progress() : 0.0f; }
     void cancel();
@@ -45,6 +50,9 @@ class GenerationSession {
     const std::string& lastError() const { return lastError_; }
 
   private:
+    using Work = std::function<std::vector<GeneratedClip>(const Generator&, const StepCallback&)>;
+    void startJob(const char* what, Work work);
+
     std::shared_ptr<const Generator> generator_;
     std::string modelDir_;
     ComputeOptions compute_;

@@ -138,6 +138,43 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
     } else if (name == "generate") {
         a.allowOnly({"action"});
         app.generate();
+    } else if (name == "add_segment") {
+        a.allowOnly({"action", "prompt", "seconds"});
+        app.addSegment(a.string("prompt"), float(a.number("seconds", 1.0, 60.0)));
+    } else if (name == "resize_segment") {
+        a.allowOnly({"action", "index", "seconds"});
+        app.resizeSegment(size_t(a.integer("index", 0, 1000)),
+                          float(a.number("seconds", 0.0, 60.0)));
+    } else if (name == "remove_segment") {
+        a.allowOnly({"action", "index"});
+        app.removeSegment(size_t(a.integer("index", 0, 1000)));
+    } else if (name == "set_segment_prompt") {
+        a.allowOnly({"action", "index", "text"});
+        app.setSegmentPrompt(size_t(a.integer("index", 0, 1000)), a.string("text"));
+    } else if (name == "save_sequence" || name == "open_sequence") {
+        a.allowOnly({"action", "path"});
+        if (name == "save_sequence")
+            app.saveSequence(a.string("path"));
+        else
+            app.openSequence(a.string("path"));
+    } else if (name == "compose") {
+        a.allowOnly({"action"});
+        app.composeSequence();
+    } else if (name == "regenerate_segment") {
+        a.allowOnly({"action", "index"});
+        app.regenerateSegment(size_t(a.integer("index", 0, 1000)));
+    } else if (name == "extend") {
+        a.allowOnly({"action", "seconds"});
+        app.extendCurrent(float(a.number("seconds", 0.05, 60.0)));
+    } else if (name == "inbetween") {
+        // Samples `first` and `second` of the last generation, `seconds` between them.
+        a.allowOnly({"action", "first", "second", "seconds"});
+        app.inbetweenTakes(size_t(a.integer("first", 0, 1000)),
+                           size_t(a.integer("second", 0, 1000)),
+                           float(a.number("seconds", 0.05, 60.0)));
+    } else if (name == "redo_span") {
+        a.allowOnly({"action", "start", "end"});
+        app.redoSpan(float(a.number("start", 0.0, 60.0)), float(a.number("end", 0.0, 60.0)));
     } else if (name == "set_device") {
         // {"device": "cpu" | "cuda:0" | "auto", "precision": "float32" | "bfloat16" | ...}:
         // the panel's dropdowns; the script goes on once the model has moved.

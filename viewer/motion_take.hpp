@@ -30,6 +30,7 @@ struct MotionTake {
     JointClip joints;                     // metres, HumanML3D order
     Animation animation;                  // on the current character
     float scale = 1.0f;                   // character units per metre
+    std::vector<int> transitions;         // a composed clip's segment starts (frames)
 
     int frames() const { return joints.frames; }
     // Foot contact of the 4 channels (left ankle, left toe, right ankle, right toe) at a frame.

@@ -157,11 +157,13 @@ void App::promptPanel(int, int height) {
 }
 
 void App::timelinePanel(int width, int height) {
-    place(400, float(height - 120), float(std::max(200, width - 410)), 110);
+    place(400, float(height - 200), float(std::max(200, width - 410)), 190);
     ImGui::Begin("Timeline", nullptr, kPanelFlags);
     const MotionTake* take = currentTake();
     if (!take) {
         ImGui::Text("no clip: open one with --clip, the dataset browser or Generate");
+        ImGui::Separator();
+        sequenceTrackPanel(ImGui::GetContentRegionAvail().x);
         ImGui::End();
         return;
     }
@@ -177,6 +179,14 @@ void App::timelinePanel(int width, int height) {
     int frame = currentFrame();
     ImGui::SetNextItemWidth(-1);
     if (ImGui::SliderInt("##scrub", &frame, 0, take->frames() - 1)) setFrame(frame);
+    // A composed clip's transitions, as marks over the scrub bar.
+    const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+    for (int transition : take->transitions) {
+        const float x =
+            lo.x + (hi.x - lo.x) * float(transition) / float(std::max(1, take->frames() - 1));
+        ImGui::GetWindowDrawList()->AddLine(ImVec2(x, lo.y), ImVec2(x, hi.y),
+                                            IM_COL32(255, 80, 80, 255), 2.0f);
+    }
     if (takes_.size() > 1) {
         for (size_t i = 0; i < takes_.size(); ++i) {
             if (i) ImGui::SameLine();
@@ -186,6 +196,8 @@ void App::timelinePanel(int width, int height) {
         }
     }
     ImGui::TextUnformatted(take->label.c_str());
+    ImGui::Separator();
+    sequenceTrackPanel(ImGui::GetContentRegionAvail().x);
     ImGui::End();
 }
 
@@ -219,7 +231,7 @@ void App::exportPanel(int width, int) {
 }
 
 void App::browsePanel(int width, int height) {
-    place(float(width - 340), 190, 330, float(std::max(120, height - 320)));
+    place(float(width - 340), 190, 330, float(std::max(120, height - 400)));
     ImGui::Begin("Browse", nullptr, kPanelFlags);
     const auto flags = [this](const char* tab) {
         return selectTab_ == tab ? ImGuiTabItemFlags_SetSelected : ImGuiTabItemFlags_None;

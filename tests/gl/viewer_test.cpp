@@ -422,3 +422,85 @@ TEST_F(ViewerTest, CharacterMapIsEditedAndSavedAndExportedFilesPreview) {
     EXPECT_NE(out.find("action 1"), std::string::npos) << out;
     EXPECT_NE(out.find(proposed["r_wrist"].get<std::string>()), std::string::npos) << out;
 }
+
+// The sequence track (timeline panel) drives the same composition as `come generate`: a
+// three-segment track composed, one segment regenerated and the clip extended in the viewer give
+// exactly the files the CLI writes from the viewer's saved timeline (same seed and settings),
+// and refusals name the action.
+TEST_F(ViewerTest, TheSequenceTrackComposesWhatTheCliComposes) {
+    const fs::path model = come::test::sourceDir() / "assets/models/default";
+    if (!fs::exists(model / "model.json")) GTEST_SKIP() << model << " not found (no shipped model)";
+    const fs::path come = viewerBinary().parent_path() / "come";
+    ASSERT_TRUE(fs::exists(come)) << come;
+    const fs::path dir = come::test::scratchDir("viewer_sequence");
+    const std::string walk = "A person walks forward in a normal way.";
+    const std::string wave = "A person waves both hands above the head in a normal way.";
+    writeText(dir / "track.json",
+              "[{\"action\": \"add_segment\", \"prompt\": \"" + walk +
+                  "\", \"seconds\": 5},"
+                  " {\"action\": \"add_segment\", \"prompt\": \"" +
+                  wave +
+                  "\", \"seconds\": 3},"
+                  " {\"action\": \"add_segment\", \"prompt\": \"A person runs.\", \"seconds\": 6},"
+                  " {\"action\": \"resize_segment\", \"index\": 2, \"seconds\": 4},"
+                  " {\"action\": \"compose\"}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_timeline.bvh") +
+                  "},"
+                  " {\"action\": \"save_sequence\", \"path\": " +
+                  q(dir / "shot.json") +
+                  "},"
+                  " {\"action\": \"regenerate_segment\", \"index\": 1}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_regenerated.bvh") +
+                  "},"
+                  " {\"action\": \"set_prompt\", \"text\": \"A person bows.\"},"
+                  " {\"action\": \"extend\", \"seconds\": 2}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_extended.bvh") + "}]");
+    std::string out;
+    ASSERT_EQ(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "track.json"), out), 0)
+        << out;
+    EXPECT_NE(out.find("viewer_timeline.bvh (240 frames"), std::string::npos) << out;
+    EXPECT_NE(out.find("viewer_regenerated.bvh (240 frames"), std::string::npos) << out;
+    EXPECT_NE(out.find("viewer_extended.bvh (280 frames"), std::string::npos) << out;
+
+    const auto cli = [&](const std::string& args) {
+        const std::string command = q(come) + " generate " + args + " > /dev/null 2>&1";
+        ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    };
+    const auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    cli("--timeline " + q(dir / "shot.json") + " --out " + q(dir / "cli_timeline.npy"));
+    cli("--timeline " + q(dir / "shot.json") + " --out " + q(dir / "cli_timeline.bvh"));
+    cli("--redo " + q(dir / "cli_timeline.npy") + " --span 5:8 --prompt \"" + wave + "\" --out " +
+        q(dir / "cli_regenerated.npy"));
+    cli("--redo " + q(dir / "cli_timeline.npy") + " --span 5:8 --prompt \"" + wave + "\" --out " +
+        q(dir / "cli_regenerated.bvh"));
+    cli("--extend " + q(dir / "cli_regenerated.npy") +
+        " --seconds 2 --prompt \"A person bows.\" "
+        "--out " +
+        q(dir / "cli_extended.bvh"));
+    for (const char* name : {"timeline", "regenerated", "extended"}) {
+        const std::string viewer = bytes(dir / (std::string("viewer_") + name + ".bvh"));
+        EXPECT_FALSE(viewer.empty()) << name;
+        EXPECT_TRUE(viewer == bytes(dir / (std::string("cli_") + name + ".bvh")))
+            << "the viewer's " << name << " clip is not the CLI's";
+    }
+
+    writeText(dir / "bad.json",
+              "[{\"action\": \"add_segment\", \"prompt\": \"x\", \"seconds\": 2},"
+              " {\"action\": \"regenerate_segment\", \"index\": 7}]");
+    EXPECT_NE(runViewer("--headless --model " + q(model) + " --script " + q(dir / "bad.json"), out),
+              0);
+    EXPECT_NE(out.find("action 1"), std::string::npos) << out;
+    EXPECT_NE(out.find("no segment 7"), std::string::npos) << out;
+    writeText(dir / "short.json",
+              "[{\"action\": \"add_segment\", \"prompt\": \"x\", \"seconds\": 0}]");
+    EXPECT_NE(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "short.json"), out), 0);
+    EXPECT_NE(out.find("field 'seconds'"), std::string::npos) << out;
+}

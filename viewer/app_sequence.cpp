@@ -1,0 +1,104 @@
+// The viewer's sequence actions: the timeline track's edits and the compositions it starts
+// (come::Generator::compose, through the generation session's one job).
+#include <cmath>
+#include <stdexcept>
+
+#include "app.hpp"
+#include "come/skeleton/atomic_file.hpp"
+
+namespace come::viewer {
+
+void App::addSegment(const std::string& prompt, float seconds) {
+    sequence_.add(prompt, seconds);
+    selectedSegment_ = int(sequence_.segments().size()) - 1;
+}
+
+void App::removeSegment(size_t index) {
+    sequence_.remove(index);
+    selectedSegment_ = std::min(selectedSegment_, int(sequence_.segments().size()) - 1);
+}
+
+void App::resizeSegment(size_t index, float seconds) {
+    sequence_.resize(index, seconds);
+}
+
+void App::setSegmentPrompt(size_t index, const std::string& prompt) {
+    sequence_.setPrompt(index, prompt);
+}
+
+void App::saveSequence(const std::string& path) {
+    writeFileAtomically(path, formatTimeline(sequence_.timeline()));
+    status_ = "wrote " + path;
+}
+
+void App::openSequence(const std::string& path) {
+    sequence_.setTimeline(readTimeline(
+        path, generation_.hasModel() ? generation_.generator()->limits() : GeneratorLimits{}));
+    selectedSegment_ = sequence_.empty() ? -1 : 0;
+    status_ = "opened " + path;
+}
+
+const FeatureClip& App::currentFeatures(const char* what) const {
+    const MotionTake* take = currentTake();
+    if (!take) throw std::runtime_error(std::string(what) + ": no clip loaded");
+    if (!take->features)
+        throw std::runtime_error(std::string(what) +
+                                 ": the current clip has joints only (open a feature .npy or "
+                                 "generate one)");
+    return *take->features;
+}
+
+void App::startComposition(const CompositionRequest& base, const std::string& what) {
+    CompositionRequest request = base;
+    request.cfgScale = cfg_;
+    request.steps = steps_;
+    request.sampler = samplerChoiceAt(sampler_);
+    request.seed = seed_;
+    generation_.startComposition(request);
+    status_ = what + "...";
+}
+
+void App::composeSequence() {
+    startComposition(timelineRequest(sequence_.timeline()), "composing");
+}
+
+void App::regenerateSegment(size_t index) {
+    const Timeline timeline = sequence_.timeline();
+    if (index >= timeline.segments.size())
+        throw std::runtime_error("regenerate: no segment " + std::to_string(index));
+    const FeatureClip& clip = currentFeatures("regenerate");
+    if (clip.frames != timeline.frames)
+        throw std::runtime_error("regenerate: the current clip (" + std::to_string(clip.frames) +
+                                 " frames) is not the track's (" + std::to_string(timeline.frames) +
+                                 "): compose it first");
+    const TimelineSegment& s = timeline.segments[index];
+    CompositionRequest request = spanRequest(clip, s.startFrame, s.endFrame, s.prompt);
+    request.segments[0].cfgScale = s.cfgScale;
+    startComposition(request, "regenerating segment " + std::to_string(index + 1));
+}
+
+void App::extendCurrent(float seconds) {
+    startComposition(continuationRequest(currentFeatures("extend"), prompt_, seconds), "extending");
+}
+
+void App::inbetweenTakes(size_t first, size_t second, float seconds) {
+    if (first >= takes_.size() || second >= takes_.size() || first == second)
+        throw std::runtime_error("in-between: needs two different samples of the " +
+                                 std::to_string(takes_.size()) + " shown");
+    if (!takes_[first].features || !takes_[second].features)
+        throw std::runtime_error("in-between: both samples need features");
+    startComposition(
+        inbetweenRequest(*takes_[first].features, *takes_[second].features, prompt_, seconds),
+        "in-betweening");
+}
+
+void App::redoSpan(float startSeconds, float endSeconds) {
+    if (!std::isfinite(startSeconds) || !std::isfinite(endSeconds))
+        throw std::runtime_error("redo span: the times must be finite");
+    startComposition(
+        spanRequest(currentFeatures("redo span"), int(std::lround(startSeconds * kFps)),
+                    int(std::lround(endSeconds * kFps)), prompt_),
+        "redoing the span");
+}
+
+}  // namespace come::viewer
