@@ -59,7 +59,11 @@ void App::startComposition(const CompositionRequest& base, const std::string& wh
 }
 
 void App::composeSequence() {
-    startComposition(timelineRequest(sequence_.timeline()), "composing");
+    CompositionRequest request = timelineRequest(sequence_.timeline());
+    // The drawn path, met by the root path fit over the whole clip.
+    if (useTrajectory_ && !trajectory_.empty())
+        request.trajectory = trajectory_.constraint(request.frames);
+    startComposition(request, "composing");
 }
 
 void App::regenerateSegment(size_t index) {

@@ -77,6 +77,10 @@ COME_LAYOUT_CHECK(compose_segments, offsetof(come_compose_params, segments) == 4
 COME_LAYOUT_CHECK(compose_segment_count, offsetof(come_compose_params, segment_count) == 48);
 COME_LAYOUT_CHECK(compose_progress, offsetof(come_compose_params, progress) == 56);
 COME_LAYOUT_CHECK(compose_user_data, offsetof(come_compose_params, user_data) == 64);
+COME_LAYOUT_CHECK(compose_trajectory_xyz, offsetof(come_compose_params, trajectory_xyz) == 72);
+COME_LAYOUT_CHECK(compose_trajectory_mask, offsetof(come_compose_params, trajectory_mask) == 80);
+COME_LAYOUT_CHECK(compose_trajectory_frames,
+                  offsetof(come_compose_params, trajectory_frames) == 88);
 COME_LAYOUT_CHECK(segment_size, sizeof(come_timeline_segment) == COME_TIMELINE_SEGMENT_SIZE);
 COME_LAYOUT_CHECK(segment_start, offsetof(come_timeline_segment, start_seconds) == 8);
 COME_LAYOUT_CHECK(segment_end, offsetof(come_timeline_segment, end_seconds) == 12);

@@ -884,6 +884,35 @@ void composition(come_model* model) {
     q = p;
     q.struct_size = 40;
     refused(q, "struct_size");
+    q = p;
+    q.trajectory_frames = 5;
+    refused(q, "params.trajectory_xyz and trajectory_mask must both be set");
+    q.trajectory_frames = 100000;
+    refused(q, "params.trajectory_frames");
+
+    // A trajectory over the whole timeline: the pelvis ends on its last keyframe (x and z).
+    std::vector<float> xyz(3 * 240, 0.0f);
+    std::vector<uint8_t> mask(240, COME_TRAJECTORY_FREE);
+    xyz[3 * 239 + 0] = 3.0f;
+    xyz[3 * 239 + 2] = 6.0f;
+    mask[239] = COME_TRAJECTORY_EXACT;
+    q = p;
+    q.trajectory_xyz = xyz.data();
+    q.trajectory_mask = mask.data();
+    q.trajectory_frames = 240;
+    CHECK(come_timeline_start(model, &q, &job) == COME_OK, "timeline + path: %s",
+          come_last_error());
+    come_clip* onPath = takeOne(job, "timeline + path");
+    std::vector<float> joints(
+        size_t(std::max<int64_t>(0, come_clip_copy_joints(onPath, nullptr, 0))));
+    CHECK(!joints.empty() && come_clip_copy_joints(onPath, joints.data(), int64_t(joints.size())) ==
+                                 int64_t(joints.size()),
+          "joints of the path clip");
+    if (joints.size() == 240u * 22u * 3u)
+        CHECK(std::fabs(joints[239 * 66 + 0] - 3.0f) < 1e-3f &&
+                  std::fabs(joints[239 * 66 + 2] - 6.0f) < 1e-3f,
+              "pelvis at the last keyframe: %f, %f", joints[239 * 66], joints[239 * 66 + 2]);
+    come_clip_free(onPath);
 
     // Continuation from a handle freed right after the start: the given frames come back exactly.
     const std::vector<float> given = featuresOf(timeline);
@@ -926,6 +955,15 @@ void composition(come_model* model) {
     come_clip_free(extended);
     expectError(come_inbetween_start(model, redone, freed, &e, &none), COME_ERR_ARG,
                 "in-between with a freed clip");
+    e.trajectory_frames = 240;
+    e.trajectory_xyz = xyz.data();
+    e.trajectory_mask = mask.data();
+    expectError(come_extend_start(model, redone, &e, &none), COME_ERR_ARG, "extend + trajectory");
+    CHECK(std::strstr(come_last_error(), "come_timeline_start only"), "message: %s",
+          come_last_error());
+    e.trajectory_frames = 0;
+    e.trajectory_xyz = nullptr;
+    e.trajectory_mask = nullptr;
     e.seconds = -1.0f;
     expectError(come_extend_start(model, redone, &e, &none), COME_ERR_ARG, "negative seconds");
     CHECK(none == nullptr, "a job from a refused composition");

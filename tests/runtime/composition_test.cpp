@@ -193,3 +193,30 @@ TEST_F(Composition, RedoingASpanKeepsTheRest) {
     EXPECT_GE(handAboveHeadShare(clip.joints, 40, 80), 0.1);
     EXPECT_LT(handAboveHeadShare(original.joints, 40, 80), 0.05);
 }
+
+TEST_F(Composition, ATimelineMeetsItsTrajectoryOverTheWholeClip) {
+    CompositionRequest r;
+    r.frames = 280;  // 14 s, past one clip's 9.8 s
+    r.segments = {
+        {kWalk, 0, 140, std::nullopt},
+        {"A person walks forward and turns right in a normal way.", 140, 280, std::nullopt}};
+    r.seed = 5;
+    PelvisTrajectory path;
+    path.positions.assign(280, glm::vec3(0.0f));
+    path.mask.assign(280, 0);
+    const std::pair<int, glm::vec3> keys[] = {
+        {100, {0.5f, 0.9f, 5.0f}}, {200, {2.0f, 0.9f, 8.0f}}, {279, {4.0f, 0.9f, 9.0f}}};
+    for (const auto& [frame, p] : keys) {
+        path.positions[size_t(frame)] = p;
+        path.mask[size_t(frame)] = kTrajectoryExact;
+    }
+    r.trajectory = path;
+    const GeneratedClip clip = generator_->compose(r);
+    ASSERT_EQ(clip.features.frames, 280);
+    for (const auto& [frame, p] : keys) {
+        const glm::vec3 pelvis = clip.joints.at(frame, kPelvis);
+        EXPECT_NEAR(pelvis.x, p.x, 1e-3) << "frame " << frame;
+        EXPECT_NEAR(pelvis.z, p.z, 1e-3) << "frame " << frame;
+    }
+    expectSmoothSeams(clip.joints, clip.transitions);
+}

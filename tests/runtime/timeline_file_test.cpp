@@ -126,6 +126,19 @@ TEST(CompositionRequest, RefusesWhatCannotBeComposed) {
     expectThrowNaming<std::invalid_argument>([&] { validateComposition(r); },
                                              "the segments end at frame 110, the clip at 90");
     r = continuationRequest(a, "x", 2.0f);
+    r.trajectory = PelvisTrajectory{{glm::vec3(0.0f)}, {kTrajectoryExact}};
+    expectThrowNaming<std::invalid_argument>([&] { validateComposition(r); },
+                                             "trajectory: applies to a timeline");
+    Timeline t;
+    t.frames = 40;
+    t.segments = {{"walk", 0, 40, std::nullopt}};
+    r = timelineRequest(t);
+    r.trajectory = PelvisTrajectory{std::vector<glm::vec3>(41), std::vector<uint8_t>(41, 1)};
+    expectThrowNaming<std::invalid_argument>([&] { validateComposition(r); }, "needs 1..40");
+    r.trajectory = PelvisTrajectory{{glm::vec3(std::nanf(""), 0.0f, 0.0f)}, {1}};
+    expectThrowNaming<std::invalid_argument>([&] { validateComposition(r); },
+                                             "frame 0 is constrained but not finite");
+    r = continuationRequest(a, "x", 2.0f);
     r.segments[0].cfgScale = 25.0f;
     expectThrowNaming<std::invalid_argument>([&] { validateComposition(r); },
                                              "segment 0: cfg scale");

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "come/skeleton/npy.hpp"
+#include "come/skeleton/trajectory.hpp"
 #include "runtime/timeline_file.hpp"
 
 namespace come::cli {
@@ -69,8 +70,13 @@ std::optional<CompositionRequest> compositionRequest(const Args& args,
     }
     if (modes > 1) throw UsageError("--timeline, --extend, --from and --redo exclude each other");
     if (args.has("samples")) throw UsageError("--samples does not apply to a composition");
-    if (args.has("trajectory"))
-        throw UsageError("--trajectory does not apply to a composition yet");
+    for (const char* control : {"control-scale", "fit-trajectory"})
+        if (args.has(control))
+            throw UsageError(std::string("--") + control +
+                             " does not apply to a composition (its trajectory is met by the "
+                             "root path fit alone)");
+    if (args.has("trajectory") && !args.has("timeline"))
+        throw UsageError("--trajectory applies to --timeline, not to kept frames");
     CompositionRequest request;
     try {
         if (auto file = args.optional("timeline")) {
@@ -78,6 +84,17 @@ std::optional<CompositionRequest> compositionRequest(const Args& args,
             if (args.has("seconds"))
                 throw UsageError("--timeline takes its length from the file, not --seconds");
             request = timelineRequest(readTimeline(*file));
+            if (auto path = args.optional("trajectory")) {
+                // Parsed for the timeline's length: keyframes past its end are named errors.
+                const TrajectoryConstraint c = readTrajectory(*path, request.frames);
+                PelvisTrajectory trajectory;
+                for (int f = 0; f < c.frames; ++f) {
+                    trajectory.positions.emplace_back(
+                        c.xyz[3 * size_t(f)], c.xyz[3 * size_t(f) + 1], c.xyz[3 * size_t(f) + 2]);
+                    trajectory.mask.push_back(c.mask[size_t(f)] ? kTrajectoryExact : 0);
+                }
+                request.trajectory = std::move(trajectory);
+            }
         } else if (auto clip = args.optional("extend")) {
             request = continuationRequest(readFeatureClip(*clip), onePrompt(prompts, "--extend"),
                                           secondsOption(args, "--extend"));

@@ -1,6 +1,8 @@
 #pragma once
 // The options of `come generate` that compose instead of generating single clips:
-//   --timeline FILE.json                        prompts over time (runtime/timeline_file.hpp)
+//   --timeline FILE.json [--trajectory PATH.json]
+//                                               prompts over time (runtime/timeline_file.hpp),
+//                                               the pelvis on the path's keyframes
 //   --extend CLIP.npy --prompt P --seconds N    CLIP followed by N s of P
 //   --from A.npy --to B.npy --prompt P --seconds N
 //                                               N s of P between clip A and clip B

@@ -124,7 +124,7 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 #define COME_RETARGET_PARAMS_V1_SIZE 16u
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
 #define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
-#define COME_COMPOSE_PARAMS_V1_SIZE 72u    /* since 1.4 */
+#define COME_COMPOSE_PARAMS_V1_SIZE 96u    /* since 1.4 */
 #define COME_TIMELINE_SEGMENT_SIZE 24u     /* since 1.4; arrays of it are not versioned */
 
 typedef struct come_generate_params {
@@ -242,6 +242,14 @@ typedef struct come_compose_params {
     uint32_t reserved1; /* padding: ignored */
     come_progress_fn progress;
     void* user_data;
+    /* come_timeline_start only (optional): a pelvis path over the clip, as in
+     * come_generate_params (1 .. the clip's frames at 20 fps; mask != 0 constrains a frame, and
+     * every value but COME_TRAJECTORY_GUIDE is met exactly in x and z by the root path fit; the
+     * ControlNet does not steer a composition). NULL / 0 frames: none. */
+    const float* trajectory_xyz;
+    const uint8_t* trajectory_mask;
+    int32_t trajectory_frames;
+    uint32_t reserved2; /* padding: ignored */
 } come_compose_params;
 
 /* Library */

@@ -59,7 +59,31 @@ come::CompositionRequest timelineFrom(const come_compose_params& p,
         r.segments.push_back(std::move(segment));
     }
     r.frames = r.segments.back().endFrame;
+    if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask) {
+        if (p.trajectory_frames < 1 || p.trajectory_frames > come::kMaxCompositionFrames)
+            throw AbiError(COME_ERR_ARG, "params.trajectory_frames must be in [1, " +
+                                             std::to_string(come::kMaxCompositionFrames) + "]");
+        require(p.trajectory_xyz && p.trajectory_mask,
+                "params.trajectory_xyz and trajectory_mask must both be set");
+        come::PelvisTrajectory t;
+        for (int32_t i = 0; i < p.trajectory_frames; ++i) {
+            const float* xyz = p.trajectory_xyz + 3 * static_cast<size_t>(i);
+            const uint8_t m = p.trajectory_mask[i];
+            t.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
+            t.mask.push_back(m == COME_TRAJECTORY_GUIDE ? come::kTrajectoryGuide
+                             : m != 0                   ? come::kTrajectoryExact
+                                                        : 0);
+        }
+        r.trajectory = std::move(t);
+    }
     return r;
+}
+
+// Kept-frame requests take no trajectory (the runtime refuses one; here the fields are named).
+void requireNoTrajectory(const come_compose_params& p) {
+    if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask)
+        throw AbiError(COME_ERR_ARG,
+                       "params.trajectory_*: a trajectory applies to come_timeline_start only");
 }
 
 std::string promptOf(const come_compose_params& p, const come::Generator& generator) {
@@ -124,6 +148,7 @@ COME_API come_status come_extend_start(come_model* model, const come_clip* clip,
                                        const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_extend_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
+                                requireNoTrajectory(p);
                                 return come::continuationRequest(live(clip, "clip")->features,
                                                                  promptOf(p, generator), p.seconds);
                             });
@@ -134,6 +159,7 @@ COME_API come_status come_inbetween_start(come_model* model, const come_clip* fi
                                           const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_inbetween_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
+                                requireNoTrajectory(p);
                                 return come::inbetweenRequest(live(first, "first")->features,
                                                               live(second, "second")->features,
                                                               promptOf(p, generator), p.seconds);
@@ -145,6 +171,7 @@ COME_API come_status come_redo_span_start(come_model* model, const come_clip* cl
                                           const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_redo_span_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
+                                requireNoTrajectory(p);
                                 return come::spanRequest(live(clip, "clip")->features,
                                                          framesOf(start_seconds, "start_seconds"),
                                                          framesOf(end_seconds, "end_seconds"),

@@ -32,6 +32,11 @@ struct CompositionRequest {
     // either both empty or both `frames` long.
     std::vector<uint8_t> keep;
     FeatureClip kept;
+    // Optional, for a request without kept frames: a pelvis path over the composed clip (20
+    // fps, up to `frames` entries). Its kTrajectoryExact frames are met exactly in x and z by the
+    // root path fit (model/root_path_fit) over the whole clip; the ControlNet does not steer a
+    // composition (its windows start away from the origin it was trained at).
+    std::optional<PelvisTrajectory> trajectory;
     float cfgScale = 2.5f;
     int steps = 10;
     SamplerChoice sampler = kDefaultSampler;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"
 #include "runtime/latent_codec.hpp"
 #include "runtime/latent_generation.hpp"
@@ -231,6 +232,34 @@ FeatureClip pasteKept(const CompositionRequest& r, const torch::Tensor& composed
     return out;
 }
 
+// The root path fit of the whole clip onto the trajectory's exact frames (x and z).
+FeatureClip fitToTrajectory(const FeatureClip& clip, const PelvisTrajectory& trajectory) {
+    const int64_t frames = clip.frames;
+    auto features =
+        torch::from_blob(const_cast<float*>(clip.values.data()), {1, frames, kFeatureDim}).clone();
+    auto target = torch::zeros({1, frames, 3});
+    auto exact = torch::zeros({1, frames}, torch::kBool);
+    auto t = target.accessor<float, 3>();
+    auto e = exact.accessor<bool, 2>();
+    const int64_t given = std::min<int64_t>(frames, int64_t(trajectory.positions.size()));
+    for (int64_t f = 0; f < given; ++f) {
+        const uint8_t m = trajectory.mask[size_t(f)];
+        if (m == 0 || m == kTrajectoryGuide) continue;
+        const glm::vec3& p = trajectory.positions[size_t(f)];
+        t[0][f][0] = p.x;
+        t[0][f][1] = p.y;
+        t[0][f][2] = p.z;
+        e[0][f] = true;
+    }
+    const torch::Tensor fitted =
+        model::fitRootPath(features, torch::ones({1, frames}, torch::kBool), target, exact)
+            .contiguous();
+    FeatureClip out(clip.frames);
+    std::copy(fitted.data_ptr<float>(), fitted.data_ptr<float>() + fitted.numel(),
+              out.values.begin());
+    return out;
+}
+
 }  // namespace
 
 ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest& r,
@@ -301,6 +330,7 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
 
     ComposedMotion result;
     result.features = pasteKept(r, decodeCanvas(model, z, factor), canvasStart);
+    if (r.trajectory) result.features = fitToTrajectory(result.features, *r.trajectory);
     for (size_t i = 1; i < r.segments.size(); ++i)
         result.transitions.push_back(r.segments[i].startFrame);
     result.unknownWords.resize(r.segments.size());

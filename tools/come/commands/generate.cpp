@@ -217,7 +217,8 @@ COME_COMMAND(
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
     "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N] [--device auto|cpu|cuda|cuda:N] "
-    "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json | --extend CLIP.npy "
+    "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json [--trajectory "
+    "PATH.json] | --extend CLIP.npy "
     "--prompt TEXT --seconds N | --from A.npy --to B.npy --prompt TEXT --seconds N | --redo "
     "CLIP.npy --span START:END --prompt TEXT",
     "generate motion clips from text prompts, or compose one over a timeline", runGenerate);
