@@ -1,5 +1,7 @@
 #include "come/skeleton/json_fields.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <unordered_set>
 #include <vector>
@@ -16,6 +18,20 @@ void checkKeys(const nlohmann::json& object, const std::set<std::string>& allowe
                const std::string& name, const std::string& prefix) {
     for (const auto& item : object.items())
         if (!allowed.count(item.key())) fail(name, prefix + item.key(), "unknown field");
+}
+
+double finiteNumber(const nlohmann::json& value, const std::string& name,
+                    const std::string& field) {
+    if (!value.is_number()) fail(name, field, "must be a number");
+    const double v = value.get<double>();
+    if (!std::isfinite(v)) fail(name, field, "must be finite");
+    return v;
+}
+
+std::string secondsText(double seconds) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g s", seconds);
+    return buf;
 }
 
 nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth) {

@@ -14,32 +14,20 @@ namespace come {
 
 namespace {
 
-using nlohmann::json;
 using json_fields::checkKeys;
 using json_fields::fail;
+using json_fields::finiteNumber;
+using json_fields::secondsText;
+using nlohmann::json;
 
 // Root object, the keyframes/frames array, one keyframe or one [x, y, z]: nothing deeper.
 constexpr int kMaxDepth = 3;
 
-std::string seconds(double t) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g s", t);
-    return buf;
-}
-
-// A finite number: JSON has no NaN, but 1e400 parses to infinity.
-double number(const json& value, const std::string& name, const std::string& field) {
-    if (!value.is_number()) fail(name, field, "must be a number");
-    const double v = value.get<double>();
-    if (!std::isfinite(v)) fail(name, field, "must be finite");
-    return v;
-}
-
 float coordinate(const json& value, const std::string& name, const std::string& field) {
-    const double v = number(value, name, field);
+    const double v = finiteNumber(value, name, field);
     if (std::fabs(v) > kMaxTrajectoryCoordinate)
-        fail(name, field, "must be within +-" + std::to_string(int(kMaxTrajectoryCoordinate)) +
-                              " m");
+        fail(name, field,
+             "must be within +-" + std::to_string(int(kMaxTrajectoryCoordinate)) + " m");
     return static_cast<float>(v);
 }
 
@@ -47,8 +35,9 @@ void parseKeyframes(const json& keys, TrajectoryConstraint& out, const std::stri
     if (!keys.is_array()) fail(name, "keyframes", "must be an array of {t, x, y, z}");
     // Checked before the loop so that a huge array costs nothing more than its parse.
     if (keys.size() > size_t(out.frames))
-        fail(name, "keyframes", std::to_string(keys.size()) + " keyframes for a clip of " +
-                                    std::to_string(out.frames) + " frames");
+        fail(name, "keyframes",
+             std::to_string(keys.size()) + " keyframes for a clip of " +
+                 std::to_string(out.frames) + " frames");
     double lastT = -1.0;
     int lastFrame = -1;
     for (size_t i = 0; i < keys.size(); ++i) {
@@ -58,20 +47,22 @@ void parseKeyframes(const json& keys, TrajectoryConstraint& out, const std::stri
         checkKeys(k, {"t", "x", "y", "z"}, name, at + ".");
         for (const char* required : {"t", "x", "y", "z"})
             if (!k.contains(required)) fail(name, at + "." + required, "missing");
-        const double t = number(k["t"], name, at + ".t");
+        const double t = finiteNumber(k["t"], name, at + ".t");
         if (t < 0.0) fail(name, at + ".t", "must be >= 0");
         if (i > 0 && t <= lastT)
-            fail(name, at + ".t", "times must be strictly increasing (" + seconds(t) +
-                                      " after " + seconds(lastT) + ")");
+            fail(name, at + ".t",
+                 "times must be strictly increasing (" + secondsText(t) + " after " +
+                     secondsText(lastT) + ")");
         const double frame = std::round(t * double(kFps));
         if (frame >= double(out.frames))
             fail(name, at + ".t",
-                 seconds(t) + " is beyond the clip (" + std::to_string(out.frames) +
-                     " frames, last frame at " + seconds(double(out.frames - 1) / kFps) + ")");
+                 secondsText(t) + " is beyond the clip (" + std::to_string(out.frames) +
+                     " frames, last frame at " + secondsText(double(out.frames - 1) / kFps) + ")");
         const int f = int(frame);
         if (f == lastFrame)
-            fail(name, at + ".t", seconds(t) + " falls on frame " + std::to_string(f) +
-                                      " as the previous keyframe does");
+            fail(name, at + ".t",
+                 secondsText(t) + " falls on frame " + std::to_string(f) +
+                     " as the previous keyframe does");
         lastT = t;
         lastFrame = f;
         out.xyz[3 * size_t(f) + 0] = coordinate(k["x"], name, at + ".x");
@@ -84,8 +75,9 @@ void parseKeyframes(const json& keys, TrajectoryConstraint& out, const std::stri
 void parseFrames(const json& frames, TrajectoryConstraint& out, const std::string& name) {
     if (!frames.is_array()) fail(name, "frames", "must be an array of [x, y, z] or null");
     if (frames.size() > size_t(out.frames))
-        fail(name, "frames", std::to_string(frames.size()) + " entries for a clip of " +
-                                 std::to_string(out.frames) + " frames");
+        fail(name, "frames",
+             std::to_string(frames.size()) + " entries for a clip of " +
+                 std::to_string(out.frames) + " frames");
     for (size_t f = 0; f < frames.size(); ++f) {
         const std::string at = "frames[" + std::to_string(f) + "]";
         const json& p = frames[f];
@@ -109,8 +101,9 @@ void validate(const TrajectoryConstraint& t, const std::string& what) {
         for (int a = 0; a < 3; ++a) {
             const float v = t.xyz[3 * size_t(f) + size_t(a)];
             if (!std::isfinite(v) || std::fabs(v) > kMaxTrajectoryCoordinate)
-                fail(what, "", "frame " + std::to_string(f) + " is not finite or beyond +-" +
-                                   std::to_string(int(kMaxTrajectoryCoordinate)) + " m");
+                fail(what, "",
+                     "frame " + std::to_string(f) + " is not finite or beyond +-" +
+                         std::to_string(int(kMaxTrajectoryCoordinate)) + " m");
         }
     }
     if (!any) fail(what, "", "no constrained frame");
@@ -168,7 +161,8 @@ std::string formatTrajectory(const TrajectoryConstraint& t, TrajectoryLayout lay
         for (int f = 0; f < t.frames; ++f) {
             if (!t.mask[size_t(f)]) continue;
             const json p = point(f);
-            keys.push_back({{"t", double(f) / double(kFps)}, {"x", p[0]}, {"y", p[1]}, {"z", p[2]}});
+            keys.push_back(
+                {{"t", double(f) / double(kFps)}, {"x", p[0]}, {"y", p[1]}, {"z", p[2]}});
         }
         root["keyframes"] = std::move(keys);
     } else {

@@ -7,6 +7,7 @@
 
 #include "abi/abi_guard.hpp"
 #include "abi/abi_handles.hpp"
+#include "abi/abi_job_start.hpp"
 #include "abi/abi_params.hpp"
 #include "abi/abi_strings.hpp"
 #include "runtime/composition_request.hpp"
@@ -59,23 +60,8 @@ come::CompositionRequest timelineFrom(const come_compose_params& p,
         r.segments.push_back(std::move(segment));
     }
     r.frames = r.segments.back().endFrame;
-    if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask) {
-        if (p.trajectory_frames < 1 || p.trajectory_frames > come::kMaxCompositionFrames)
-            throw AbiError(COME_ERR_ARG, "params.trajectory_frames must be in [1, " +
-                                             std::to_string(come::kMaxCompositionFrames) + "]");
-        require(p.trajectory_xyz && p.trajectory_mask,
-                "params.trajectory_xyz and trajectory_mask must both be set");
-        come::PelvisTrajectory t;
-        for (int32_t i = 0; i < p.trajectory_frames; ++i) {
-            const float* xyz = p.trajectory_xyz + 3 * static_cast<size_t>(i);
-            const uint8_t m = p.trajectory_mask[i];
-            t.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
-            t.mask.push_back(m == COME_TRAJECTORY_GUIDE ? come::kTrajectoryGuide
-                             : m != 0                   ? come::kTrajectoryExact
-                                                        : 0);
-        }
-        r.trajectory = std::move(t);
-    }
+    r.trajectory = trajectoryFromParams(p.trajectory_xyz, p.trajectory_mask, p.trajectory_frames,
+                                        come::kMaxCompositionFrames);
     return r;
 }
 
@@ -109,19 +95,11 @@ come_status startComposition(come_model* model, const come_compose_params* param
         request.sampler = come::samplerChoiceAt(p.sampler);
         request.seed = p.seed;
         come::validateComposition(request, job->generator->limits());
-        come_job* raw = job.get();
-        const come_progress_fn progress = p.progress;
-        void* userData = p.user_data;
-        job->job = std::make_unique<come::Job>(
-            [raw, request = std::move(request), progress, userData](come::Job::Context& ctx) {
-                auto onStep = [&](int step, int steps) {
-                    ctx.setProgress(static_cast<float>(step) / static_cast<float>(steps));
-                    if (progress && progress(step, steps, userData) == 0) return false;
-                    return !ctx.cancelled();
-                };
-                raw->result.push_back(raw->generator->compose(request, onStep));
-                raw->taken.assign(raw->result.size(), false);
-            });
+        startWorker(job.get(), p.progress, p.user_data,
+                    [request = std::move(request)](const come::Generator& generator,
+                                                   const come::StepCallback& onStep) {
+                        return std::vector<come::GeneratedClip>{generator.compose(request, onStep)};
+                    });
         *out = HandleRegistry<come_job>::instance().add(std::move(job));
         return COME_OK;
     });

@@ -5,6 +5,7 @@
 
 #include "abi/abi_guard.hpp"
 #include "abi/abi_handles.hpp"
+#include "abi/abi_job_start.hpp"
 #include "abi/abi_log.hpp"
 #include "abi/abi_params.hpp"
 #include "abi/abi_strings.hpp"
@@ -68,24 +69,8 @@ come::GenerationRequest requestFromParams(const come_generate_params& p,
     r.sampler = come::samplerChoiceAt(p.sampler);
     r.seed = p.seed;
     r.controlScale = p.control_scale;
-    if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask) {
-        if (p.trajectory_frames < 1 || p.trajectory_frames > come::kMaxFrames)
-            throw AbiError(COME_ERR_ARG, "params.trajectory_frames must be in [1, " +
-                                             std::to_string(come::kMaxFrames) + "]");
-        if (!p.trajectory_xyz || !p.trajectory_mask)
-            throw AbiError(COME_ERR_ARG,
-                           "params.trajectory_xyz and trajectory_mask must both be set");
-        come::PelvisTrajectory t;
-        for (int32_t i = 0; i < p.trajectory_frames; ++i) {
-            const float* xyz = p.trajectory_xyz + 3 * static_cast<size_t>(i);
-            const uint8_t m = p.trajectory_mask[i];
-            t.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
-            t.mask.push_back(m == COME_TRAJECTORY_GUIDE ? come::kTrajectoryGuide
-                             : m != 0                   ? come::kTrajectoryExact
-                                                        : 0);
-        }
-        r.trajectory = std::move(t);
-    }
+    r.trajectory = trajectoryFromParams(p.trajectory_xyz, p.trajectory_mask, p.trajectory_frames,
+                                        come::kMaxFrames);
     come::validateRequest(r, generator);
     return r;
 }
@@ -167,19 +152,11 @@ COME_API come_status come_job_start(come_model* model, const come_generate_param
         *out = nullptr;
         auto job = std::make_unique<come_job>();
         auto request = requestFor(model, params, job->generator);
-        come_job* raw = job.get();
-        const come_progress_fn progress = params->progress;
-        void* userData = params->user_data;
-        job->job = std::make_unique<come::Job>(
-            [raw, request = std::move(request), progress, userData](come::Job::Context& ctx) {
-                auto onStep = [&](int step, int steps) {
-                    ctx.setProgress(static_cast<float>(step) / static_cast<float>(steps));
-                    if (progress && progress(step, steps, userData) == 0) return false;
-                    return !ctx.cancelled();
-                };
-                raw->result = generateLogged(*raw->generator, request, onStep);
-                raw->taken.assign(raw->result.size(), false);
-            });
+        startWorker(job.get(), params->progress, params->user_data,
+                    [request = std::move(request)](const come::Generator& generator,
+                                                   const come::StepCallback& onStep) {
+                        return generateLogged(generator, request, onStep);
+                    });
         *out = HandleRegistry<come_job>::instance().add(std::move(job));
         return COME_OK;
     });

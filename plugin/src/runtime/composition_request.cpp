@@ -109,19 +109,10 @@ void validateComposition(const CompositionRequest& r, const GeneratorLimits& lim
             throw std::invalid_argument("composition: every frame is kept; nothing to make");
     }
     if (r.trajectory) {
-        const PelvisTrajectory& t = *r.trajectory;
         if (!r.keep.empty())
             throw std::invalid_argument(
                 "trajectory: applies to a timeline, not to a request with kept frames");
-        if (t.positions.size() != t.mask.size() || t.positions.empty() ||
-            t.positions.size() > static_cast<size_t>(r.frames))
-            throw std::invalid_argument("trajectory: needs 1.." + std::to_string(r.frames) +
-                                        " positions with a mask value each");
-        for (size_t i = 0; i < t.positions.size(); ++i)
-            if (t.mask[i] && !(std::isfinite(t.positions[i].x) && std::isfinite(t.positions[i].y) &&
-                               std::isfinite(t.positions[i].z)))
-                throw std::invalid_argument("trajectory: frame " + std::to_string(i) +
-                                            " is constrained but not finite");
+        validateTrajectory(*r.trajectory, static_cast<size_t>(r.frames));
     }
     requireScale(r.cfgScale, kMaxCfgScale, "cfg scale");
     if (r.steps < 1 || r.steps > kMaxSteps)

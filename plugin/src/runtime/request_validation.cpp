@@ -22,6 +22,18 @@ void requireFiniteIn(float v, float lo, float hi, const char* field) {
 
 }  // namespace
 
+void validateTrajectory(const PelvisTrajectory& t, size_t maxFrames) {
+    if (t.positions.size() != t.mask.size() || t.positions.empty() ||
+        t.positions.size() > maxFrames)
+        throw std::invalid_argument("trajectory: needs 1.." + std::to_string(maxFrames) +
+                                    " positions with a mask value each");
+    for (size_t i = 0; i < t.positions.size(); ++i)
+        if (t.mask[i] && !(std::isfinite(t.positions[i].x) && std::isfinite(t.positions[i].y) &&
+                           std::isfinite(t.positions[i].z)))
+            throw std::invalid_argument("trajectory: frame " + std::to_string(i) +
+                                        " is constrained but not finite");
+}
+
 void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) {
     if (r.prompts.empty()) throw std::invalid_argument("request: no prompts");
     for (size_t i = 0; i < r.prompts.size(); ++i)
@@ -39,19 +51,7 @@ void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) 
     if (r.steps < 1 || r.steps > kMaxSteps)
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) +
                                     "] (got " + std::to_string(r.steps) + ")");
-    if (r.trajectory) {
-        const auto& t = *r.trajectory;
-        if (t.positions.size() != t.mask.size() || t.positions.empty() ||
-            t.positions.size() > static_cast<size_t>(kMaxFrames))
-            throw std::invalid_argument("trajectory: needs 1.." +
-                                        std::to_string(kMaxFrames) +
-                                        " positions with a mask value each");
-        for (size_t i = 0; i < t.positions.size(); ++i)
-            if (t.mask[i] && !(std::isfinite(t.positions[i].x) && std::isfinite(t.positions[i].y) &&
-                               std::isfinite(t.positions[i].z)))
-                throw std::invalid_argument("trajectory: frame " + std::to_string(i) +
-                                            " is constrained but not finite");
-    }
+    if (r.trajectory) validateTrajectory(*r.trajectory, static_cast<size_t>(kMaxFrames));
 }
 
 void validateRequest(const GenerationRequest& request, const Generator& generator) {

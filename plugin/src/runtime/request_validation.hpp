@@ -21,6 +21,9 @@ struct UnsupportedRequest : std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
+// 1..maxFrames positions with a mask value each, every constrained one finite (throws
+// std::invalid_argument "trajectory: ...").
+void validateTrajectory(const PelvisTrajectory& trajectory, size_t maxFrames);
 // Throws std::invalid_argument naming the first field out of range. Needs no model.
 void validateRequest(const GenerationRequest& request, const GeneratorLimits& limits = {});
 // The same, then what `generator` can do (UnsupportedRequest for a trajectory without a

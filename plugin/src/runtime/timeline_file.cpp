@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -16,22 +14,11 @@ namespace {
 
 using json_fields::checkKeys;
 using json_fields::fail;
+using json_fields::finiteNumber;
+using json_fields::secondsText;
 using nlohmann::json;
 
 constexpr int kMaxDepth = 3;  // root, the segments array, one segment
-
-std::string seconds(double t) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g s", t);
-    return buf;
-}
-
-double number(const json& value, const std::string& name, const std::string& field) {
-    if (!value.is_number()) fail(name, field, "must be a number");
-    const double v = value.get<double>();
-    if (!std::isfinite(v)) fail(name, field, "must be finite");
-    return v;
-}
 
 }  // namespace
 
@@ -63,30 +50,31 @@ Timeline parseTimeline(std::string_view text, const std::string& name,
         if (segment.prompt.size() > limits.maxPromptBytes)
             fail(name, at + ".prompt",
                  "longer than " + std::to_string(limits.maxPromptBytes) + " bytes");
-        const double start = number(s["start"], name, at + ".start");
-        const double end = number(s["end"], name, at + ".end");
+        const double start = finiteNumber(s["start"], name, at + ".start");
+        const double end = finiteNumber(s["end"], name, at + ".end");
         const int startFrame = static_cast<int>(std::lround(std::clamp(start, -1e6, 1e6) * kFps));
         const int endFrame = static_cast<int>(std::lround(std::clamp(end, -1e6, 1e6) * kFps));
         const int expected = i == 0 ? 0 : timeline.segments.back().endFrame;
         if (startFrame > expected)
             fail(name, at + ".start",
-                 seconds(start) + (i == 0 ? " leaves a gap at the clip's start (must be 0)"
-                                          : " leaves a gap after the previous segment's end at " +
-                                                seconds(previousEnd)));
+                 secondsText(start) + (i == 0
+                                           ? " leaves a gap at the clip's start (must be 0)"
+                                           : " leaves a gap after the previous segment's end at " +
+                                                 secondsText(previousEnd)));
         if (startFrame < expected)
             fail(name, at + ".start",
-                 seconds(start) + (i == 0 ? " is before the clip's start (must be 0)"
-                                          : " overlaps the previous segment, which ends at " +
-                                                seconds(previousEnd)));
+                 secondsText(start) + (i == 0 ? " is before the clip's start (must be 0)"
+                                              : " overlaps the previous segment, which ends at " +
+                                                    secondsText(previousEnd)));
         if (endFrame - startFrame < kMinSegmentFrames)
             fail(name, at + ".end",
-                 "the segment lasts " + seconds(end - start) + "; at least 1 s is needed");
+                 "the segment lasts " + secondsText(end - start) + "; at least 1 s is needed");
         if (endFrame > kMaxCompositionFrames)
             fail(name, at + ".end",
-                 seconds(end) + " is past the longest clip (" +
-                     seconds(double(kMaxCompositionFrames) / kFps) + ")");
+                 secondsText(end) + " is past the longest clip (" +
+                     secondsText(double(kMaxCompositionFrames) / kFps) + ")");
         if (s.contains("cfg")) {
-            const double cfg = number(s["cfg"], name, at + ".cfg");
+            const double cfg = finiteNumber(s["cfg"], name, at + ".cfg");
             if (cfg < 0.0 || cfg > kMaxCfgScale)
                 fail(name, at + ".cfg",
                      "must be in [0, " + std::to_string(static_cast<int>(kMaxCfgScale)) + "]");

@@ -19,6 +19,10 @@ void checkFormat(const nlohmann::json& root, const std::string& format, int vers
 // The optional string field `key` of `object` ("" when absent).
 std::string optionalString(const nlohmann::json& object, const std::string& key,
                            const std::string& name);
+// A number that is finite (JSON has no NaN, but 1e400 parses to infinity), else fail().
+double finiteNumber(const nlohmann::json& value, const std::string& name, const std::string& field);
+// "2.5 s": a time for error messages.
+std::string secondsText(double seconds);
 // Parses `text` as JSON, refusing nesting deeper than `maxDepth` (checked before the parser
 // recurses) and duplicate keys (which a plain parse silently collapses to the last one).
 nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth);
