@@ -120,12 +120,17 @@ int main(int argc, char** argv) {
 
     // Two-segment timelines, their naive concatenations and single clips.
     eval::TrainedEvaluator evaluator = eval::TrainedEvaluator::load(evaluatorDir);
+    // Candidates: one normal caption of every content in the table (the study's prompts among
+    // them), so a segment's rank is an R-precision over all the model's contents.
     std::vector<DatasetText> candidates;
-    for (const auto& c : prompts) {
+    std::vector<size_t> candidateOf(prompts.size());  // prompts[i] is candidates[candidateOf[i]]
+    for (const auto& entry : table.contents) {
         DatasetText text;
-        text.caption = c;
-        std::stringstream tags(posTags(table, c));
+        text.caption = composeCaptions(table, entry.first, "normal").at(0);
+        std::stringstream tags(posTags(table, text.caption));
         for (std::string t; tags >> t;) text.tokens.push_back(t);
+        for (size_t i = 0; i < prompts.size(); ++i)
+            if (prompts[i] == text.caption) candidateOf[i] = candidates.size();
         candidates.push_back(text);
     }
     std::vector<const DatasetText*> texts;
@@ -134,7 +139,7 @@ int main(int argc, char** argv) {
     const auto rankOf = [&](const FeatureClip& motion, size_t prompt) {
         const torch::Tensor m = evaluator.embedMotions({&motion});
         const torch::Tensor d = (textEmbeddings - m[0]).norm(2, 1);
-        return (d < d[static_cast<int64_t>(prompt)]).sum().item<int64_t>();
+        return (d < d[static_cast<int64_t>(candidateOf.at(prompt))]).sum().item<int64_t>();
     };
 
     JerkTally composedJerk, naiveJerk, realJerk;
@@ -209,10 +214,12 @@ int main(int argc, char** argv) {
                     realTake.filename().c_str(), kWindow, realJerk.meanPeak(), realJerk.meanArea());
     std::printf("| single clips | | | %.3f |\n\n", singleSkate.ratio());
     std::printf(
-        "Segment recognised by the evaluator (rank of its prompt among %zu): composed "
-        "top 1 %.2f, top 3 %.2f (%d segments); single clips top 1 %.2f, top 3 %.2f.\n",
-        prompts.size(), composedRank.rate(composedRank.top1), composedRank.rate(composedRank.top3),
-        composedRank.clips, singleRank.rate(singleRank.top1), singleRank.rate(singleRank.top3));
+        "Segment recognised by the evaluator (its prompt ranked among one caption of each of "
+        "the %zu contents): composed top 1 %.2f, top 3 %.2f (%d segments); single clips of the "
+        "same prompts top 1 %.2f, top 3 %.2f.\n",
+        candidates.size(), composedRank.rate(composedRank.top1),
+        composedRank.rate(composedRank.top3), composedRank.clips, singleRank.rate(singleRank.top1),
+        singleRank.rate(singleRank.top3));
     std::printf("Kept frames that differ from the given ones: %d of %d.\n", differingKept,
                 keptChecked);
     std::printf(
