@@ -11,7 +11,7 @@
 cmake_minimum_required(VERSION 3.18)
 
 set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf joint_map
-    clip_tokenizer word_vocabulary model_config bert_tokenizer take_captions)
+    clip_tokenizer word_vocabulary model_config bert_tokenizer take_captions timeline)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     project(come_fuzz LANGUAGES C CXX)
@@ -69,6 +69,14 @@ add_library(come_fuzz_text STATIC
 target_link_libraries(come_fuzz_text PUBLIC come_io come_skeleton nlohmann_json::nlohmann_json)
 target_include_directories(come_fuzz_text PUBLIC "${COME_ROOT}/plugin/src")
 
+# The LibTorch-free part of the runtime: timeline files and the composition requests they make.
+add_library(come_fuzz_runtime STATIC
+    "${COME_ROOT}/plugin/src/runtime/timeline_file.cpp"
+    "${COME_ROOT}/plugin/src/runtime/composition_request.cpp"
+    "${COME_ROOT}/plugin/src/runtime/request_validation.cpp")
+target_link_libraries(come_fuzz_runtime PUBLIC come_skeleton nlohmann_json::nlohmann_json)
+target_include_directories(come_fuzz_runtime PUBLIC "${COME_ROOT}/plugin/src")
+
 # The project's own files that are good seeds (reviewed, small, committed under assets/).
 set(COME_FUZZ_ASSET_SEEDS_captions "${COME_ROOT}/assets/captions/bandai.json")
 set(COME_FUZZ_ASSET_SEEDS_rig_map "${COME_ROOT}/assets/rigs/bandai.json")
@@ -79,6 +87,8 @@ foreach(target IN LISTS COME_FUZZ_TARGETS)
         set(libs come_fuzz_text)
     elseif(target MATCHES "^(safetensors|gzip)$")
         set(libs come_io)
+    elseif(target STREQUAL "timeline")
+        set(libs come_fuzz_runtime)
     else()
         set(libs come_skeleton)
     endif()

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "come/skeleton/json_fields.hpp"
+#include "runtime/request_validation.hpp"
 
 namespace come {
 
