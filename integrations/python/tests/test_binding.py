@@ -276,3 +276,30 @@ def test_the_log_reaches_python(come, model_dir):
         come.set_log_callback(None)
     assert any(level == come.LOG_INFO and "load" in text.lower() for level, text in messages), \
         messages
+
+
+def test_compositions_keep_their_frames_and_follow_the_timeline(come, model):
+    walk, raise_hand = "A person walks forward.", "A person raises the right hand above the head."
+    timeline = model.compose([(walk, 0, 5), (raise_hand, 5, 8, 3.0), (walk, 8, 11)], seed=2)
+    clip = timeline.clips()[0]
+    assert clip.frames == 220 and clip.transitions == [100, 160]
+    extended = model.extend(clip, raise_hand, 2.0, seed=3).clips()[0]
+    assert extended.frames == 260
+    assert extended.features()[:220] == clip.features()  # kept bit for bit
+    redone = model.redo_span(extended, 1.0, 2.0, raise_hand).clips()[0]
+    assert redone.features()[:20] == extended.features()[:20]
+    assert redone.features()[40:] == extended.features()[40:]
+    assert redone.features()[20:40] != extended.features()[20:40]
+    between = model.inbetween(clip, redone, walk, 1.5).clips()[0]
+    assert between.frames == 220 + 30 + 260
+    # The path's last keyframe is met over the whole timeline.
+    path = [(0.0, 0.0, 0.0)] * 220
+    mask = [come.TRAJECTORY_FREE] * 220
+    path[219], mask[219] = (2.0, 0.9, 6.0), come.TRAJECTORY_EXACT
+    on_path = model.compose([(walk, 0, 11)], trajectory=path, trajectory_mask=mask).clips()[0]
+    pelvis = on_path.joints()[219][0]
+    assert abs(pelvis[0] - 2.0) < 1e-3 and abs(pelvis[2] - 6.0) < 1e-3
+    with pytest.raises(come.InvalidArgument, match="segment 1: starts at frame 120"):
+        model.compose([(walk, 0, 5), (walk, 6, 8)])
+    with pytest.raises(come.InvalidArgument, match="come_timeline_start only"):
+        model.extend(clip, walk, 1.0, trajectory=path)

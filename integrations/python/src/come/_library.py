@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 2  # needs come_character_joint_map and the translations (since 1.2)
+MIN_MINOR = 4  # needs the composition starts (since 1.4)
 
 OK = 0
 PENDING = 1
@@ -56,6 +56,38 @@ class GenerateParams(ctypes.Structure):
     ]
 
 
+class TimelineSegment(ctypes.Structure):
+    _fields_ = [
+        ("prompt", ctypes.c_char_p),
+        ("start_seconds", ctypes.c_float),
+        ("end_seconds", ctypes.c_float),
+        ("cfg_scale", ctypes.c_float),
+        ("reserved0", ctypes.c_uint32),
+    ]
+
+
+class ComposeParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("reserved0", ctypes.c_uint32),
+        ("prompt", ctypes.c_char_p),
+        ("seconds", ctypes.c_float),
+        ("cfg_scale", ctypes.c_float),
+        ("steps", ctypes.c_int32),
+        ("sampler", ctypes.c_int32),
+        ("seed", ctypes.c_uint64),
+        ("segments", ctypes.POINTER(TimelineSegment)),
+        ("segment_count", ctypes.c_int32),
+        ("reserved1", ctypes.c_uint32),
+        ("progress", PROGRESS_FN),
+        ("user_data", ctypes.c_void_p),
+        ("trajectory_xyz", ctypes.POINTER(ctypes.c_float)),
+        ("trajectory_mask", ctypes.POINTER(ctypes.c_uint8)),
+        ("trajectory_frames", ctypes.c_int32),
+        ("reserved2", ctypes.c_uint32),
+    ]
+
+
 class RetargetParams(ctypes.Structure):
     _fields_ = [
         ("struct_size", ctypes.c_uint32),
@@ -79,6 +111,8 @@ class ModelLoadParams(ctypes.Structure):
 
 
 assert ctypes.sizeof(GenerateParams) == 96, "come_generate_params is 96 bytes (64-bit)"
+assert ctypes.sizeof(TimelineSegment) == 24, "come_timeline_segment is 24 bytes (64-bit)"
+assert ctypes.sizeof(ComposeParams) == 96, "come_compose_params is 96 bytes (64-bit)"
 assert ctypes.sizeof(RetargetParams) == 16
 assert ctypes.sizeof(ModelLoadParams) == 48
 
@@ -124,6 +158,13 @@ _PROTOTYPES = {
     "come_job_free": (None, [_p]),
     "come_generate": (_i32, [_p, ctypes.POINTER(GenerateParams), _out, _i32,
                              ctypes.POINTER(_i32)]),
+    "come_compose_params_init": (_i32, [ctypes.POINTER(ComposeParams), _u32]),
+    "come_timeline_start": (_i32, [_p, ctypes.POINTER(ComposeParams), _out]),
+    "come_extend_start": (_i32, [_p, _p, ctypes.POINTER(ComposeParams), _out]),
+    "come_inbetween_start": (_i32, [_p, _p, _p, ctypes.POINTER(ComposeParams), _out]),
+    "come_redo_span_start": (_i32, [_p, _p, _f32, _f32, ctypes.POINTER(ComposeParams), _out]),
+    "come_clip_transition_count": (_i32, [_p]),
+    "come_clip_transition_frame": (_i32, [_p, _i32]),
     "come_clip_load_features": (_i32, [_char_p, _out]),
     "come_clip_load": (_i32, [_char_p, _char_p, _out]),
     "come_clip_frames": (_i32, [_p]),

@@ -71,6 +71,13 @@ class Clip(Handle):
     def seconds(self):
         return self.frames / self.fps
 
+    @property
+    def transitions(self):
+        """A composed timeline's transitions: the frames where a segment starts (after the
+        first); empty for other clips."""
+        count = check(self._lib.come_clip_transition_count(self._h), "come_clip_transition_count")
+        return [self._lib.come_clip_transition_frame(self._h, i) for i in range(count)]
+
     def joints(self):
         """frames lists of 22 (x, y, z) joint positions, in HumanML3D's joint order."""
         buffer, n = _copy_floats(lambda d, c: self._lib.come_clip_copy_joints(self._h, d, c),

@@ -81,6 +81,46 @@ class _Request:
         p.trajectory_frames = frames
 
 
+class _Composition:
+    """come_compose_params filled from keyword arguments, with the memory it points to."""
+
+    def __init__(self, lib, prompt="", seconds=3.0, segments=None, cfg_scale=2.5, steps=10,
+                 sampler="dpmpp-ode", seed=0, trajectory=None, trajectory_mask=None,
+                 progress=None):
+        p = L.ComposeParams()
+        check(lib.come_compose_params_init(ctypes.byref(p), ctypes.sizeof(p)),
+              "come_compose_params_init")
+        self._prompt = str(prompt).encode("utf-8")
+        p.prompt = self._prompt
+        p.seconds = float(seconds)
+        if sampler not in L.SAMPLERS:
+            raise ValueError(f"sampler {sampler!r} is not one of {', '.join(L.SAMPLERS)}")
+        p.cfg_scale = float(cfg_scale)
+        p.steps = int(steps)
+        p.sampler = L.SAMPLERS[sampler]
+        if not 0 <= int(seed) < 2**64:
+            raise ValueError(f"seed {seed} is not in 0 .. 2^64 - 1")
+        p.seed = int(seed)
+        if segments is not None:
+            self._texts, array = [], (L.TimelineSegment * len(segments))()
+            for i, segment in enumerate(segments):
+                if len(segment) not in (3, 4):
+                    raise ValueError(f"segments[{i}] must be (prompt, start, end[, cfg_scale])")
+                self._texts.append(str(segment[0]).encode("utf-8"))
+                array[i].prompt = self._texts[-1]
+                array[i].start_seconds = float(segment[1])
+                array[i].end_seconds = float(segment[2])
+                array[i].cfg_scale = float(segment[3]) if len(segment) == 4 else -1.0
+            self._segments = array
+            p.segments = array
+            p.segment_count = len(segments)
+        if trajectory is not None:
+            _Request._set_trajectory(self, p, trajectory, trajectory_mask)
+        self._progress = _progress_callback(progress)
+        p.progress = self._progress
+        self.params = p
+
+
 class Job(Handle):
     """One generation running on libcome's worker thread. Poll `progress`, `cancel()` from any
     thread, `wait()`, then take the clips."""
@@ -238,6 +278,40 @@ class Model(Handle):
         out = ctypes.c_void_p()
         check(self._lib.come_job_start(self._h, ctypes.byref(request.params), ctypes.byref(out)),
               "job_start")
+        return Job(out.value, self._lib, self, request)
+
+    def compose(self, segments, **options):
+        """Starts a job of one clip made from prompts over time: segments is a list of
+        (prompt, start, end[, cfg_scale]) in seconds, each starting where the previous ends (the
+        first at 0), at least 1 s long, up to 60 s in all. Options: cfg_scale, steps, sampler,
+        seed, trajectory and trajectory_mask over the whole clip (met by the root path fit),
+        progress."""
+        request = _Composition(self._lib, segments=segments, **options)
+        return self._composition("come_timeline_start", request)
+
+    def extend(self, clip, prompt, seconds, **options):
+        """Starts a job: `clip` (kept bit for bit) followed by `seconds` of `prompt`."""
+        request = _Composition(self._lib, prompt=prompt, seconds=seconds, **options)
+        return self._composition("come_extend_start", request, clip._h)
+
+    def inbetween(self, first, second, prompt, seconds, **options):
+        """Starts a job: `first`, `seconds` of `prompt`, then `second` (both kept)."""
+        request = _Composition(self._lib, prompt=prompt, seconds=seconds, **options)
+        return self._composition("come_inbetween_start", request, first._h, second._h)
+
+    def redo_span(self, clip, start, end, prompt, **options):
+        """Starts a job: `clip` with seconds [start, end) made anew from `prompt`."""
+        request = _Composition(self._lib, prompt=prompt, **options)
+        out = ctypes.c_void_p()
+        check(self._lib.come_redo_span_start(self._h, clip._h, float(start), float(end),
+                                             ctypes.byref(request.params), ctypes.byref(out)),
+              "come_redo_span_start")
+        return Job(out.value, self._lib, self, request)
+
+    def _composition(self, function, request, *clips):
+        out = ctypes.c_void_p()
+        check(getattr(self._lib, function)(self._h, *clips, ctypes.byref(request.params),
+                                           ctypes.byref(out)), function)
         return Job(out.value, self._lib, self, request)
 
     def generate(self, prompt, **options):
