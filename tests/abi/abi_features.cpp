@@ -973,6 +973,30 @@ void composition(come_model* model) {
     come_clip_free(between);
 }
 
+// The same through come.hpp: a timeline's clip with its transitions, then extended.
+void compositionCpp(const std::string& modelDir) {
+    come::api::Model model(modelDir);
+    come_compose_params p = come::api::composeParams();
+    p.steps = 3;
+    const come_timeline_segment segments[2] = {{"walk forward", 0.0f, 2.0f, -1.0f, 0},
+                                               {"wave", 2.0f, 4.0f, -1.0f, 0}};
+    p.segments = segments;
+    p.segment_count = 2;
+    come::api::Job timeline = model.startTimeline(p);
+    timeline.wait();
+    const come::api::Clip clip = timeline.takeClip();
+    CHECK(clip.frames() == 80 && clip.transitions() == std::vector<int32_t>{40},
+          "come.hpp timeline: %d frames", clip.frames());
+    p.prompt = "wave";
+    p.seconds = 1.0f;
+    come::api::Job extend = model.startExtend(clip, p);
+    extend.wait();
+    const std::vector<float> given = clip.features(), out = extend.takeClip().features();
+    CHECK(out.size() == given.size() * 100 / 80 &&
+              std::equal(given.begin(), given.end(), out.begin()),
+          "come.hpp extend changed the given frames");
+}
+
 int main(int argc, char** argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: abi_features MODEL_DIR\n");
@@ -997,6 +1021,7 @@ int main(int argc, char** argv) {
     trajectoryCopyAndCut(model);
     characterJointMap(model);
     composition(model);
+    compositionCpp(modelDir);
     come_model_free(model);
     if (failures)
         std::fprintf(stderr, "%d check(s) failed\n", failures.load());

@@ -82,6 +82,13 @@ inline come_model_load_params modelLoadParams() {
     return p;
 }
 
+// Composition (1.4): come_compose_params with the library's defaults.
+inline come_compose_params composeParams() {
+    come_compose_params p;
+    check(come_compose_params_init(&p, sizeof p));
+    return p;
+}
+
 class Clip {
   public:
     explicit Clip(come_clip* clip) : clip_(clip) {}
@@ -102,6 +109,14 @@ class Clip {
                   const come_retarget_params* params = nullptr) const {
         const come_retarget_params defaults = retargetParams();
         check(come_clip_export(clip_.get(), character, params ? params : &defaults, path.c_str()));
+    }
+    // A composed timeline's segment starts (frames after the first segment's); empty otherwise.
+    std::vector<int32_t> transitions() const {
+        const int32_t count = detail::checked(come_clip_transition_count(clip_.get()));
+        std::vector<int32_t> frames;
+        for (int32_t i = 0; i < count; ++i)
+            frames.push_back(come_clip_transition_frame(clip_.get(), i));
+        return frames;
     }
     const come_clip* get() const { return clip_.get(); }
 
@@ -236,6 +251,29 @@ class Model {
     // The request's first clip, generated on the calling thread.
     Clip generate(const come_generate_params& params) {
         return std::move(generateAll(params).front());
+    }
+    // Composition jobs of one clip (params from composeParams(); the clips are copied).
+    Job startTimeline(const come_compose_params& params) {
+        come_job* j = nullptr;
+        check(come_timeline_start(model_.get(), &params, &j));
+        return Job(j);
+    }
+    Job startExtend(const Clip& clip, const come_compose_params& params) {
+        come_job* j = nullptr;
+        check(come_extend_start(model_.get(), clip.get(), &params, &j));
+        return Job(j);
+    }
+    Job startInbetween(const Clip& first, const Clip& second, const come_compose_params& params) {
+        come_job* j = nullptr;
+        check(come_inbetween_start(model_.get(), first.get(), second.get(), &params, &j));
+        return Job(j);
+    }
+    Job startRedoSpan(const Clip& clip, float startSeconds, float endSeconds,
+                      const come_compose_params& params) {
+        come_job* j = nullptr;
+        check(
+            come_redo_span_start(model_.get(), clip.get(), startSeconds, endSeconds, &params, &j));
+        return Job(j);
     }
     come_model* get() const { return model_.get(); }
 
