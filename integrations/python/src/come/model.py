@@ -24,6 +24,40 @@ def _progress_callback(progress):
     return L.PROGRESS_FN(call)
 
 
+def _fill_sampling(p, cfg_scale, steps, sampler, seed):
+    """The sampling fields both parameter structs share, checked."""
+    if sampler not in L.SAMPLERS:
+        raise ValueError(f"sampler {sampler!r} is not one of {', '.join(L.SAMPLERS)}")
+    p.cfg_scale = float(cfg_scale)
+    p.steps = int(steps)
+    p.sampler = L.SAMPLERS[sampler]
+    if not 0 <= int(seed) < 2**64:
+        raise ValueError(f"seed {seed} is not in 0 .. 2^64 - 1")
+    p.seed = int(seed)
+
+
+def _fill_trajectory(holder, p, trajectory, mask):
+    """p's trajectory fields over arrays that `holder` keeps alive."""
+    frames = len(trajectory)
+    if frames == 0:
+        return
+    xyz = (ctypes.c_float * (3 * frames))()
+    for i, point in enumerate(trajectory):
+        values = [float(v) for v in point]
+        if len(values) != 3 or not all(math.isfinite(v) for v in values):
+            raise ValueError(f"trajectory[{i}] must be three finite numbers (x, y, z)")
+        xyz[3 * i:3 * i + 3] = values
+    if mask is None:
+        mask = [L.TRAJECTORY_EXACT] * frames
+    if len(mask) != frames:
+        raise ValueError(f"trajectory_mask has {len(mask)} entries, trajectory {frames}")
+    holder._xyz = xyz
+    holder._mask = (ctypes.c_uint8 * frames)(*[int(m) & 0xFF for m in mask])
+    p.trajectory_xyz = holder._xyz
+    p.trajectory_mask = holder._mask
+    p.trajectory_frames = frames
+
+
 class _Request:
     """come_generate_params filled from keyword arguments, with the memory it points to."""
 
@@ -43,42 +77,15 @@ class _Request:
             self._prompts = (ctypes.c_char_p * len(prompts))(*prompts)
             p.prompts = self._prompts
             p.prompt_count = len(prompts)
-        if sampler not in L.SAMPLERS:
-            raise ValueError(f"sampler {sampler!r} is not one of {', '.join(L.SAMPLERS)}")
         p.seconds = float(seconds)
-        p.cfg_scale = float(cfg_scale)
-        p.steps = int(steps)
-        p.sampler = L.SAMPLERS[sampler]
-        if not 0 <= int(seed) < 2**64:
-            raise ValueError(f"seed {seed} is not in 0 .. 2^64 - 1")
-        p.seed = int(seed)
+        _fill_sampling(p, cfg_scale, steps, sampler, seed)
         p.control_scale = float(control_scale)
         p.samples_per_prompt = int(samples_per_prompt)
         if trajectory is not None:
-            self._set_trajectory(p, trajectory, trajectory_mask)
+            _fill_trajectory(self, p, trajectory, trajectory_mask)
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
-
-    def _set_trajectory(self, p, trajectory, mask):
-        frames = len(trajectory)
-        if frames == 0:
-            return
-        xyz = (ctypes.c_float * (3 * frames))()
-        for i, point in enumerate(trajectory):
-            values = [float(v) for v in point]
-            if len(values) != 3 or not all(math.isfinite(v) for v in values):
-                raise ValueError(f"trajectory[{i}] must be three finite numbers (x, y, z)")
-            xyz[3 * i:3 * i + 3] = values
-        if mask is None:
-            mask = [L.TRAJECTORY_EXACT] * frames
-        if len(mask) != frames:
-            raise ValueError(f"trajectory_mask has {len(mask)} entries, trajectory {frames}")
-        self._xyz = xyz
-        self._mask = (ctypes.c_uint8 * frames)(*[int(m) & 0xFF for m in mask])
-        p.trajectory_xyz = self._xyz
-        p.trajectory_mask = self._mask
-        p.trajectory_frames = frames
 
 
 class _Composition:
@@ -93,14 +100,7 @@ class _Composition:
         self._prompt = str(prompt).encode("utf-8")
         p.prompt = self._prompt
         p.seconds = float(seconds)
-        if sampler not in L.SAMPLERS:
-            raise ValueError(f"sampler {sampler!r} is not one of {', '.join(L.SAMPLERS)}")
-        p.cfg_scale = float(cfg_scale)
-        p.steps = int(steps)
-        p.sampler = L.SAMPLERS[sampler]
-        if not 0 <= int(seed) < 2**64:
-            raise ValueError(f"seed {seed} is not in 0 .. 2^64 - 1")
-        p.seed = int(seed)
+        _fill_sampling(p, cfg_scale, steps, sampler, seed)
         if segments is not None:
             self._texts, array = [], (L.TimelineSegment * len(segments))()
             for i, segment in enumerate(segments):
@@ -115,7 +115,7 @@ class _Composition:
             p.segments = array
             p.segment_count = len(segments)
         if trajectory is not None:
-            _Request._set_trajectory(self, p, trajectory, trajectory_mask)
+            _fill_trajectory(self, p, trajectory, trajectory_mask)
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
