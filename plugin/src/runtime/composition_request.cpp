@@ -14,12 +14,6 @@ std::string segmentName(size_t i) {
     return "segment " + std::to_string(i);
 }
 
-void requireScale(float v, float hi, const std::string& field) {
-    if (!std::isfinite(v) || v < 0.0f || v > hi)
-        throw std::invalid_argument(field + " must be a finite number in [0, " +
-                                    std::to_string(static_cast<int>(hi)) + "]");
-}
-
 void requireClip(const FeatureClip& clip, const char* name) {
     if (clip.frames < 1 || clip.values.size() != static_cast<size_t>(clip.frames) * kFeatureDim)
         throw std::invalid_argument(std::string(name) + ": needs at least one frame of " +
@@ -82,7 +76,8 @@ void validateComposition(const CompositionRequest& r, const GeneratorLimits& lim
         if (s.endFrame - s.startFrame < kMinSegmentFrames)
             throw std::invalid_argument(segmentName(i) + ": shorter than 1 s (" +
                                         std::to_string(s.endFrame - s.startFrame) + " frames)");
-        if (s.cfgScale) requireScale(*s.cfgScale, kMaxCfgScale, segmentName(i) + ": cfg scale");
+        if (s.cfgScale)
+            requireFiniteIn(*s.cfgScale, 0.0f, kMaxCfgScale, segmentName(i) + ": cfg scale");
         expectedStart = s.endFrame;
     }
     if (expectedStart != r.frames)
@@ -114,7 +109,7 @@ void validateComposition(const CompositionRequest& r, const GeneratorLimits& lim
                 "trajectory: applies to a timeline, not to a request with kept frames");
         validateTrajectory(*r.trajectory, static_cast<size_t>(r.frames));
     }
-    requireScale(r.cfgScale, kMaxCfgScale, "cfg scale");
+    requireFiniteIn(r.cfgScale, 0.0f, kMaxCfgScale, "cfg scale");
     if (r.steps < 1 || r.steps > kMaxSteps)
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) + "]");
 }

@@ -14,13 +14,13 @@ std::string number(float v) {
     return s;
 }
 
-void requireFiniteIn(float v, float lo, float hi, const char* field) {
-    if (!std::isfinite(v) || v < lo || v > hi)
-        throw std::invalid_argument(std::string(field) + " must be a finite number in [" +
-                                    number(lo) + ", " + number(hi) + "] (got " + number(v) + ")");
-}
-
 }  // namespace
+
+void requireFiniteIn(float v, float lo, float hi, const std::string& field) {
+    if (!std::isfinite(v) || v < lo || v > hi)
+        throw std::invalid_argument(field + " must be a finite number in [" + number(lo) + ", " +
+                                    number(hi) + "] (got " + number(v) + ")");
+}
 
 void validateTrajectory(const PelvisTrajectory& t, size_t maxFrames) {
     if (t.positions.size() != t.mask.size() || t.positions.empty() ||

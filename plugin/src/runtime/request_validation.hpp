@@ -3,6 +3,7 @@
 // their ranges, the trajectory's shape, what the model can do): come::Generator runs it before
 // any work, and the C ABI, the CLI and the viewer call it to refuse a request up front.
 #include <stdexcept>
+#include <string>
 
 #include "come/skeleton/humanml3d.hpp"
 #include "runtime/generator.hpp"
@@ -21,6 +22,8 @@ struct UnsupportedRequest : std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
+// Throws std::invalid_argument "FIELD must be a finite number in [lo, hi] (got v)".
+void requireFiniteIn(float v, float lo, float hi, const std::string& field);
 // 1..maxFrames positions with a mask value each, every constrained one finite (throws
 // std::invalid_argument "trajectory: ...").
 void validateTrajectory(const PelvisTrajectory& trajectory, size_t maxFrames);
