@@ -7,7 +7,15 @@
 
 COME_LAYOUT_CHECK(pointers_are_64_bit, sizeof(void*) == 8);
 
-COME_LAYOUT_CHECK(generate_size, sizeof(come_generate_params) == COME_GENERATE_PARAMS_V2_SIZE);
+COME_LAYOUT_CHECK(generate_size, sizeof(come_generate_params) == COME_GENERATE_PARAMS_V3_SIZE);
+COME_LAYOUT_CHECK(generate_targets,
+                  offsetof(come_generate_params, targets) == COME_GENERATE_PARAMS_V2_SIZE);
+COME_LAYOUT_CHECK(generate_target_count, offsetof(come_generate_params, target_count) == 104);
+COME_LAYOUT_CHECK(generate_guidance, offsetof(come_generate_params, guidance) == 108);
+COME_LAYOUT_CHECK(generate_pin_feet, offsetof(come_generate_params, pin_feet) == 112);
+COME_LAYOUT_CHECK(joint_target_size, sizeof(come_joint_target) == COME_JOINT_TARGET_SIZE);
+COME_LAYOUT_CHECK(joint_target_weight, offsetof(come_joint_target, weight) == 20);
+COME_LAYOUT_CHECK(joint_target_space, offsetof(come_joint_target, space) == 24);
 COME_LAYOUT_CHECK(generate_struct_size, offsetof(come_generate_params, struct_size) == 0);
 COME_LAYOUT_CHECK(generate_reserved0, offsetof(come_generate_params, reserved0) == 4);
 COME_LAYOUT_CHECK(generate_prompt, offsetof(come_generate_params, prompt) == 8);

@@ -104,10 +104,11 @@ void versions() {
 
 void paramsSizes(come_model* model) {
     come_generate_params p = defaults();
-    CHECK(p.struct_size == sizeof p && sizeof p == COME_GENERATE_PARAMS_V2_SIZE, "size %u",
+    CHECK(p.struct_size == sizeof p && sizeof p == COME_GENERATE_PARAMS_V3_SIZE, "size %u",
           p.struct_size);
     CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.samples_per_prompt == 1 && !p.prompts &&
-              p.prompt_count == 0 && p.control_scale == 1.0f,
+              p.prompt_count == 0 && p.control_scale == 1.0f && !p.targets && p.target_count == 0 &&
+              p.guidance == 1.0f && p.pin_feet == 1,
           "init defaults");
     // A version-1 caller's init writes its 80 bytes and not one more.
     unsigned char buffer[sizeof(come_generate_params)];
@@ -124,12 +125,14 @@ void paramsSizes(come_model* model) {
     CHECK(untouched, "init with the version-1 size wrote past it");
     // Other sizes are refused and nothing is written.
     for (uint32_t size :
-         {0u, 8u, COME_GENERATE_PARAMS_V1_SIZE - 1, 88u, COME_GENERATE_PARAMS_V2_SIZE + 8, 4096u}) {
+         {0u, 8u, COME_GENERATE_PARAMS_V1_SIZE - 1, 88u, COME_GENERATE_PARAMS_V2_SIZE + 8,
+          COME_GENERATE_PARAMS_V3_SIZE + 8, 4096u}) {
         std::memset(buffer, 0xCD, sizeof buffer);
         expectError(
             come_generate_params_init(reinterpret_cast<come_generate_params*>(buffer), size),
             COME_ERR_ARG, "init: unpublished size");
-        CHECK(std::strstr(come_last_error(), "80") && std::strstr(come_last_error(), "96"),
+        CHECK(std::strstr(come_last_error(), "80") && std::strstr(come_last_error(), "96") &&
+                  std::strstr(come_last_error(), "120"),
               "init message names the sizes: %s", come_last_error());
         CHECK(buffer[0] == 0xCD && buffer[sizeof buffer - 1] == 0xCD, "a refused init wrote");
     }
@@ -158,7 +161,7 @@ void paramsSizes(come_model* model) {
               "message: %s", come_last_error());
     }
     come_generate_params large = quick("a person walks forward", 1);
-    large.struct_size = COME_GENERATE_PARAMS_V2_SIZE + 16;
+    large.struct_size = COME_GENERATE_PARAMS_V3_SIZE + 16;
     expectError(come_job_start(model, &large, &job), COME_ERR_ARG, "start: newer header");
     CHECK(std::strstr(come_last_error(), "newer"), "message: %s", come_last_error());
     CHECK(job == nullptr, "a job from a refused size");
@@ -750,6 +753,96 @@ void trajectoryCopyAndCut(come_model* model) {
           "a trajectory longer than the clip is not cut at the clip's end");
 }
 
+// 1.5: joint targets, guidance and foot pinning. A version-2 caller gets the defaults (guidance
+// on, feet pinned) whatever follows its struct; guidance 0 ignores the targets; a pose's 22
+// targets are its clip frame's body-frame joints; bad targets are refused naming the field.
+void jointTargets(come_model* model) {
+    come_generate_params p = quick("a person walks forward", 31);
+    const auto plain = runAsync(model, p);
+    come_generate_params v2 = p;
+    v2.struct_size = COME_GENERATE_PARAMS_V2_SIZE;
+    v2.guidance = 0.0f;  // past the caller's struct: never read
+    v2.pin_feet = 0;
+    CHECK(plain.size() == 1 && sameBytes(runAsync(model, v2)[0], plain[0]),
+          "a version-2 struct does not get the 1.5 defaults");
+    p.pin_feet = 0;
+    const auto unpinned = runAsync(model, p);
+    CHECK(unpinned.size() == 1 && unpinned[0].size() == plain[0].size(), "pin_feet 0 gave no clip");
+
+    const come_joint_target wrist{20, 21, 0.3f, 1.5f, 0.4f, 1.0f, COME_SPACE_WORLD, 0};
+    p.targets = &wrist;
+    p.target_count = 1;
+    const auto guided = runAsync(model, p);
+    CHECK(guided.size() == 1 && !sameBytes(guided[0], unpinned[0]),
+          "a target changed nothing with guidance on");
+    p.guidance = 0.0f;
+    CHECK(sameBytes(runAsync(model, p)[0], unpinned[0]), "guidance 0 still followed the target");
+
+    come_clip* clips[1] = {nullptr};
+    int32_t count = 0;
+    p = quick("a person walks forward", 32);
+    CHECK(come_generate(model, &p, clips, 1, &count) == COME_OK && count == 1, "generate: %s",
+          come_last_error());
+    CHECK(come_pose_targets(clips[0], 5, 10, 2.0f, COME_SPACE_BODY, nullptr, 0) == 22,
+          "pose target count: %s", come_last_error());
+    come_joint_target pose[22];
+    CHECK(come_pose_targets(clips[0], 5, 10, 2.0f, COME_SPACE_BODY, pose, 22) == 22,
+          "pose targets: %s", come_last_error());
+    const auto features = featuresOf(clips[0]);
+    CHECK(pose[0].joint == 0 && pose[0].x == 0.0f && pose[0].y == features[5 * 263 + 3] &&
+              pose[21].joint == 21 && pose[21].frame == 10 && pose[21].weight == 2.0f &&
+              pose[21].space == COME_SPACE_BODY && pose[21].x == features[5 * 263 + 4 + 3 * 20],
+          "the pose targets are not the frame's body joints");
+    expectError(come_pose_targets(clips[0], 5, 10, 1.0f, COME_SPACE_BODY, pose, 21), COME_ERR_ARG,
+                "pose targets: small capacity");
+    expectError(come_pose_targets(clips[0], 40, 10, 1.0f, COME_SPACE_BODY, pose, 22), COME_ERR_ARG,
+                "pose targets: clip frame past the end");
+    CHECK(std::strstr(come_last_error(), "clip_frame"), "message: %s", come_last_error());
+    expectError(come_pose_targets(clips[0], 5, 10, 1.0f, 7, pose, 22), COME_ERR_ARG,
+                "pose targets: bad space");
+
+    come_job* job = nullptr;
+    p = quick("a person walks forward", 33);
+    p.targets = pose;
+    p.target_count = 22;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start with a pose: %s", come_last_error());
+    if (job) {
+        CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+        come_job_free(job);
+        job = nullptr;
+    }
+    struct Bad {
+        come_joint_target target;
+        int32_t count;
+        const char* message;
+    };
+    const Bad bad[] = {
+        {{40, 0, 0, 0, 0, 1, COME_SPACE_WORLD, 0}, 1, "target 0: frame 40 is outside"},
+        {{0, 22, 0, 0, 0, 1, COME_SPACE_WORLD, 0}, 1, "target 0: joint"},
+        {{0, 1, 0, 0, 0, 0, COME_SPACE_WORLD, 0}, 1, "target 0: weight"},
+        {{0, 1, std::numeric_limits<float>::infinity(), 0, 0, 1, COME_SPACE_WORLD, 0},
+         1,
+         "target 0: position x"},
+        {{0, 1, 0, 0, 0, 1, 5, 0}, 1, "params.targets[0].space"},
+        {{0, 1, 0, 0, 0, 1, COME_SPACE_WORLD, 0}, -1, "params.target_count"},
+    };
+    for (const Bad& b : bad) {
+        p.targets = &b.target;
+        p.target_count = b.count;
+        expectError(come_job_start(model, &p, &job), COME_ERR_ARG, b.message);
+        CHECK(std::strstr(come_last_error(), b.message), "message '%s' lacks '%s'",
+              come_last_error(), b.message);
+    }
+    p.targets = nullptr;
+    p.target_count = 3;
+    expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "targets NULL");
+    p.target_count = 0;
+    p.guidance = 2.5f;
+    expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "guidance above 2");
+    CHECK(std::strstr(come_last_error(), "guidance"), "message: %s", come_last_error());
+    come_clip_free(clips[0]);
+}
+
 }  // namespace
 
 // 1.2: an engine skeleton named like HumanML3D's joints maps each joint onto its own bone, the
@@ -1022,6 +1115,7 @@ int main(int argc, char** argv) {
     characterJointMap(model);
     composition(model);
     compositionCpp(modelDir);
+    jointTargets(model);
     come_model_free(model);
     if (failures)
         std::fprintf(stderr, "%d check(s) failed\n", failures.load());

@@ -15,7 +15,8 @@ TEST(RootTrajectory, MatchesRecoverRootOnReferenceClips) {
     COME_REQUIRE_SHARED(clipPath, "data/humanml3d-reference/new_joint_vecs/012314.npy");
     const FeatureClip a = readFeatureClip(clipPath);
     const FeatureClip b = mirrorFeatures(a);  // turns the other way: exercises the rotation sign
-    const auto positions = model::rootPositionsFromFeatures(torch::cat({model::test::featuresAsTensor(a), model::test::featuresAsTensor(b)}));
+    const auto positions = model::rootPositionsFromFeatures(
+        torch::cat({model::test::featuresAsTensor(a), model::test::featuresAsTensor(b)}));
     ASSERT_EQ(positions.sizes(), (std::vector<int64_t>{2, a.frames, 3}));
     double travelled = 0.0;
     for (int c = 0; c < 2; ++c) {
@@ -47,4 +48,26 @@ TEST(RootTrajectory, GradientReachesVelocities) {
 TEST(RootTrajectory, RejectsWrongShapes) {
     EXPECT_THROW(model::rootPositionsFromFeatures(torch::zeros({10, kFeatureDim})),
                  std::invalid_argument);
+}
+
+TEST(RootTrajectory, JointPositionsMatchJointsFromFeatures) {
+    COME_REQUIRE_SHARED(clipPath, "data/humanml3d-reference/new_joint_vecs/012314.npy");
+    const FeatureClip a = readFeatureClip(clipPath);
+    const FeatureClip b = mirrorFeatures(a);
+    const auto joints = model::jointPositionsFromFeatures(
+        torch::cat({model::test::featuresAsTensor(a), model::test::featuresAsTensor(b)}));
+    ASSERT_EQ(joints.sizes(), (std::vector<int64_t>{2, a.frames, kNumJoints, 3}));
+    double spread = 0.0;
+    for (int c = 0; c < 2; ++c) {
+        const JointClip reference = jointsFromFeatures(c == 0 ? a : b);
+        const auto at = joints[c].contiguous();
+        for (int t = 0; t < a.frames; ++t)
+            for (int j = 0; j < kNumJoints; ++j)
+                for (int k = 0; k < 3; ++k)
+                    ASSERT_NEAR(at[t][j][k].item<float>(), reference.at(t, j)[k], 3e-4)
+                        << "clip " << c << " frame " << t << " joint " << j << " axis " << k;
+        spread = std::max<double>(
+            spread, glm::distance(reference.at(0, kLeftWrist), reference.at(0, kRightWrist)));
+    }
+    EXPECT_GT(spread, 0.2) << "the wrists of a real pose are apart";
 }

@@ -10,3 +10,7 @@ come_add_test(NAME test_timeline_file LABEL unit SOURCES timeline_file_test.cpp
 # Composition on the shipped model: a 16 s timeline, continuation, in-betweening, a span redone.
 come_add_test(NAME test_composition LABEL model SOURCES composition_test.cpp
     LIBS come_runtime come_skeleton TIMEOUT 600)
+
+# Constraint guidance and foot pinning on the shipped model: an arc, a wrist target, a pose.
+come_add_test(NAME test_constraint_guidance LABEL model SOURCES constraint_guidance_test.cpp
+    LIBS come_runtime come_skeleton TIMEOUT 600)

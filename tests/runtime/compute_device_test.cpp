@@ -107,6 +107,9 @@ class PlacedGeneration : public ::testing::Test {
                 path.mask.push_back(f % 10 == 0 ? kTrajectoryExact : 0);
             }
             r.trajectory = path;
+            // The ControlNet on each placement; guidance on a random decoder is chaotic
+            // (constraint_guidance_test checks it on the shipped model, on every device).
+            r.guidance = 0.0f;
         }
         return r;
     }

@@ -9,3 +9,5 @@ if(TARGET come_cli)
     add_dependencies(test_hml_cli come_cli)
 endif()
 come_add_test(NAME test_trajectory LABEL unit SOURCES trajectory_test.cpp LIBS come_skeleton)
+# Foot pinning of generated features: the inverse of jointsFromFeatures, skating removed.
+come_add_test(NAME test_foot_pinning LABEL data SOURCES foot_pinning_test.cpp LIBS come_skeleton)

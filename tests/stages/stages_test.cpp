@@ -670,6 +670,7 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     const auto plain = Generator::load(*dir_ / "ccdit" / "model")->generate(request);
     request.trajectory = path;
     request.fitTrajectory = false;  // the ControlNet's own path (the fit is checked below)
+    request.guidance = 0.0f;        // and no sampling-time guidance towards it
     const auto atInit = untrained->generate(request);
     // Zero-initialised output layers: the controlled model starts as the plain one.
     EXPECT_LT(maxDifference(atInit[0].features.values, plain[0].features.values), 1e-5f);

@@ -1,10 +1,12 @@
 #include "eval/control_protocol.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <random>
 #include <stdexcept>
 
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/foot_pinning.hpp"
 #include "eval/diversity.hpp"
 #include "eval/fid.hpp"
 #include "eval/foot_skating.hpp"
@@ -55,11 +57,23 @@ std::vector<const FeatureClip*> pointers(const std::vector<FeatureClip>& clips) 
     return out;
 }
 
-// Generates every case, with or without its control path.
-std::vector<FeatureClip> generateCases(const LoadedModel& model,
-                                       const std::vector<ControlCase>& cases, bool withControl,
-                                       const ControlOptions& options,
-                                       const std::function<void(int64_t)>& onGenerated) {
+// How a set of cases is generated: with the control path for the ControlNet, and with
+// sampling-time guidance towards it.
+struct Steering {
+    bool controlNet = false;
+    bool guidance = false;
+};
+
+struct GeneratedCases {
+    std::vector<FeatureClip> clips;
+    double secondsPerClip = 0.0;
+};
+
+// Generates every case, steered as asked.
+GeneratedCases generateCases(const LoadedModel& model, const std::vector<ControlCase>& cases,
+                             Steering steering, const ControlOptions& options,
+                             const std::function<void(int64_t)>& onGenerated) {
+    const auto start = std::chrono::steady_clock::now();
     std::vector<FeatureClip> out;
     const size_t batch = static_cast<size_t>(options.generation.batch);
     for (size_t begin = 0; begin < cases.size(); begin += batch) {
@@ -71,12 +85,12 @@ std::vector<FeatureClip> generateCases(const LoadedModel& model,
             request.frames.push_back(cases[i].real.frames);
             maxFrames = std::max(maxFrames, cases[i].real.frames);
         }
-        if (withControl) {
+        if (steering.controlNet || steering.guidance) {
             const int64_t n = static_cast<int64_t>(end - begin);
-            request.controlPositions = torch::zeros({n, maxFrames, 3});
-            request.controlMask = torch::zeros({n, maxFrames}, torch::kBool);
-            auto positions = request.controlPositions.accessor<float, 3>();
-            auto mask = request.controlMask.accessor<bool, 2>();
+            auto path = torch::zeros({n, maxFrames, 3});
+            auto constrained = torch::zeros({n, maxFrames}, torch::kBool);
+            auto positions = path.accessor<float, 3>();
+            auto mask = constrained.accessor<bool, 2>();
             for (size_t i = begin; i < end; ++i)
                 for (int f = 0; f < cases[i].real.frames; ++f) {
                     if (!cases[i].constrained[size_t(f)]) continue;
@@ -86,6 +100,14 @@ std::vector<FeatureClip> generateCases(const LoadedModel& model,
                     positions[b][f][2] = cases[i].pelvis[size_t(f)].z;
                     mask[b][f] = true;
                 }
+            if (steering.controlNet) {
+                request.controlPositions = path;
+                request.controlMask = constrained;
+            }
+            if (steering.guidance) {
+                request.targets = pelvisTargets(path, constrained);
+                request.guidance = options.guidance;
+            }
         }
         request.cfgScale = options.generation.cfgScale;
         request.steps = options.generation.steps;
@@ -98,14 +120,17 @@ std::vector<FeatureClip> generateCases(const LoadedModel& model,
         for (size_t i = begin; i < end; ++i) {
             const int f = cases[i].real.frames;
             FeatureClip clip(f);
-            const auto rows = features[static_cast<int64_t>(i - begin)].narrow(0, 0, f).contiguous();
+            const auto rows =
+                features[static_cast<int64_t>(i - begin)].narrow(0, 0, f).contiguous();
             std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
                       clip.values.begin());
             out.push_back(std::move(clip));
         }
         if (onGenerated) onGenerated(static_cast<int64_t>(end - begin));
     }
-    return out;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return {std::move(out), seconds / double(std::max<size_t>(cases.size(), 1))};
 }
 
 // The controlled clips with their roots fitted onto the constrained frames (what generation
@@ -115,9 +140,8 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
     std::vector<FeatureClip> out;
     for (size_t i = 0; i < cases.size(); ++i) {
         const int frames = motions[i].frames;
-        const auto features =
-            torch::from_blob(const_cast<float*>(motions[i].values.data()),
-                             {1, frames, kFeatureDim}, torch::kFloat);
+        const auto features = torch::from_blob(const_cast<float*>(motions[i].values.data()),
+                                               {1, frames, kFeatureDim}, torch::kFloat);
         auto target = torch::zeros({1, frames, 3});
         auto constrained = torch::zeros({1, frames}, torch::kBool);
         auto targetAt = target.accessor<float, 3>();
@@ -142,11 +166,12 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
 ControlRow measure(const std::string& name, const std::vector<ControlCase>& cases,
                    const std::vector<FeatureClip>& motions, TrainedEvaluator& evaluator,
                    const torch::Tensor& textEmbeddings, const GaussianStats& reference,
-                   const ControlOptions& options) {
+                   const ControlOptions& options, double secondsPerClip = 0.0) {
     ControlRow row;
     row.name = name;
+    row.secondsPerClip = secondsPerClip;
     int64_t frames = 0, farFrames = 0, farClips = 0;
-    double distance = 0.0;
+    double distance = 0.0, groundDistance = 0.0;
     SkateCount skate;
     for (size_t i = 0; i < cases.size(); ++i) {
         const JointClip joints = jointsFromFeatures(motions[i]);
@@ -156,8 +181,10 @@ ControlRow measure(const std::string& name, const std::vector<ControlCase>& case
         bool far = false;
         for (int f = 0; f < joints.frames; ++f) {
             if (!cases[i].constrained[size_t(f)]) continue;
-            const double d = glm::length(joints.at(f, 0) - cases[i].pelvis[size_t(f)]);
+            const glm::vec3 miss = joints.at(f, 0) - cases[i].pelvis[size_t(f)];
+            const double d = glm::length(miss);
             distance += d;
+            groundDistance += std::hypot(double(miss.x), double(miss.z));
             ++frames;
             if (d > kControlThresholdMetres) {
                 ++farFrames;
@@ -169,12 +196,12 @@ ControlRow measure(const std::string& name, const std::vector<ControlCase>& case
     row.trajectoryError = double(farClips) / double(cases.size());
     row.locationError = double(farFrames) / double(std::max<int64_t>(frames, 1));
     row.averageError = distance / double(std::max<int64_t>(frames, 1));
+    row.groundError = groundDistance / double(std::max<int64_t>(frames, 1));
     row.footSkating = skate.ratio();
     const torch::Tensor motion = evaluator.embedMotions(pointers(motions));
     row.fid = frechetDistance(gaussianStats(motion), reference);
     row.top3 = rPrecision(motion, textEmbeddings).topK[2];
-    row.diversity = diversity(motion, std::min<int64_t>(options.diversityPairs,
-                                                        motion.size(0) / 2),
+    row.diversity = diversity(motion, std::min<int64_t>(options.diversityPairs, motion.size(0) / 2),
                               options.seed + 7);
     return row;
 }
@@ -190,9 +217,12 @@ ControlMode parseControlMode(const std::string& name) {
 
 std::string controlModeName(ControlMode mode) {
     switch (mode) {
-        case ControlMode::Dense: return "dense";
-        case ControlMode::Sparse: return "sparse";
-        case ControlMode::End: return "end";
+        case ControlMode::Dense:
+            return "dense";
+        case ControlMode::Sparse:
+            return "sparse";
+        case ControlMode::End:
+            return "end";
     }
     return "?";
 }
@@ -238,31 +268,39 @@ std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluat
     std::vector<ControlRow> rows;
     rows.push_back(
         measure("Real motion", cases, real, evaluator, textEmbeddings, reference, options));
-    const auto plain = generateCases(model, cases, false, options, onGenerated);
-    rows.push_back(measure(model.manifest.name + " (no control)", cases, plain, evaluator,
-                           textEmbeddings, reference, options));
-    // The fit alone, on clips generated without the ControlNet: what the ControlNet adds.
-    rows.push_back(measure(model.manifest.name + " (no control) + root path fit", cases,
-                           fitCases(cases, plain), evaluator, textEmbeddings, reference, options));
-    const auto controlled = generateCases(model, cases, true, options, onGenerated);
+    const std::string& name = model.manifest.name;
     const std::string mode = " (" + controlModeName(options.mode) + ")";
-    rows.push_back(measure(model.manifest.name + " + ControlNet" + mode, cases, controlled,
-                           evaluator, textEmbeddings, reference, options));
-    rows.push_back(measure(model.manifest.name + " + ControlNet + root path fit" + mode, cases,
-                           fitCases(cases, controlled), evaluator, textEmbeddings, reference,
-                           options));
+    // Each steering measured as generated, then after the root path fit that generation applies.
+    const auto addRows = [&](const std::string& label, Steering steering) {
+        const GeneratedCases made = generateCases(model, cases, steering, options, onGenerated);
+        rows.push_back(measure(name + label, cases, made.clips, evaluator, textEmbeddings,
+                               reference, options, made.secondsPerClip));
+        const std::vector<FeatureClip> fitted = fitCases(cases, made.clips);
+        rows.push_back(measure(name + label + " + root path fit", cases, fitted, evaluator,
+                               textEmbeddings, reference, options, made.secondsPerClip));
+        std::vector<FeatureClip> pinned;
+        for (const FeatureClip& clip : fitted)
+            pinned.push_back(pinPlantedFeet(clip, options.pinning));
+        rows.push_back(measure(name + label + " + root path fit + foot pinning", cases, pinned,
+                               evaluator, textEmbeddings, reference, options, made.secondsPerClip));
+    };
+    addRows(" (no control)", {false, false});  // the fit alone: what the steering adds
+    addRows(" + ControlNet" + mode, {true, false});
+    addRows(" + ControlNet + guidance" + mode, {true, true});
     return rows;
 }
 
 MarkdownTable controlTable(const std::vector<ControlRow>& rows) {
     MarkdownTable t;
-    t.header = {"Method",        "FID ↓",          "R-Precision top-3 ↑", "Diversity →",
-                "Traj. err. ↓", "Loc. err. ↓", "Avg. err. (m) ↓", "Foot skate ↓"};
+    t.header = {"Method",       "FID ↓",       "R-Precision top-3 ↑", "Diversity →",
+                "Traj. err. ↓", "Loc. err. ↓", "Avg. err. (m) ↓",     "Avg. XZ err. (m) ↓",
+                "Foot skate ↓", "s / clip"};
     for (const auto& r : rows)
         t.rows.push_back({r.name, formatNumber(r.fid), formatNumber(r.top3),
                           formatNumber(r.diversity), formatNumber(r.trajectoryError),
                           formatNumber(r.locationError), formatNumber(r.averageError),
-                          formatNumber(r.footSkating)});
+                          formatNumber(r.groundError), formatNumber(r.footSkating),
+                          r.secondsPerClip > 0 ? formatNumber(r.secondsPerClip) : ""});
     return t;
 }
 

@@ -303,3 +303,25 @@ def test_compositions_keep_their_frames_and_follow_the_timeline(come, model):
         model.compose([(walk, 0, 5), (walk, 6, 8)])
     with pytest.raises(come.InvalidArgument, match="come_timeline_start only"):
         model.extend(clip, walk, 1.0, trajectory=path)
+
+
+def test_targets_and_keyframe_poses_are_reached(come, model):
+    walk = "A person walks forward in a normal way."
+    (free,) = model.generate(walk, seconds=3.0, seed=4, pin_feet=False)
+    wrist = free.joints()[30][21]
+    goal = (wrist[0] - 0.2, wrist[1] + 0.4, wrist[2])
+    (reached,) = model.generate(walk, seconds=3.0, seed=4, pin_feet=False,
+                                targets=[come.Target(30, "r_wrist", goal)])
+    assert math.dist(reached.joints()[30][21], goal) < 0.08
+    (off,) = model.generate(walk, seconds=3.0, seed=4, pin_feet=False, guidance=0.0,
+                            targets=[come.Target(30, "r_wrist", goal)])
+    assert off.features() == free.features()  # guidance off: the targets are not followed
+    pose = free.pose_targets(10, 40)
+    assert len(pose) == 22 and pose[0].space == "body" and pose[21].frame == 40
+    assert pose[0].position[0] == 0.0 and 0.5 < pose[0].position[1] < 1.2  # the pelvis height
+    with pytest.raises(come.InvalidArgument, match="target 0: frame 60 is outside"):
+        model.generate(walk, seconds=3.0, targets=[come.Target(60, "l_foot", (0, 0, 0))])
+    with pytest.raises(come.InvalidArgument, match="clip_frame"):
+        free.pose_targets(500, 10)
+    with pytest.raises(ValueError, match="joint 'r_hand'"):
+        come.Target(1, "r_hand", (0, 0, 0))

@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 4
+#define COME_VERSION_MINOR 5
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -120,12 +120,33 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 /* Published sizes of each parameter struct (64-bit). A caller's struct_size must be one of its
  * struct's sizes up to this header's. */
 #define COME_GENERATE_PARAMS_V1_SIZE 80u
-#define COME_GENERATE_PARAMS_V2_SIZE 96u /* + prompts, prompt_count, samples_per_prompt */
+#define COME_GENERATE_PARAMS_V2_SIZE 96u  /* + prompts, prompt_count, samples_per_prompt */
+#define COME_GENERATE_PARAMS_V3_SIZE 120u /* + targets, target_count, guidance, pin_feet (1.5) */
 #define COME_RETARGET_PARAMS_V1_SIZE 16u
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
 #define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
 #define COME_COMPOSE_PARAMS_V1_SIZE 96u    /* since 1.4 */
 #define COME_TIMELINE_SEGMENT_SIZE 24u     /* since 1.4; arrays of it are not versioned */
+#define COME_JOINT_TARGET_SIZE 32u         /* since 1.5; arrays of it are not versioned */
+
+/* Joint target spaces (come_joint_target.space, since 1.5). */
+#define COME_SPACE_WORLD 0 /* the clip's global frame (frame 0's pelvis over the origin, +Z) */
+/* The body's own frame at the target's frame: x and z from the pelvis over the ground in its
+ * heading (+Z forward), y the height above the floor; a pose keyed so is struck wherever the
+ * body is then. */
+#define COME_SPACE_BODY 1
+
+/* A joint at a position at a frame (since 1.5): an end-effector target (a wrist or a foot), a
+ * pelvis waypoint, or, 22 of them at one frame, a full-body keyframe pose (come_pose_targets).
+ * Generation meets them by sampling-time guidance; any model takes them. */
+typedef struct come_joint_target {
+    int32_t frame;      /* 0 .. the clip's frames - 1, at 20 fps */
+    int32_t joint;      /* 0 .. 21 in HumanML3D's order (come_model_joint_name) */
+    float x, y, z;      /* metres, in `space` */
+    float weight;       /* (0, 100]; a trajectory frame weighs 1 */
+    int32_t space;      /* COME_SPACE_* */
+    int32_t horizontal; /* non-zero: only x and z count (the height stays the motion's own) */
+} come_joint_target;
 
 typedef struct come_generate_params {
     uint32_t struct_size; /* the caller's sizeof(come_generate_params) */
@@ -157,6 +178,19 @@ typedef struct come_generate_params {
     const char* const* prompts;
     int32_t prompt_count;
     int32_t samples_per_prompt; /* default 1 */
+    /* ---- version 2 ends here (COME_GENERATE_PARAMS_V2_SIZE) ---- */
+    /* Optional joint targets (since 1.5): target_count (0 .. 8192) of them, copied at the call;
+     * frames past the clip's end are refused (COME_ERR_ARG). */
+    const come_joint_target* targets;
+    int32_t target_count;
+    /* Sampling-time guidance towards the trajectory and the targets: each step's predicted
+     * clean motion is decoded and moved down its distance to them. 0 .. 2, default 1; 0: off
+     * (the ControlNet and the root path fit alone). */
+    float guidance;
+    /* Non-zero (the default): planted feet (the clip's foot contacts) are held in place with
+     * two-bone IK, blended in and out, after guidance and the fit; 0: left as generated. */
+    int32_t pin_feet;
+    uint32_t reserved1; /* padding: ignored */
 } come_generate_params;
 
 /* The version-1 layout of come_generate_params, which come_generate_default_params returns by
@@ -471,6 +505,16 @@ COME_API come_status come_redo_span_start(come_model* model, const come_clip* cl
  * 0 for other clips. Returns the count, or a negative come_status; frame: the frame, or -1. */
 COME_API int32_t come_clip_transition_count(const come_clip* clip);
 COME_API int32_t come_clip_transition_frame(const come_clip* clip, int32_t index);
+
+/* ---- Since 1.5 ---- */
+
+/* The 22 targets of a full-body keyframe pose: frame clip_frame of clip struck at frame `frame`
+ * of the clip to generate, each weighing `weight`, in `space` (COME_SPACE_BODY: its body-frame
+ * joints; COME_SPACE_WORLD: its global joints). Writes up to capacity targets to dst (NULL with
+ * capacity 0 asks the count); returns the targets needed (22), or a negative come_status. */
+COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, int32_t frame,
+                                   float weight, int32_t space, come_joint_target* dst,
+                                   int64_t capacity);
 
 #ifdef __cplusplus
 }

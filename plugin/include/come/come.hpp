@@ -118,6 +118,18 @@ class Clip {
             frames.push_back(come_clip_transition_frame(clip_.get(), i));
         return frames;
     }
+    // The 22 targets of a keyframe pose: this clip's frame clipFrame struck at `frame` of the
+    // clip to generate (come_generate_params.targets).
+    std::vector<come_joint_target> poseTargets(int32_t clipFrame, int32_t frame,
+                                               float weight = 1.0f,
+                                               int32_t space = COME_SPACE_BODY) const {
+        const int64_t count = detail::checked(
+            come_pose_targets(clip_.get(), clipFrame, frame, weight, space, nullptr, 0));
+        std::vector<come_joint_target> targets(static_cast<size_t>(count));
+        detail::checked(
+            come_pose_targets(clip_.get(), clipFrame, frame, weight, space, targets.data(), count));
+        return targets;
+    }
     const come_clip* get() const { return clip_.get(); }
 
   private:

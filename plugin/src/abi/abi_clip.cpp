@@ -7,6 +7,7 @@
 #include "abi/abi_handles.hpp"
 #include "abi/abi_strings.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/npy.hpp"
 
@@ -100,6 +101,37 @@ COME_API int64_t come_clip_copy_features(const come_clip* clip, float* dst, int6
     return abiCount([&]() -> int64_t {
         const auto c = live(clip, "clip");
         return copyFloats(c->features.values.data(), c->features.values.size(), dst, capacity);
+    });
+}
+
+COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, int32_t frame,
+                                   float weight, int32_t space, come_joint_target* dst,
+                                   int64_t capacity) {
+    return abiCount([&]() -> int64_t {
+        const auto c = live(clip, "clip");
+        if (clip_frame < 0 || clip_frame >= c->features.frames)
+            throw AbiError(COME_ERR_ARG, "clip_frame " + std::to_string(clip_frame) +
+                                             " is outside the clip's frames 0.." +
+                                             std::to_string(c->features.frames - 1));
+        if (space != COME_SPACE_WORLD && space != COME_SPACE_BODY)
+            throw AbiError(COME_ERR_ARG, "space " + std::to_string(space) +
+                                             " is not COME_SPACE_WORLD or COME_SPACE_BODY");
+        // The frame and the weight are checked with the request that uses them (its clip's
+        // length is known there).
+        const auto targets = come::poseTargets(
+            c->features, clip_frame, frame, weight,
+            space == COME_SPACE_BODY ? come::TargetSpace::kBody : come::TargetSpace::kWorld);
+        const int64_t needed = static_cast<int64_t>(targets.size());
+        if (!dst) return needed;
+        if (capacity < needed)
+            throw AbiError(COME_ERR_ARG, "capacity " + std::to_string(capacity) + " is below the " +
+                                             std::to_string(needed) + " targets needed");
+        for (size_t i = 0; i < targets.size(); ++i) {
+            const come::JointTarget& t = targets[i];
+            dst[i] = come_joint_target{t.frame,      t.joint,  t.position.x, t.position.y,
+                                       t.position.z, t.weight, space,        t.horizontal ? 1 : 0};
+        }
+        return needed;
     });
 }
 

@@ -15,7 +15,9 @@ using namespace come::abi;
 
 namespace {
 
-static_assert(sizeof(come_generate_params) == COME_GENERATE_PARAMS_V2_SIZE);
+static_assert(sizeof(come_generate_params) == COME_GENERATE_PARAMS_V3_SIZE);
+static_assert(offsetof(come_generate_params, targets) == COME_GENERATE_PARAMS_V2_SIZE);
+static_assert(sizeof(come_joint_target) == COME_JOINT_TARGET_SIZE);
 static_assert(sizeof(come_generate_params_v1) == COME_GENERATE_PARAMS_V1_SIZE);
 static_assert(offsetof(come_generate_params, prompts) == COME_GENERATE_PARAMS_V1_SIZE);
 // The ABI's sampler numbers are the runtime's order (come::kSamplerChoices).
@@ -24,8 +26,8 @@ static_assert(come::kSamplerChoices[COME_SAMPLER_DPMPP_SDE] == come::SamplerChoi
               come::kSamplerChoices[COME_SAMPLER_DDIM] == come::SamplerChoice::kDdim &&
               come::kSamplerChoices[COME_SAMPLER_DDPM] == come::SamplerChoice::kDdpm);
 
-constexpr std::initializer_list<uint32_t> kGenerateParamsSizes = {COME_GENERATE_PARAMS_V1_SIZE,
-                                                                  COME_GENERATE_PARAMS_V2_SIZE};
+constexpr std::initializer_list<uint32_t> kGenerateParamsSizes = {
+    COME_GENERATE_PARAMS_V1_SIZE, COME_GENERATE_PARAMS_V2_SIZE, COME_GENERATE_PARAMS_V3_SIZE};
 
 come_generate_params generateDefaults() {
     come_generate_params p;
@@ -39,7 +41,31 @@ come_generate_params generateDefaults() {
     p.seed = 0;
     p.control_scale = 1.0f;
     p.samples_per_prompt = 1;
+    p.guidance = 1.0f;
+    p.pin_feet = 1;
     return p;
+}
+
+// The caller's target array (ranges are come::validateTargets', with the clip's length).
+std::vector<come::JointTarget> targetsFromParams(const come_generate_params& p) {
+    if (p.target_count == 0) return {};
+    if (p.target_count < 0 || static_cast<size_t>(p.target_count) > come::kMaxJointTargets)
+        throw AbiError(COME_ERR_ARG, "params.target_count " + std::to_string(p.target_count) +
+                                         " is not in 0.." + std::to_string(come::kMaxJointTargets));
+    require(p.targets != nullptr,
+            "params.targets is NULL with target_count " + std::to_string(p.target_count));
+    std::vector<come::JointTarget> out;
+    for (int32_t i = 0; i < p.target_count; ++i) {
+        const come_joint_target& t = p.targets[i];
+        if (t.space != COME_SPACE_WORLD && t.space != COME_SPACE_BODY)
+            throw AbiError(COME_ERR_ARG, "params.targets[" + std::to_string(i) + "].space " +
+                                             std::to_string(t.space) +
+                                             " is not COME_SPACE_WORLD or COME_SPACE_BODY");
+        out.push_back(
+            {t.frame, t.joint, glm::vec3(t.x, t.y, t.z), t.weight, t.horizontal != 0,
+             t.space == COME_SPACE_BODY ? come::TargetSpace::kBody : come::TargetSpace::kWorld});
+    }
+    return out;
 }
 
 // The caller's struct as a request; the ranges are come::validateRequest's, checked once there.
@@ -71,6 +97,9 @@ come::GenerationRequest requestFromParams(const come_generate_params& p,
     r.controlScale = p.control_scale;
     r.trajectory = trajectoryFromParams(p.trajectory_xyz, p.trajectory_mask, p.trajectory_frames,
                                         come::kMaxFrames);
+    r.targets = targetsFromParams(p);
+    r.guidance = p.guidance;
+    r.pinFeet = p.pin_feet != 0;
     come::validateRequest(r, generator);
     return r;
 }

@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "come/skeleton/humanml3d.hpp"
+
 namespace come::model {
 
 namespace {
@@ -40,6 +42,24 @@ torch::Tensor rootPositionsFromFeatures(const torch::Tensor& features) {
     const auto x = torch::cat({zeros, stepX.cumsum(1)}, 1);
     const auto z = torch::cat({zeros, stepZ.cumsum(1)}, 1);
     return torch::stack({x, features.select(2, 3), z}, 2);
+}
+
+torch::Tensor jointPositionsFromFeatures(const torch::Tensor& features) {
+    checkFeatures(features, "jointPositionsFromFeatures");
+    if (features.size(2) != kFeatureDim)
+        throw std::invalid_argument("jointPositionsFromFeatures: expected (B, T, 263) features");
+    const int64_t batch = features.size(0), frames = features.size(1);
+    const auto root = rootPositionsFromFeatures(features);  // (B, T, 3)
+    const auto theta = rootYawFromFeatures(features).unsqueeze(2);
+    const auto c = torch::cos(theta), s = torch::sin(theta);
+    const auto ric = features.narrow(2, columns::kJointPositions, 3 * (kNumJoints - 1))
+                         .reshape({batch, frames, kNumJoints - 1, 3});
+    const auto rx = ric.select(3, 0), ry = ric.select(3, 1), rz = ric.select(3, 2);
+    // The same rotation the root's velocity steps get (qrot(qinv(yaw), .)), then the root's XZ.
+    const auto x = rx * c - rz * s + root.select(2, 0).unsqueeze(2);
+    const auto z = rx * s + rz * c + root.select(2, 2).unsqueeze(2);
+    const auto joints = torch::stack({x, ry, z}, 3);
+    return torch::cat({root.unsqueeze(2), joints}, 2);
 }
 
 }  // namespace come::model

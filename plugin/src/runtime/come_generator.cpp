@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/foot_pinning.hpp"
 #include "diffusion/cancelled.hpp"
 #include "runtime/compute_device.hpp"
 #include "runtime/generator.hpp"
@@ -55,7 +56,12 @@ class ComeGenerator final : public Generator {
             batch.controlPositions = positions.expand({n, -1, -1}).contiguous();
             batch.controlMask = mask.expand({n, -1}).contiguous();
             batch.fitMask = exact.expand({n, -1}).contiguous();
+            batch.targets = pelvisTargets(batch.controlPositions, batch.controlMask);
         }
+        batch.targets = mergeTargets(
+            batch.targets,
+            jointTargets(request.targets, static_cast<int64_t>(batch.prompts.size()), frames));
+        batch.guidance.strength = request.guidance;
 
         const LatentBatchResult result = generateBatch(
             model_, batch, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
@@ -70,6 +76,7 @@ class ComeGenerator final : public Generator {
             const torch::Tensor rows = features[i].narrow(0, 0, frames).contiguous();
             std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + rows.numel(),
                       clip.features.values.begin());
+            if (request.pinFeet) clip.features = pinPlantedFeet(clip.features);
             clip.joints = jointsFromFeatures(clip.features);
             clip.unknownWords = result.unknownWords[static_cast<size_t>(i)];
             clips.push_back(std::move(clip));
@@ -140,7 +147,9 @@ std::shared_ptr<const Generator> Generator::load(const std::filesystem::path& mo
                                                  const LoadProgress& progress,
                                                  const ComputeOptions& compute) {
     const ComputePlacement placement = resolveCompute(compute);  // before any file is read
-    c10::InferenceMode inference;
+    // No gradients, but not InferenceMode: constraint guidance differentiates through the
+    // decoder, and weights made under InferenceMode may not be saved for backward.
+    torch::NoGradGuard noGradients;
     return std::make_shared<ComeGenerator>(loadModelDirectory(modelDir, progress, placement));
 }
 

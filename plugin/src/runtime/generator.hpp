@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "come/skeleton/humanml3d.hpp"
+#include "come/skeleton/joint_targets.hpp"
 #include "runtime/compute_options.hpp"
 #include "runtime/prompt_familiarity.hpp"
 
@@ -58,6 +59,15 @@ struct GenerationRequest {
     // exactly through the kTrajectoryExact frames in x and z (false: the ControlNet's own path,
     // which drifts by decimetres).
     bool fitTrajectory = true;
+    // End-effector, waypoint and pose targets (come/skeleton/joint_targets), frames within the
+    // clip; any model takes them.
+    std::vector<JointTarget> targets;
+    // Sampling-time guidance towards the trajectory and the targets: the clean motion each step
+    // predicts is decoded and moved down its distance to them (0 off, 1 the full step, <= 2).
+    float guidance = 1.0f;
+    // Planted feet (the clip's foot contacts) held in place with two-bone IK, blended in and out,
+    // after guidance and the fit (skeleton/foot_pinning).
+    bool pinFeet = true;
 };
 
 struct GeneratedClip {

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
+#include "come/skeleton/humanml3d.hpp"
 #include "diffusion/guidance.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"
@@ -21,7 +23,80 @@ torch::Tensor toFrames(const torch::Tensor& perFrame, int64_t frames) {
     return torch::cat({perFrame, torch::zeros(shape, perFrame.options())}, 1);
 }
 
+// (B, T, 22, 3) per-joint values cut or zero-padded to `frames` frames.
+// Only the frames of each clip count (frameMask (B, frames) bool).
+JointTargets targetsToFrames(const JointTargets& targets, const torch::Tensor& frameMask) {
+    if (targets.empty()) return {};
+    const int64_t frames = frameMask.size(1);
+    const auto device = frameMask.device();
+    const auto valid = frameMask.to(torch::kFloat32).view({frameMask.size(0), frames, 1, 1});
+    const auto cut = [&](const torch::Tensor& t) {
+        return t.defined() ? toFrames(t.to(device, torch::kFloat32), frames) : t;
+    };
+    JointTargets out{cut(targets.positions), cut(targets.weights), cut(targets.bodyPositions),
+                     cut(targets.bodyWeights)};
+    if (out.weights.defined()) out.weights = out.weights * valid;
+    if (out.bodyWeights.defined()) out.bodyWeights = out.bodyWeights * valid;
+    return out;
+}
+
+// a's pair with b's non-zero weights laid over it.
+std::pair<torch::Tensor, torch::Tensor> mergePair(const torch::Tensor& ap, const torch::Tensor& aw,
+                                                  const torch::Tensor& bp,
+                                                  const torch::Tensor& bw) {
+    if (!aw.defined()) return {bp, bw};
+    if (!bw.defined()) return {ap, aw};
+    const auto take = bw > 0;
+    return {torch::where(take, bp, ap), torch::where(take, bw, aw)};
+}
+
 }  // namespace
+
+JointTargets pelvisTargets(const torch::Tensor& positions, const torch::Tensor& constrained,
+                           float weight) {
+    const int64_t batch = positions.size(0), frames = positions.size(1);
+    JointTargets t;
+    t.positions = torch::zeros({batch, frames, kNumJoints, 3}, positions.options());
+    t.positions.select(2, 0).copy_(positions);
+    t.weights = torch::zeros_like(t.positions);
+    const auto w = constrained.to(positions.scalar_type()) * weight;
+    t.weights.select(2, 0).select(2, 0).copy_(w);
+    t.weights.select(2, 0).select(2, 2).copy_(w);
+    return t;
+}
+
+JointTargets jointTargets(const std::vector<JointTarget>& targets, int64_t rows, int64_t frames) {
+    if (targets.empty()) return {};
+    const std::vector<int64_t> shape{1, frames, kNumJoints, 3};
+    auto world = torch::zeros(shape), worldWeight = torch::zeros(shape);
+    auto body = torch::zeros(shape), bodyWeight = torch::zeros(shape);
+    auto w = world.accessor<float, 4>(), ww = worldWeight.accessor<float, 4>();
+    auto b = body.accessor<float, 4>(), bw = bodyWeight.accessor<float, 4>();
+    for (const JointTarget& t : targets) {
+        if (t.frame < 0 || t.frame >= frames || t.joint < 0 || t.joint >= kNumJoints)
+            throw std::invalid_argument("joint target outside the clip");
+        const bool inBody = t.space == TargetSpace::kBody;
+        auto& p = inBody ? b : w;
+        auto& q = inBody ? bw : ww;
+        for (int k = 0; k < 3; ++k) {
+            p[0][t.frame][t.joint][k] = t.position[k];
+            q[0][t.frame][t.joint][k] = (t.horizontal && k == 1) ? 0.0f : t.weight;
+        }
+    }
+    const auto expand = [&](const torch::Tensor& x) {
+        return x.expand({rows, -1, -1, -1}).contiguous();
+    };
+    return {expand(world), expand(worldWeight), expand(body), expand(bodyWeight)};
+}
+
+JointTargets mergeTargets(const JointTargets& a, const JointTargets& b) {
+    JointTargets out;
+    std::tie(out.positions, out.weights) =
+        mergePair(a.positions, a.weights, b.positions, b.weights);
+    std::tie(out.bodyPositions, out.bodyWeights) =
+        mergePair(a.bodyPositions, a.bodyWeights, b.bodyPositions, b.bodyWeights);
+    return out;
+}
 
 int framesForSeconds(float seconds, int64_t framesPerLatent) {
     if (!std::isfinite(seconds)) throw std::invalid_argument("seconds must be finite");
@@ -94,7 +169,12 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     }
     ConditionedNetwork network =
         conditionNetwork(model, request.prompts, tokens, maxTokens, signal, request.controlScale);
-    const diffusion::Denoiser denoiser = diffusion::guided(network.forward, request.cfgScale);
+    diffusion::Denoiser denoiser = diffusion::guided(network.forward, request.cfgScale);
+    const JointTargets targets = targetsToFrames(request.targets, frameMask);
+    if (!targets.empty())
+        denoiser = guideTowardTargets(std::move(denoiser), model, targets, latentMask, frameMask,
+                                      diffusion::parsePredictionType(config.ccdit.target),
+                                      request.guidance);
 
     // Each job owns its random streams: initial noise and the sampler's per-step noise, drawn
     // on the CPU so a seed gives the same clip on every device (up to rounding).
@@ -105,6 +185,9 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     const diffusion::NoiseSource stepNoise =
         diffusion::generatorNoise(request.seed ^ 0x9E3779B97F4A7C15ull);
     torch::Tensor z = diffusion::sample(samplerConfig, denoiser, noise, stepNoise, onStep);
+    if (!targets.empty())
+        z = moveTowardTargets(model, z, targets, latentMask, frameMask, request.guidance,
+                              request.guidance.finalIterations);
 
     torch::Tensor features = decodeLatents(model, z, latentMask, frameMask);
     if (fitted.defined()) features = model::fitRootPath(features, frameMask, positions, fitted);

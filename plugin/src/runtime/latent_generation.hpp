@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "diffusion/sampler.hpp"
+#include "runtime/constraint_guidance.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/model_directory.hpp"
 
@@ -33,7 +34,20 @@ struct LatentBatchRequest {
     // Optional (B, T) bool: the constrained frames the decoded root is moved onto in x and z
     // (model/root_path_fit); undefined: the ControlNet's own path.
     torch::Tensor fitMask;
+    // Optional joint targets (B, T, 22, 3) the sampler is guided towards (constraint_guidance);
+    // pelvisTargets makes them from a trajectory.
+    JointTargets targets;
+    GuidanceSettings guidance;
 };
+
+// Targets for the pelvis from (B, T, 3) positions and (B, T) bool constrained frames: x and z
+// weighted `weight`, the height free (a path drawn at one height does not flatten a walk's bob).
+JointTargets pelvisTargets(const torch::Tensor& positions, const torch::Tensor& constrained,
+                           float weight = 1.0f);
+// A request's targets as tensors for `rows` clips of `frames` frames (every row the same).
+JointTargets jointTargets(const std::vector<JointTarget>& targets, int64_t rows, int64_t frames);
+// a with b's non-zero weights laid over it (either may be empty; same shapes otherwise).
+JointTargets mergeTargets(const JointTargets& a, const JointTargets& b);
 
 struct LatentBatchResult {
     // On the CPU whatever the model's device (every tensor of the steps stays on the model's).

@@ -34,6 +34,33 @@ void validateTrajectory(const PelvisTrajectory& t, size_t maxFrames) {
                                         " is constrained but not finite");
 }
 
+void validateTargets(const std::vector<JointTarget>& targets, int frames) {
+    if (targets.size() > kMaxJointTargets)
+        throw std::invalid_argument("targets: at most " + std::to_string(kMaxJointTargets) +
+                                    " (got " + std::to_string(targets.size()) + ")");
+    for (size_t i = 0; i < targets.size(); ++i) {
+        const JointTarget& t = targets[i];
+        const std::string name = "target " + std::to_string(i);
+        if (t.joint < 0 || t.joint >= kNumJoints)
+            throw std::invalid_argument(name + ": joint must be in [0, " +
+                                        std::to_string(kNumJoints - 1) + "] (got " +
+                                        std::to_string(t.joint) + ")");
+        if (t.frame < 0 || t.frame >= frames)
+            throw std::invalid_argument(name + ": frame " + std::to_string(t.frame) +
+                                        " is outside the clip's frames 0.." +
+                                        std::to_string(frames - 1));
+        for (int k = 0; k < 3; ++k)
+            requireFiniteIn(t.position[k], -1000.0f, 1000.0f,
+                            name + ": position " + std::string(1, "xyz"[k]));
+        if (!(t.weight > 0.0f))
+            throw std::invalid_argument(name + ": weight must be > 0 (got " +
+                                        std::to_string(t.weight) + ")");
+        requireFiniteIn(t.weight, 0.0f, kMaxTargetWeight, name + ": weight");
+        if (t.space != TargetSpace::kWorld && t.space != TargetSpace::kBody)
+            throw std::invalid_argument(name + ": unknown space");
+    }
+}
+
 void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) {
     if (r.prompts.empty()) throw std::invalid_argument("request: no prompts");
     for (size_t i = 0; i < r.prompts.size(); ++i)
@@ -51,13 +78,16 @@ void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) 
     if (r.steps < 1 || r.steps > kMaxSteps)
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) +
                                     "] (got " + std::to_string(r.steps) + ")");
+    requireFiniteIn(r.guidance, 0.0f, kMaxGuidance, "guidance");
     if (r.trajectory) validateTrajectory(*r.trajectory, static_cast<size_t>(kMaxFrames));
+    validateTargets(r.targets, kMaxFrames);
 }
 
 void validateRequest(const GenerationRequest& request, const Generator& generator) {
     validateRequest(request, generator.limits());
     if (request.trajectory && !generator.hasControlNet())
         throw UnsupportedRequest("this model has no ControlNet, so a trajectory cannot be used");
+    validateTargets(request.targets, generator.framesFor(request.seconds));
 }
 
 }  // namespace come

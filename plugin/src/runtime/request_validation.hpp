@@ -16,6 +16,7 @@ inline constexpr float kMaxSeconds = kMaxFrames / kFps;  // 9.8
 inline constexpr float kMaxCfgScale = 20.0f;
 inline constexpr float kMaxControlScale = 10.0f;
 inline constexpr int kMaxSteps = 1000;
+inline constexpr float kMaxGuidance = 2.0f;
 
 // A well-formed request that needs something the model lacks (a ControlNet for a trajectory).
 struct UnsupportedRequest : std::invalid_argument {
@@ -27,6 +28,9 @@ void requireFiniteIn(float v, float lo, float hi, const std::string& field);
 // 1..maxFrames positions with a mask value each, every constrained one finite (throws
 // std::invalid_argument "trajectory: ...").
 void validateTrajectory(const PelvisTrajectory& trajectory, size_t maxFrames);
+// Each target's joint, finite position (|v| <= 1000 m), weight and frame (< `frames`); throws
+// std::invalid_argument "target N: ...".
+void validateTargets(const std::vector<JointTarget>& targets, int frames);
 // Throws std::invalid_argument naming the first field out of range. Needs no model.
 void validateRequest(const GenerationRequest& request, const GeneratorLimits& limits = {});
 // The same, then what `generator` can do (UnsupportedRequest for a trajectory without a

@@ -31,8 +31,18 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
     options.mode = mode;
     options.generation = gen;
     options.seed = seed;
+    options.guidance.strength =
+        static_cast<float>(args.number("guidance", options.guidance.strength));
+    options.guidance.iterations =
+        static_cast<int>(args.integer("guidance-iterations", options.guidance.iterations));
+    options.guidance.finalIterations = static_cast<int>(
+        args.integer("guidance-final-iterations", options.guidance.finalIterations));
+    options.pinning.leashFraction =
+        static_cast<float>(args.number("pin-leash", options.pinning.leashFraction));
+    options.guidance.maxStep =
+        static_cast<float>(args.number("guidance-max-step", options.guidance.maxStep));
     const auto start = std::chrono::steady_clock::now();
-    come::ProgressBar bar("generate", 2 * static_cast<int64_t>(items.size()));
+    come::ProgressBar bar("generate", 3 * static_cast<int64_t>(items.size()));
     int64_t generated = 0;
     const auto rows = come::eval::evaluateControl(model, evaluator, items, options, [&](int64_t n) {
         generated += n;
@@ -60,7 +70,9 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
                                  {"trajectory_error", r.trajectoryError},
                                  {"location_error", r.locationError},
                                  {"average_error_m", r.averageError},
-                                 {"foot_skating", r.footSkating}});
+                                 {"average_ground_error_m", r.groundError},
+                                 {"foot_skating", r.footSkating},
+                                 {"seconds_per_clip", r.secondsPerClip}});
         come::writeFileAtomically(*json, j.dump(2) + "\n");
     }
     std::printf("%s", table.c_str());
@@ -69,12 +81,32 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
 }
 
 int runEval(const std::vector<std::string>& argv) {
-    const come::cli::Args args(
-        argv,
-        {"model", "data", "evaluator", "repeats", "mm-samples", "mm-captions", "split", "out",
-         "json", "seed", "batch", "cfg", "steps", "sampler", "threads", "control", "synonyms",
-         "device", "precision"},
-        {});
+    const come::cli::Args args(argv,
+                               {"model",
+                                "data",
+                                "evaluator",
+                                "repeats",
+                                "mm-samples",
+                                "mm-captions",
+                                "split",
+                                "out",
+                                "json",
+                                "seed",
+                                "batch",
+                                "cfg",
+                                "steps",
+                                "sampler",
+                                "threads",
+                                "control",
+                                "synonyms",
+                                "device",
+                                "precision",
+                                "guidance",
+                                "guidance-iterations",
+                                "guidance-max-step",
+                                "guidance-final-iterations",
+                                "pin-leash"},
+                               {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
     if (args.optional("control") && args.optional("synonyms"))

@@ -13,6 +13,7 @@
 #include "come/command.hpp"
 #include "come/composition_options.hpp"
 #include "come/compute_option.hpp"
+#include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/trajectory.hpp"
 #include "come/threads_option.hpp"
@@ -93,10 +94,10 @@ int runGenerate(const std::vector<std::string>& argv) {
             rest.push_back(argv[i]);
         }
     }
-    std::set<std::string> valued = {"model",   "seconds",    "cfg",           "steps",
-                                    "sampler", "seed",       "samples",       "out",
-                                    "joints",  "trajectory", "control-scale", "fit-trajectory",
-                                    "threads", "device",     "precision"};
+    std::set<std::string> valued = {
+        "model",   "seconds", "cfg",       "steps",      "sampler",       "seed",
+        "samples", "out",     "joints",    "trajectory", "control-scale", "fit-trajectory",
+        "threads", "device",  "precision", "targets",    "guidance",      "pin-feet"};
     for (const auto& name : come::cli::compositionOptionNames()) valued.insert(name);
     const come::cli::Args args(rest, valued);
     if (!args.positional().empty())
@@ -128,6 +129,14 @@ int runGenerate(const std::vector<std::string>& argv) {
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
     request.samplesPerPrompt = toInt(args.integer("samples", 1));
+    request.guidance = static_cast<float>(args.number("guidance", 1.0));
+    const int64_t pin = args.integer("pin-feet", 1);
+    if (pin != 0 && pin != 1) throw come::cli::UsageError("--pin-feet must be 0 or 1");
+    request.pinFeet = pin == 1;
+    if (composition &&
+        (args.optional("targets") || args.optional("guidance") || args.optional("pin-feet")))
+        throw come::cli::UsageError(
+            "--targets, --guidance and --pin-feet apply to single clips, not to a composition");
     if (composition) {
         composition->cfgScale = request.cfgScale;
         composition->steps = request.steps;
@@ -188,6 +197,9 @@ int runGenerate(const std::vector<std::string>& argv) {
         if (fit != 0 && fit != 1) throw come::cli::UsageError("--fit-trajectory must be 0 or 1");
         request.fitTrajectory = fit == 1;
     }
+    // Read for the clip's real length, so targets past its end are named errors.
+    if (auto file = args.optional("targets"))
+        request.targets = come::readJointTargets(*file, generator->framesFor(request.seconds));
     try {
         come::validateRequest(request, *generator);
     } catch (const std::invalid_argument& e) {
@@ -216,7 +228,8 @@ COME_COMMAND(
     "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
-    "[--control-scale 1] [--fit-trajectory 1|0]] [--threads N] [--device auto|cpu|cuda|cuda:N] "
+    "[--control-scale 1] [--fit-trajectory 1|0]] [--targets TARGETS.json] [--guidance 1] "
+    "[--pin-feet 1|0] [--threads N] [--device auto|cpu|cuda|cuda:N] "
     "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json [--trajectory "
     "PATH.json] | --extend CLIP.npy "
     "--prompt TEXT --seconds N | --from A.npy --to B.npy --prompt TEXT --seconds N | --redo "

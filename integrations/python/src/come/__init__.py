@@ -18,8 +18,9 @@ from .clip import Animation, Clip
 from .errors import (Cancelled, ComeError, FileError, InvalidArgument, ModelError,
                      Unsupported, check)
 from .model import Job, Model
+from .targets import Target
 
-__version__ = "1.4.0"
+__version__ = "1.5.0"
 
 LOG_DEBUG, LOG_INFO, LOG_WARNING, LOG_ERROR = 0, 1, 2, 3
 

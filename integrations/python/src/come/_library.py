@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 4  # needs the composition starts (since 1.4)
+MIN_MINOR = 5  # needs joint targets and guidance (since 1.5)
 
 OK = 0
 PENDING = 1
@@ -25,6 +25,7 @@ ERR_UNSUPPORTED = -6
 TRAJECTORY_FREE = 0
 TRAJECTORY_EXACT = 1
 TRAJECTORY_GUIDE = 2
+SPACES = {"world": 0, "body": 1}
 
 SAMPLERS = {"dpmpp-sde": 0, "dpmpp-ode": 1, "ddim": 2, "ddpm": 3}
 
@@ -53,6 +54,24 @@ class GenerateParams(ctypes.Structure):
         ("prompts", ctypes.POINTER(ctypes.c_char_p)),
         ("prompt_count", ctypes.c_int32),
         ("samples_per_prompt", ctypes.c_int32),
+        ("targets", ctypes.c_void_p),
+        ("target_count", ctypes.c_int32),
+        ("guidance", ctypes.c_float),
+        ("pin_feet", ctypes.c_int32),
+        ("reserved1", ctypes.c_uint32),
+    ]
+
+
+class JointTargetStruct(ctypes.Structure):
+    _fields_ = [
+        ("frame", ctypes.c_int32),
+        ("joint", ctypes.c_int32),
+        ("x", ctypes.c_float),
+        ("y", ctypes.c_float),
+        ("z", ctypes.c_float),
+        ("weight", ctypes.c_float),
+        ("space", ctypes.c_int32),
+        ("horizontal", ctypes.c_int32),
     ]
 
 
@@ -110,7 +129,7 @@ class ModelLoadParams(ctypes.Structure):
     ]
 
 
-assert ctypes.sizeof(GenerateParams) == 96, "come_generate_params is 96 bytes (64-bit)"
+assert ctypes.sizeof(GenerateParams) == 120, "come_generate_params is 120 bytes (64-bit)"
 assert ctypes.sizeof(TimelineSegment) == 24, "come_timeline_segment is 24 bytes (64-bit)"
 assert ctypes.sizeof(ComposeParams) == 96, "come_compose_params is 96 bytes (64-bit)"
 assert ctypes.sizeof(RetargetParams) == 16
@@ -165,6 +184,7 @@ _PROTOTYPES = {
     "come_redo_span_start": (_i32, [_p, _p, _f32, _f32, ctypes.POINTER(ComposeParams), _out]),
     "come_clip_transition_count": (_i32, [_p]),
     "come_clip_transition_frame": (_i32, [_p, _i32]),
+    "come_pose_targets": (_i64, [_p, _i32, _i32, _f32, _i32, _p, _i64]),
     "come_clip_load_features": (_i32, [_char_p, _out]),
     "come_clip_load": (_i32, [_char_p, _char_p, _out]),
     "come_clip_frames": (_i32, [_p]),

@@ -6,6 +6,7 @@ import os
 from . import _library as L
 from ._handle import Handle
 from .errors import check
+from .targets import from_struct
 
 JOINTS = 22  # HumanML3D's joints
 FEATURES = 263  # HumanML3D's features per frame
@@ -77,6 +78,18 @@ class Clip(Handle):
         first); empty for other clips."""
         count = check(self._lib.come_clip_transition_count(self._h), "come_clip_transition_count")
         return [self._lib.come_clip_transition_frame(self._h, i) for i in range(count)]
+
+    def pose_targets(self, clip_frame, frame, weight=1.0, space="body"):
+        """The 22 targets of a keyframe pose: this clip's frame `clip_frame` struck at frame
+        `frame` of a clip to generate (Model.generate(..., targets=...))."""
+        if space not in L.SPACES:
+            raise ValueError(f"space {space!r} is not 'world' or 'body'")
+        args = (self._h, int(clip_frame), int(frame), float(weight), L.SPACES[space])
+        count = check(self._lib.come_pose_targets(*args, None, 0), "come_pose_targets")
+        array = (L.JointTargetStruct * count)()
+        check(self._lib.come_pose_targets(*args, ctypes.cast(array, ctypes.c_void_p), count),
+              "come_pose_targets")
+        return [from_struct(s) for s in array]
 
     def joints(self):
         """frames lists of 22 (x, y, z) joint positions, in HumanML3D's joint order."""

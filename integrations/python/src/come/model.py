@@ -8,6 +8,7 @@ from . import _library as L
 from ._handle import Handle
 from .clip import Clip
 from .errors import Cancelled, check, copied_string, error_for
+from .targets import to_structs
 
 
 def _progress_callback(progress):
@@ -63,7 +64,8 @@ class _Request:
 
     def __init__(self, lib, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode",
                  seed=0, trajectory=None, trajectory_mask=None, control_scale=1.0,
-                 samples_per_prompt=1, progress=None):
+                 samples_per_prompt=1, progress=None, targets=None, guidance=1.0,
+                 pin_feet=True):
         p = L.GenerateParams()
         check(lib.come_generate_params_init(ctypes.byref(p), ctypes.sizeof(p)),
               "come_generate_params_init")
@@ -83,6 +85,12 @@ class _Request:
         p.samples_per_prompt = int(samples_per_prompt)
         if trajectory is not None:
             _fill_trajectory(self, p, trajectory, trajectory_mask)
+        if targets:
+            self._targets = to_structs(list(targets))
+            p.targets = ctypes.cast(self._targets, ctypes.c_void_p)
+            p.target_count = len(self._targets)
+        p.guidance = float(guidance)
+        p.pin_feet = 1 if pin_feet else 0
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
@@ -267,14 +275,16 @@ class Model(Handle):
 
     def start(self, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode", seed=0,
               trajectory=None, trajectory_mask=None, control_scale=1.0, samples_per_prompt=1,
-              progress=None):
+              progress=None, targets=None, guidance=1.0, pin_feet=True):
         """Starts a job. prompt: a string, or a list (a batch). trajectory: per frame at 20 fps,
         the pelvis (x, y, z) in metres (Y up, frame 0 at the origin); trajectory_mask: per frame
-        TRAJECTORY_FREE / EXACT / GUIDE (default all EXACT). progress(step, steps) is called on
-        the worker thread; returning False cancels."""
+        TRAJECTORY_FREE / EXACT / GUIDE (default all EXACT). targets: come.Target list (wrists,
+        feet, waypoints, Clip.pose_targets). guidance: 0 .. 2 (0: off) towards the trajectory
+        and the targets; pin_feet: planted feet held in place. progress(step, steps) is called
+        on the worker thread; returning False cancels."""
         request = _Request(self._lib, prompt, seconds, cfg_scale, steps, sampler, seed,
                            trajectory, trajectory_mask, control_scale, samples_per_prompt,
-                           progress)
+                           progress, targets, guidance, pin_feet)
         out = ctypes.c_void_p()
         check(self._lib.come_job_start(self._h, ctypes.byref(request.params), ctypes.byref(out)),
               "job_start")
