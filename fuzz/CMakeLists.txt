@@ -11,7 +11,8 @@
 cmake_minimum_required(VERSION 3.18)
 
 set(COME_FUZZ_TARGETS bvh npy safetensors gzip captions rig_map trajectory gltf joint_map
-    clip_tokenizer word_vocabulary model_config bert_tokenizer take_captions timeline)
+    clip_tokenizer word_vocabulary model_config bert_tokenizer take_captions timeline
+    joint_targets)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     project(come_fuzz LANGUAGES C CXX)

@@ -16,7 +16,9 @@
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/export_clip.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/npy.hpp"
+#include "runtime/request_validation.hpp"
 
 namespace come::viewer {
 namespace {
@@ -25,6 +27,7 @@ constexpr glm::vec4 kSkeletonColor{0.95f, 0.85f, 0.2f, 1.0f};
 constexpr glm::vec4 kRootPathColor{0.2f, 0.85f, 0.95f, 1.0f};
 constexpr glm::vec4 kContactColor{0.95f, 0.2f, 0.25f, 1.0f};
 constexpr glm::vec4 kTrajectoryColor{1.0f, 0.55f, 0.0f, 1.0f};
+constexpr glm::vec4 kTargetColor{0.3f, 1.0f, 0.4f, 1.0f};
 constexpr float kSampleSpacing = 1.6f;  // metres between samples shown side by side
 constexpr int kContactJoints[4] = {kLeftAnkle, kLeftFoot, kRightAnkle, kRightFoot};
 
@@ -155,7 +158,52 @@ GenerationRequest App::buildRequest() const {
     if (useTrajectory_ && generation_.hasModel() && generation_.generator()->hasControlNet())
         request.trajectory = trajectory_.constraint(int(std::lround(seconds_ * kFps)));
     request.fitTrajectory = fitTrajectory_;
+    // Targets past the clip's length (keyed for a longer one) wait for a longer clip.
+    const int frames = generation_.hasModel() ? generation_.generator()->framesFor(seconds_)
+                                              : int(std::lround(seconds_ * kFps));
+    for (const JointTarget& t : targets_)
+        if (t.frame < frames) request.targets.push_back(t);
+    request.guidance = guidance_;
+    request.pinFeet = pinFeet_;
     return request;
+}
+
+void App::keyCurrentPose(float atSeconds) {
+    const FeatureClip& features = currentFeatures("key a pose");
+    const int frame = int(std::lround(atSeconds * kFps));
+    if (!(atSeconds >= 0.0f) || frame >= kMaxFrames)
+        throw std::invalid_argument("a pose can be keyed within 0.." +
+                                    std::to_string(kMaxFrames / kFps) + " s");
+    // A pose keyed again at the same frame replaces the earlier one.
+    targets_.erase(std::remove_if(targets_.begin(), targets_.end(),
+                                  [&](const JointTarget& t) {
+                                      return t.frame == frame && t.space == TargetSpace::kBody;
+                                  }),
+                   targets_.end());
+    const int source = std::clamp(currentFrame(), 0, features.frames - 1);
+    for (const JointTarget& t : poseTargets(features, source, frame, 1.0f, TargetSpace::kBody))
+        targets_.push_back(t);
+    status_ = "pose of frame " + std::to_string(source) + " keyed at " + std::to_string(frame) +
+              " (" + std::to_string(targets_.size()) + " targets)";
+}
+
+void App::addJointTarget(const std::string& joint, const glm::vec3& position, float atSeconds) {
+    JointTarget t;
+    t.joint = jointIndex(joint);
+    if (t.joint < 0) throw std::invalid_argument("no joint named '" + joint + "'");
+    t.frame = int(std::lround(atSeconds * kFps));
+    if (!(atSeconds >= 0.0f) || t.frame >= kMaxFrames)
+        throw std::invalid_argument("a target's time must be within 0.." +
+                                    std::to_string(kMaxFrames / kFps) + " s");
+    t.position = position;
+    validateTargets({t}, kMaxFrames);
+    targets_.push_back(t);
+    status_ = joint + " target at frame " + std::to_string(t.frame);
+}
+
+void App::setGuidance(float guidance) {
+    requireFiniteIn(guidance, 0.0f, kMaxGuidance, "guidance");
+    guidance_ = guidance;
 }
 
 void App::generate() {
@@ -347,6 +395,11 @@ void App::drawScene(int width, int height) {
     renderer_.drawPoints(points,
                          trajectory_.mode == TrajectoryTool::Mode::kKeyframes ? 12.0f : 7.0f, true);
     renderer_.drawPoints(contacts, 14.0f, true);
+    // World-space joint targets: where the generation was asked to put a joint.
+    std::vector<ColoredVertex> goals;
+    for (const JointTarget& t : targets_)
+        if (t.space == TargetSpace::kWorld) goals.push_back({t.position, kTargetColor});
+    renderer_.drawPoints(goals, 16.0f, true);
 }
 
 void App::handleMouse(int width, int height) {

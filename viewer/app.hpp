@@ -72,6 +72,17 @@ class App {
     void setTrajectoryMode(TrajectoryTool::Mode mode) { trajectory_.mode = mode; }
     std::string exportCurrent(const std::string& path, const ExportOptions& options);
 
+    // --- constraints met by sampling-time guidance (come/skeleton/joint_targets) ---
+    // The current take's pose at the current frame, keyed to be struck at `atSeconds` of the
+    // next generation, wherever the body is then (22 body-frame targets).
+    void keyCurrentPose(float atSeconds);
+    // Joint `joint` (a HumanML3D name) at `position` (metres, the clip's frame) at `atSeconds`.
+    void addJointTarget(const std::string& joint, const glm::vec3& position, float atSeconds);
+    void clearTargets() { targets_.clear(); }
+    void setGuidance(float guidance);  // 0 .. 2 (0: off)
+    void setPinFeet(bool pin) { pinFeet_ = pin; }
+    const std::vector<JointTarget>& targets() const { return targets_; }
+
     // --- sequences: the timeline track and compositions (app_sequence.cpp) ---
     void addSegment(const std::string& prompt, float seconds);
     void removeSegment(size_t index);
@@ -119,6 +130,7 @@ class App {
     void characterTab();
     void clipTab();
     void devicePanel();                    // in the prompt panel: device and precision
+    void constraintsPanel();               // in the prompt panel: targets, guidance, feet
     void sequenceTrackPanel(float width);  // in the timeline panel (ui_sequence.cpp)
     void startComposition(const CompositionRequest& request, const std::string& what);
     const FeatureClip& currentFeatures(const char* what) const;
@@ -158,6 +170,12 @@ class App {
 
     TrajectoryTool trajectory_;
     bool drawingTrajectory_ = false, useTrajectory_ = true, fitTrajectory_ = true;
+
+    std::vector<JointTarget> targets_;
+    float guidance_ = 1.0f;
+    bool pinFeet_ = true;
+    int targetJoint_ = kRightWrist;             // the panel's joint for "reach here"
+    glm::vec3 targetOffset_{0.0f, 0.3f, 0.0f};  // added to the joint's current position
 
     std::string exportPath_ = "motion.glb";
     ExportOptions exportOptions_;

@@ -106,6 +106,20 @@ std::vector<glm::vec2> pointList(const Action& action, const char* field, double
     return points;
 }
 
+// One [x, y, z] point in metres (|v| <= 1000).
+glm::vec3 pointList3(const Action& action, const char* field) {
+    const json& p = action.raw(field);
+    if (!p.is_array() || p.size() != 3) action.fail(field, "expected [x, y, z]");
+    glm::vec3 out;
+    for (int k = 0; k < 3; ++k) {
+        const double v = p[size_t(k)].is_number() ? p[size_t(k)].get<double>() : NAN;
+        if (!std::isfinite(v) || std::abs(v) > 1000.0)
+            action.fail(field, "coordinates must be finite numbers within 1000 m");
+        out[k] = float(v);
+    }
+    return out;
+}
+
 void runAction(App& app, GLFWwindow* window, const Action& a, const std::string& name) {
     int width = 0, height = 0;
     glfwGetFramebufferSize(window, &width, &height);
@@ -229,6 +243,21 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
         for (const auto& p : pointList(a, "pixels", 16384.0))
             if (auto hit = app.camera().groundHit(p, width, height))
                 app.addTrajectoryPoint(*hit, 0.0f);
+    } else if (name == "key_pose") {
+        // The current take's pose at the current frame, struck at `seconds` of the next clip.
+        a.allowOnly({"action", "seconds"});
+        app.keyCurrentPose(float(a.number("seconds", 0.0, 9.8)));
+    } else if (name == "add_target") {
+        a.allowOnly({"action", "joint", "seconds", "position"});
+        const glm::vec3 p = pointList3(a, "position");
+        app.addJointTarget(a.string("joint"), p, float(a.number("seconds", 0.0, 9.8)));
+    } else if (name == "clear_targets") {
+        a.allowOnly({"action"});
+        app.clearTargets();
+    } else if (name == "guidance") {
+        a.allowOnly({"action", "value", "pin_feet"});
+        app.setGuidance(float(a.number("value", 0.0, 2.0)));
+        app.setPinFeet(a.flag("pin_feet", true));
     } else if (name == "clear_trajectory") {
         a.allowOnly({"action"});
         app.clearTrajectory();

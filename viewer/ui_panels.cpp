@@ -13,6 +13,7 @@
 
 #include "app.hpp"
 #include "runtime/compute_device.hpp"
+#include "runtime/request_validation.hpp"
 
 namespace come::viewer {
 namespace {
@@ -145,6 +146,7 @@ void App::promptPanel(int, int height) {
     if (!control)
         reasonText(generation_.hasModel() ? "the loaded model has no ControlNet"
                                           : "trajectory control needs a model with a ControlNet");
+    constraintsPanel();
     ImGui::Separator();
     ImGui::Checkbox("character", &showCharacter_);
     ImGui::SameLine();
@@ -154,6 +156,52 @@ void App::promptPanel(int, int height) {
     ImGui::Checkbox("foot contacts", &showContacts_);
     ImGui::TextWrapped("%s", status_.c_str());
     ImGui::End();
+}
+
+void App::constraintsPanel() {
+    ImGui::Separator();
+    ImGui::Text("Constraints (%zu target(s))", targets_.size());
+    ImGui::SliderFloat("guidance", &guidance_, 0.0f, kMaxGuidance, "%.2f");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(
+            "each step decodes the predicted motion and moves it towards the path and the\n"
+            "targets; 0: the ControlNet and the fit alone");
+    ImGui::Checkbox("pin planted feet", &pinFeet_);
+    const MotionTake* take = currentTake();
+    const float at = float(currentFrame()) / kFps;
+    {
+        Disabled off(!take || !take->features.has_value());
+        if (ImGui::Button("key this pose here")) {
+            try {
+                keyCurrentPose(at);
+            } catch (const std::exception& e) {
+                status_ = e.what();
+            }
+        }
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("the next clip strikes the shown pose at %.2f s, wherever it is", at);
+    }
+    const char* current = jointName(targetJoint_).data();
+    if (ImGui::BeginCombo("joint", current)) {
+        for (int j = 0; j < kNumJoints; ++j)
+            if (ImGui::Selectable(jointName(j).data(), j == targetJoint_)) targetJoint_ = j;
+        ImGui::EndCombo();
+    }
+    ImGui::DragFloat3("offset (m)", &targetOffset_.x, 0.01f, -3.0f, 3.0f, "%.2f");
+    {
+        Disabled off(!take);
+        if (ImGui::Button("reach: joint + offset here") && take) {
+            try {
+                const int f = std::clamp(currentFrame(), 0, take->joints.frames - 1);
+                addJointTarget(std::string(jointName(targetJoint_)),
+                               take->joints.at(f, targetJoint_) + targetOffset_, at);
+            } catch (const std::exception& e) {
+                status_ = e.what();
+            }
+        }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("clear targets")) clearTargets();
 }
 
 void App::timelinePanel(int width, int height) {

@@ -504,3 +504,60 @@ TEST_F(ViewerTest, TheSequenceTrackComposesWhatTheCliComposes) {
         runViewer("--headless --model " + q(model) + " --script " + q(dir / "short.json"), out), 0);
     EXPECT_NE(out.find("field 'seconds'"), std::string::npos) << out;
 }
+
+// Constraints in the viewer (the script's key_pose / add_target / guidance, the panel's
+// buttons) give the clip `come generate --targets` gives for the same pose and target.
+TEST_F(ViewerTest, KeyedPosesAndTargetsGiveTheClipTheCliGives) {
+    const fs::path model = come::test::sourceDir() / "assets/models/default";
+    if (!fs::exists(model / "model.json")) GTEST_SKIP() << model << " not found (no shipped model)";
+    const fs::path come = viewerBinary().parent_path() / "come";
+    ASSERT_TRUE(fs::exists(come)) << come;
+    const fs::path dir = come::test::scratchDir("viewer_targets");
+    const std::string walk = "A person walks forward in a normal way.";
+    const std::string raise = "A thug raises the right hand above the head with a swagger.";
+    writeText(dir / "keys.json",
+              "[{\"action\": \"set_prompt\", \"text\": \"" + raise +
+                  "\"}, {\"action\": \"generate\"}, {\"action\": \"wait\"},"
+                  " {\"action\": \"scrub\", \"frame\": 30}, {\"action\": \"key_pose\", "
+                  "\"seconds\": 3.0},"
+                  " {\"action\": \"add_target\", \"joint\": \"l_wrist\", \"seconds\": 1.0, "
+                  "\"position\": [0.4, 1.2, 0.6]},"
+                  " {\"action\": \"guidance\", \"value\": 1.0, \"pin_feet\": true},"
+                  " {\"action\": \"set_prompt\", \"text\": \"" +
+                  walk +
+                  "\"}, {\"action\": \"generate\"}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_keyed.bvh") + "}]");
+    std::string out;
+    ASSERT_EQ(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "keys.json"), out), 0)
+        << out;
+    EXPECT_NE(out.find("viewer_keyed.bvh (120 frames"), std::string::npos) << out;
+
+    const auto cli = [&](const std::string& args) {
+        const std::string command = q(come) + " generate " + args + " > /dev/null 2>&1";
+        ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    };
+    cli("--prompt \"" + raise + "\" --out " + q(dir / "raise.npy"));
+    writeText(dir / "targets.json",
+              "{\"fps\": 20, \"targets\": [{\"t\": 1.0, \"joint\": \"l_wrist\", \"position\": "
+              "[0.4, 1.2, 0.6]}], \"poses\": [{\"t\": 3.0, \"clip\": \"raise.npy\", \"frame\": "
+              "30}]}");
+    cli("--prompt \"" + walk + "\" --targets " + q(dir / "targets.json") + " --out " +
+        q(dir / "cli_keyed.bvh"));
+    const auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string viewer = bytes(dir / "viewer_keyed.bvh");
+    EXPECT_FALSE(viewer.empty());
+    EXPECT_TRUE(viewer == bytes(dir / "cli_keyed.bvh"))
+        << "the viewer's keyed clip is not the CLI's";
+
+    writeText(dir / "bad.json",
+              "[{\"action\": \"add_target\", \"joint\": \"hand\", \"seconds\": "
+              "1, \"position\": [0, 1, 0]}]");
+    EXPECT_NE(runViewer("--headless --model " + q(model) + " --script " + q(dir / "bad.json"), out),
+              0);
+    EXPECT_NE(out.find("no joint named 'hand'"), std::string::npos) << out;
+}

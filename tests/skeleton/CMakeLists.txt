@@ -11,3 +11,5 @@ endif()
 come_add_test(NAME test_trajectory LABEL unit SOURCES trajectory_test.cpp LIBS come_skeleton)
 # Foot pinning of generated features: the inverse of jointsFromFeatures, skating removed.
 come_add_test(NAME test_foot_pinning LABEL data SOURCES foot_pinning_test.cpp LIBS come_skeleton)
+# Joint target files: targets, keyframe poses from a clip, refusals naming the field.
+come_add_test(NAME test_joint_targets LABEL unit SOURCES joint_targets_test.cpp LIBS come_skeleton)

@@ -11,6 +11,7 @@
 
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/mirror.hpp"
 #include "come/skeleton/normalization.hpp"
 #include "come/skeleton/npy.hpp"
@@ -716,7 +717,8 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     }
     writeTrajectory(out / "path.json", constraint, TrajectoryLayout::kFrames);
     const std::string base = come + " generate --model " + (o.out / "model").string() +
-                             " --prompt \"the original clip\" --seconds 3.2 --steps 8 --seed 9";
+                             " --prompt \"the original clip\" --seconds 3.2 --steps 8 --seed 9" +
+                             " --guidance 0";  // as the requests above
     const std::string fitOff = " --fit-trajectory 0";
     const std::string ok = base + " --trajectory " + (out / "path.json").string() + " --out " +
                            (out / "clip.npy").string() + " > " + (out / "log.txt").string() +
@@ -739,6 +741,35 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     EXPECT_NE(readFileLimited(out / "bad.txt", 1 << 20).find("keyframes[1].t"), std::string::npos)
         << readFileLimited(out / "bad.txt", 1 << 20);
     EXPECT_FALSE(fs::exists(out / "bad.npy"));
+
+    // `come generate --targets`: a wrist target gives the C++ API's clip; a file naming a joint
+    // past the clip is refused with its field named and nothing written.
+    writeText(out / "targets.json", R"({"fps": 20, "targets": [{"t": 1.5, "joint": "r_wrist",)"
+                                    R"( "position": [0.2, 1.7, 0.3], "weight": 2}]})");
+    GenerationRequest reach = request;
+    reach.trajectory.reset();
+    reach.guidance = 1.0f;
+    reach.targets = readJointTargets(out / "targets.json", 64);
+    const auto reached = Generator::load(o.out / "model")->generate(reach);
+    const std::string targeted = come + " generate --model " + (o.out / "model").string() +
+                                 " --prompt \"the original clip\" --seconds 3.2 --steps 8 "
+                                 "--seed 9 --targets " +
+                                 (out / "targets.json").string() + " --out " +
+                                 (out / "reach.npy").string() + " > " + (out / "log.txt").string() +
+                                 " 2>&1";
+    ASSERT_EQ(std::system(targeted.c_str()), 0) << readFileLimited(out / "log.txt", 1 << 20);
+    EXPECT_LT(maxDifference(readFeatureClip(out / "reach.npy").values, reached[0].features.values),
+              1e-4f);
+    writeText(out / "late.json", R"({"fps": 20, "targets": [{"t": 5.0, "joint": "l_foot",)"
+                                 R"( "position": [0, 0, 0]}]})");
+    const std::string late =
+        come + " generate --model " + (o.out / "model").string() +
+        " --prompt \"the original clip\" --seconds 3.2 --targets " + (out / "late.json").string() +
+        " --out " + (out / "late.npy").string() + " > " + (out / "late.txt").string() + " 2>&1";
+    EXPECT_NE(std::system(late.c_str()), 0);
+    EXPECT_NE(readFileLimited(out / "late.txt", 1 << 20).find("targets[0].t"), std::string::npos)
+        << readFileLimited(out / "late.txt", 1 << 20);
+    EXPECT_FALSE(fs::exists(out / "late.npy"));
 }
 
 namespace {
