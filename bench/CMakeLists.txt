@@ -10,5 +10,8 @@ foreach(src IN LISTS COME_BENCH_SOURCES)
 endforeach()
 target_compile_definitions(bench_latency PRIVATE
     COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")
+target_compile_definitions(bench_control_paths PRIVATE
+    COME_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")
 target_link_libraries(bench_composition PRIVATE come_eval)
+target_link_libraries(bench_control_paths PRIVATE come_eval)
 target_compile_definitions(bench_composition PRIVATE COME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

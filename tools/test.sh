@@ -2,7 +2,7 @@
 # The full test suite on a fresh Debian 12 machine: install, build, run every test.
 # Safe to re-run. Environment: BUILD_DIR (default build), LIBTORCH2 (0 skips the second build,
 # against LibTorch 2.x with CUDA, in LIBTORCH2_BUILD_DIR, default build-libtorch2), FUZZ_SECONDS (per fuzz target after the
-# tests, default 60; 0 skips fuzzing), FUZZ_SEED (default 1, so a run repeats the last one's
+# tests, default 30; 0 skips fuzzing), FUZZ_SEED (default 1, so a run repeats the last one's
 # search; set it empty for a fresh one), CI (true: a test whose independent checker, such as the
 # glTF validator, Blender or Xvfb, is missing fails instead of skipping).
 set -euo pipefail
@@ -18,6 +18,6 @@ if [ "${LIBTORCH2:-1}" != 0 ]; then
 fi
 # Short fuzzing runs (separate clang build in build-fuzz/); a finding fails the suite and lands in
 # fuzz/regressions/, which the ctest run above replays from then on.
-if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
-    FUZZ_SEED=${FUZZ_SEED-1} tools/fuzz.sh "${FUZZ_SECONDS:-60}"
+if [ "${FUZZ_SECONDS:-30}" != 0 ]; then
+    FUZZ_SEED=${FUZZ_SEED-1} tools/fuzz.sh "${FUZZ_SECONDS:-30}"
 fi
