@@ -17,7 +17,6 @@ namespace {
 using json_fields::checkKeys;
 using json_fields::fail;
 using json_fields::finiteNumber;
-using json_fields::secondsText;
 using nlohmann::json;
 
 // Root object, the targets / poses array, one entry, a position: nothing deeper.
@@ -26,14 +25,8 @@ constexpr double kMaxCoordinate = 1000.0;  // metres, as trajectories
 
 int frameAt(const json& entry, int frames, const std::string& name, const std::string& at) {
     if (!entry.contains("t")) fail(name, at + ".t", "missing");
-    const double t = finiteNumber(entry["t"], name, at + ".t");
-    if (t < 0.0) fail(name, at + ".t", "must be >= 0");
-    const double frame = std::round(t * double(kFps));
-    if (frame >= double(frames))
-        fail(name, at + ".t",
-             secondsText(t) + " is beyond the clip (" + std::to_string(frames) +
-                 " frames, last frame at " + secondsText(double(frames - 1) / kFps) + ")");
-    return int(frame);
+    return json_fields::frameAtSeconds(finiteNumber(entry["t"], name, at + ".t"), frames, name,
+                                       at + ".t");
 }
 
 float weightOf(const json& entry, const std::string& name, const std::string& at) {

@@ -6,6 +6,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "come/skeleton/humanml3d.hpp"
 #include "come/skeleton/json_depth.hpp"
 
 namespace come::json_fields {
@@ -32,6 +33,16 @@ std::string secondsText(double seconds) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.6g s", seconds);
     return buf;
+}
+
+int frameAtSeconds(double t, int frames, const std::string& name, const std::string& field) {
+    if (t < 0.0) fail(name, field, "must be >= 0");
+    const double frame = std::round(t * double(kFps));
+    if (frame >= double(frames))
+        fail(name, field,
+             secondsText(t) + " is beyond the clip (" + std::to_string(frames) +
+                 " frames, last frame at " + secondsText(double(frames - 1) / kFps) + ")");
+    return int(frame);
 }
 
 nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth) {

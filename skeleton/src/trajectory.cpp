@@ -53,12 +53,7 @@ void parseKeyframes(const json& keys, TrajectoryConstraint& out, const std::stri
             fail(name, at + ".t",
                  "times must be strictly increasing (" + secondsText(t) + " after " +
                      secondsText(lastT) + ")");
-        const double frame = std::round(t * double(kFps));
-        if (frame >= double(out.frames))
-            fail(name, at + ".t",
-                 secondsText(t) + " is beyond the clip (" + std::to_string(out.frames) +
-                     " frames, last frame at " + secondsText(double(out.frames - 1) / kFps) + ")");
-        const int f = int(frame);
+        const int f = json_fields::frameAtSeconds(t, out.frames, name, at + ".t");
         if (f == lastFrame)
             fail(name, at + ".t",
                  secondsText(t) + " falls on frame " + std::to_string(f) +

@@ -13,4 +13,4 @@ come_add_test(NAME test_composition LABEL model SOURCES composition_test.cpp
 
 # Constraint guidance and foot pinning on the shipped model: an arc, a wrist target, a pose.
 come_add_test(NAME test_constraint_guidance LABEL model SOURCES constraint_guidance_test.cpp
-    LIBS come_runtime come_skeleton TIMEOUT 600)
+    LIBS come_runtime come_eval come_skeleton TIMEOUT 600)

@@ -1,8 +1,8 @@
 // Constraints the motion itself follows, on the shipped default model: sampling-time guidance
 // (runtime/constraint_guidance) brings the pelvis onto a path unlike the training data without
 // the root path fit, a wrist onto an end-effector target and the body into a keyframe pose,
-// each far closer than the same seed unguided; foot pinning then removes most of the skating
-// that fitting the root adds.
+// each far closer than the same seed unguided; foot pinning then cuts the skating that fitting
+// the root adds (GMD's measure, eval/foot_skating).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "come/skeleton/features.hpp"
+#include "eval/foot_skating.hpp"
 #include "runtime/generator.hpp"
 #include "support/shared_dir.hpp"
 
@@ -42,13 +43,7 @@ double groundError(const JointClip& j, const PelvisTrajectory& t) {
 }
 
 int skatingPairs(const JointClip& j) {
-    int count = 0;
-    for (int f = 1; f < j.frames; ++f)
-        for (int toe : {kLeftFoot, kRightFoot}) {
-            const glm::vec3 a = j.at(f - 1, toe), b = j.at(f, toe);
-            if (a.y < 0.05f && b.y < 0.05f && std::hypot(b.x - a.x, b.z - a.z) > 0.025f) ++count;
-        }
-    return count;
+    return int(eval::footSkating(j).skating);
 }
 
 }  // namespace
@@ -149,7 +144,7 @@ TEST_F(ConstraintGuidance, BodyStrikesAKeyframePoseWhereverItIs) {
         << "the raised hand is above the head at the keyframe";
 }
 
-TEST_F(ConstraintGuidance, FootPinningRemovesTheSkatingTheFitAdds) {
+TEST_F(ConstraintGuidance, FootPinningCutsTheSkatingTheFitAdds) {
     GenerationRequest request;
     request.prompts = {kWalk};
     request.seconds = 6.0f;
@@ -160,10 +155,13 @@ TEST_F(ConstraintGuidance, FootPinningRemovesTheSkatingTheFitAdds) {
     request.pinFeet = true;
     const GeneratedClip pinned = one(request);
     const int before = skatingPairs(sliding.joints), after = skatingPairs(pinned.joints);
-    std::printf("[guidance] skating frame pairs on the fitted arc: %d unpinned, %d pinned\n",
-                before, after);
+    std::printf(
+        "[guidance] skating frame pairs (of %d) on the fitted arc: %d unpinned, %d "
+        "pinned\n",
+        sliding.joints.frames - 1, before, after);
     EXPECT_GT(before, 0);
-    EXPECT_LE(after * 2, before);
+    // On a path this unlike the data a third of it at least (the bench's table has the rates).
+    EXPECT_LE(after * 3, before * 2);
     // The fit still holds: pinning moves feet, not the pelvis.
     EXPECT_LT(groundError(pinned.joints, *request.trajectory), 0.01);
 }

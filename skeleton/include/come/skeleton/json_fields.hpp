@@ -23,6 +23,9 @@ std::string optionalString(const nlohmann::json& object, const std::string& key,
 double finiteNumber(const nlohmann::json& value, const std::string& name, const std::string& field);
 // "2.5 s": a time for error messages.
 std::string secondsText(double seconds);
+// The frame (at 20 fps, rounded) of a time `t` >= 0 inside a clip of `frames` frames, else fail()
+// naming the clip's length and last frame.
+int frameAtSeconds(double t, int frames, const std::string& name, const std::string& field);
 // Parses `text` as JSON, refusing nesting deeper than `maxDepth` (checked before the parser
 // recurses) and duplicate keys (which a plain parse silently collapses to the last one).
 nlohmann::json parseStrict(std::string_view text, const std::string& name, int maxDepth);
