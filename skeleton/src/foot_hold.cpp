@@ -54,11 +54,21 @@ FootHold footHold(const std::vector<glm::vec3>& positions, const std::vector<boo
                     k < f ? hold.front() : (k >= end ? hold.back() : hold[k - f]);
                 if (k < f) w = smooth(1.0f - static_cast<float>(f - k) / (b + 1));
                 if (k >= end) w = smooth(1.0f - static_cast<float>(k - end + 1) / (b + 1));
-                // Where two runs' blends overlap (a short lift between contacts) the holds are
-                // mixed by weight, so the foot travels between them instead of jumping; inside
-                // a run its own hold alone counts.
+                // Where two runs' blends overlap (a short lift between contacts): a landing hold
+                // keeps the stronger run's point (a planted foot never moves towards the next
+                // contact); centre holds, which sit away from where the foot lands and lifts,
+                // are mixed by weight so the foot travels between them instead of jumping.
+                // Inside a run its own hold alone counts.
                 const bool own = k >= f && k < end;
                 if (planted[k] && !own) continue;
+                if (point == HoldPoint::kLanding) {
+                    if (w > out.weight[k]) {
+                        out.weight[k] = w;
+                        mixed[k] = target;
+                        mixedWeight[k] = 1.0f;
+                    }
+                    continue;
+                }
                 out.weight[k] = std::max(out.weight[k], w);
                 mixed[k] += w * target;
                 mixedWeight[k] += w;
