@@ -23,8 +23,7 @@ torch::Tensor toFrames(const torch::Tensor& perFrame, int64_t frames) {
     return torch::cat({perFrame, torch::zeros(shape, perFrame.options())}, 1);
 }
 
-// (B, T, 22, 3) per-joint values cut or zero-padded to `frames` frames.
-// Only the frames of each clip count (frameMask (B, frames) bool).
+// Targets cut or zero-padded to frameMask's (B, frames); only each clip's own frames count.
 JointTargets targetsToFrames(const JointTargets& targets, const torch::Tensor& frameMask) {
     if (targets.empty()) return {};
     const int64_t frames = frameMask.size(1);
