@@ -5,10 +5,14 @@
 // device's matrix-multiply rate and each model's analytic FLOPs per clip, so the report states
 // the achieved fraction.
 //   bench_latency [--runs 7] [--threads 1,2] [--model DIR] [--device cpu|cuda:N]
-//                 [--precision float32,bfloat16,float16] [--batch 1,32]
+//                 [--precision float32,bfloat16,float16] [--batch 1,32] [--profile trace.json]
+// --profile also records one more generation of the last model (first thread count, precision
+// and batch) as a Chrome trace of every operator (open it in Perfetto or chrome://tracing).
 #include <unistd.h>
 
 #include <filesystem>
+
+#include <torch/csrc/autograd/profiler_legacy.h>
 
 #include "bench_common.hpp"
 #include "model/flops.hpp"
@@ -100,6 +104,24 @@ int main(int argc, char** argv) {
                 }
             }
         }
+    }
+    const std::string profile = come::bench::option(argc, argv, "profile", "");
+    if (!profile.empty()) {
+        at::set_num_threads(threads.front());
+        const come::LoadedModel m =
+            come::loadModelDirectory(subjects.back().dir, {}, placements.front());
+        come::LatentBatchRequest request;
+        request.prompts.assign(static_cast<size_t>(batches.front()), prompt);
+        request.frames.assign(static_cast<size_t>(batches.front()), frames);
+        request.steps = steps;
+        c10::InferenceMode inference;
+        come::generateBatch(m, request);  // warm-up outside the trace
+        {
+            torch::autograd::profiler::RecordProfile trace(profile);
+            come::generateBatch(m, request);
+        }
+        std::printf("\nprofile of one generation (%s): %s\n", subjects.back().name.c_str(),
+                    profile.c_str());
     }
     std::filesystem::remove_all(scratch);
     return 0;

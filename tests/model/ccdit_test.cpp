@@ -60,6 +60,16 @@ std::vector<std::pair<const char*, CcditConfig>> variants() {
     return v;
 }
 
+// A block's AdaLN rows (B, chunks, 1, width) from a condition, the 1 added to the scales.
+torch::Tensor modulationRows(CcditBlockImpl& block, const torch::Tensor& condition) {
+    const int64_t b = condition.size(0), w = condition.size(1), chunks = block.modulationChunks();
+    torch::Tensor m =
+        torch::linear(torch::silu(condition), block.adaLn()->weight, block.adaLn()->bias)
+            .view({b, chunks, 1, w});
+    for (int64_t i = 1; i < chunks; i += 3) m.select(1, i).add_(1.0);
+    return m;
+}
+
 }  // namespace
 
 TEST(Ccdit, FreshNetworkPredictsZeroAndBlocksAreIdentity) {
@@ -75,11 +85,88 @@ TEST(Ccdit, FreshNetworkPredictsZeroAndBlocksAreIdentity) {
     const torch::Tensor x = torch::randn({2, 9, 32});
     const torch::Tensor words = torch::randn({2, 6, 32});
     const torch::Tensor cond = torch::randn({2, 32});
-    const torch::Tensor y = block->forward(x, cond, in.latentMask, words, in.wordMask);
-    EXPECT_TRUE(torch::equal(y, x)) << "AdaLN-Zero block is not the identity at init";
+    const KeyMask tokenMask = makeKeyMask(in.latentMask, torch::kFloat);
+    const KeyMask wordMask = makeKeyMask(in.wordMask, torch::kFloat);
+    const auto forward = [&] {
+        const torch::Tensor m = modulationRows(*block, cond);
+        return block->forward(x, m, tokenMask, block->prepare(words), &wordMask);
+    };
+    EXPECT_TRUE(torch::equal(forward(), x)) << "AdaLN-Zero block is not the identity at init";
     // ... and only because of the zero gates: perturbed, it changes its input.
     perturbZeroParameters(*block);
-    EXPECT_GT(maxAbsDiff(block->forward(x, cond, in.latentMask, words, in.wordMask), x), 1e-3);
+    EXPECT_GT(maxAbsDiff(forward(), x), 1e-3);
+}
+
+// The block's update written out plainly from its parameters (LayerNorm, matmul-softmax
+// attention with masked_fill, LibTorch's GELU), to hold the stacked, prepared implementation to.
+TEST(Ccdit, BlockMatchesTheAdaLnZeroFormulaWrittenOut) {
+    torch::manual_seed(11);
+    const int64_t w = 32, heads = 4;
+    CcditBlock block(CcditBlockOptions{w, heads, 2, 0.0, true});
+    block->eval();
+    perturbZeroParameters(*block, 0.3);
+    const torch::Tensor x = torch::randn({3, 7, w});
+    const torch::Tensor words = torch::randn({3, 5, w});
+    const torch::Tensor cond = torch::randn({3, w});
+    const torch::Tensor tokens = prefixMask({7, 4, 1}, 7), wordMask = prefixMask({5, 2, 0}, 5);
+    auto p = block->named_parameters();
+    const auto lin = [&](const std::string& n, const torch::Tensor& v) {
+        return torch::matmul(v, p[n + ".weight"].t()) + p[n + ".bias"];
+    };
+    const auto attention = [&](const std::string& n, const torch::Tensor& q,
+                               const torch::Tensor& kv, const torch::Tensor& mask) {
+        const auto split = [&](const torch::Tensor& v) {
+            return v.reshape({3, v.size(1), heads, w / heads}).transpose(1, 2);
+        };
+        torch::Tensor s =
+            torch::matmul(split(lin(n + ".q", q)), split(lin(n + ".k", kv)).transpose(2, 3)) /
+            std::sqrt(double(w / heads));
+        s = s.masked_fill(mask.logical_not().view({3, 1, 1, -1}), -1e30);
+        const torch::Tensor a =
+            torch::softmax(s, -1) * mask.any(1).to(torch::kFloat).view({3, 1, 1, 1});
+        return lin(
+            n + ".out",
+            torch::matmul(a, split(lin(n + ".v", kv))).transpose(1, 2).reshape({3, q.size(1), w}));
+    };
+    const auto ln = [&](const torch::Tensor& v) { return torch::layer_norm(v, {w}, {}, {}, 1e-6); };
+    const auto m = lin("adaln", torch::silu(cond)).chunk(9, 1);
+    const auto mod = [&](const torch::Tensor& v, int i) {
+        return v * (1 + m[i + 1].unsqueeze(1)) + m[i].unsqueeze(1);
+    };
+    torch::Tensor h = x;
+    torch::Tensor a = mod(ln(h), 0);
+    h = h + m[2].unsqueeze(1) * attention("self_attn", a, a, tokens);
+    h = h + m[5].unsqueeze(1) * attention("cross_attn", mod(ln(h), 3), words, wordMask);
+    h = h + m[8].unsqueeze(1) * lin("mlp.fc2", torch::gelu(lin("mlp.fc1", mod(ln(h), 6)), "tanh"));
+
+    const KeyMask tokenKeys = makeKeyMask(tokens, torch::kFloat);
+    const KeyMask wordKeys = makeKeyMask(wordMask, torch::kFloat);
+    const torch::Tensor y = block->forward(x, modulationRows(*block, cond), tokenKeys,
+                                           block->prepare(words), &wordKeys);
+    EXPECT_LT(maxAbsDiff(y, h), 1e-5);
+}
+
+// What the sampler runs: the conditions prepared once, the AdaLN rows of its timesteps computed
+// up front, then one forward per step; the same numbers as the one-shot forward, the ControlNet's
+// residuals included.
+TEST(Ccdit, PreparedStepsMatchTheOneShotForward) {
+    torch::manual_seed(12);
+    for (auto [name, config] : variants()) {
+        Ccdit net(config);
+        net->eval();
+        perturbZeroParameters(*net);
+        const Inputs in = randomInputs(config, 3, 9, 6);
+        CcditPrepared prepared = net->prepare(in.sentence, in.words, in.wordMask, in.latentMask);
+        net->precomputeTimesteps(prepared, {999.0, 500.0, 17.0});
+        EXPECT_EQ(prepared.modulationAt.size(), 3u) << name;
+        for (float step : {999.0f, 17.0f, 250.0f}) {  // 250: not in the table
+            const torch::Tensor t = torch::full({3}, step);
+            Inputs at = in;
+            at.t = t;
+            EXPECT_LT(maxAbsDiff(net->forward(prepared, in.x, t), run(net, at)), 1e-5)
+                << name << " at t = " << step;
+        }
+    }
 }
 
 TEST(Ccdit, ShapesForVariableLengths) {

@@ -145,3 +145,24 @@ TEST(ControlNet, RejectsBadControlAndMismatchedSource) {
     ControlNet wrong(other, f.config.controlnet);
     EXPECT_THROW(wrong->copyFrom(f.ccdit), std::runtime_error);
 }
+
+// As the sampler runs it: trunk conditions and the encoded signal prepared once, the AdaLN rows
+// of the timesteps computed up front; the residuals are those of the one-shot forward.
+TEST(ControlNet, PreparedStepsMatchTheOneShotForward) {
+    Fixture f(6, 3);
+    ControlNet net = makeControlNet(f.ccdit, f.config.controlnet);
+    perturbZeroParameters(*net);
+    net->eval();
+    ControlNetPrepared prepared =
+        net->prepare(f.sentence, f.words, f.wordMask, f.latentMask, f.control, 0.7);
+    net->precomputeTimesteps(prepared, {900.0, 42.0});
+    for (float step : {42.0f, 300.0f}) {  // 300: not in the table
+        f.t = torch::full({3}, step);
+        const ControlResiduals once = f.residuals(net, f.control, 0.7);
+        const ControlResiduals stepped = net->forward(prepared, f.x, f.t);
+        ASSERT_EQ(once.blocks.size(), stepped.blocks.size());
+        for (size_t i = 0; i < once.blocks.size(); ++i)
+            EXPECT_LT(maxAbsDiff(once.blocks[i], stepped.blocks[i]), 1e-5) << "block " << i;
+        EXPECT_GT(once.blocks.back().abs().max().item<double>(), 1e-4);
+    }
+}

@@ -31,18 +31,29 @@ torch::Tensor splitHeads(const torch::Tensor& x, int64_t heads) {
 
 }  // namespace
 
+KeyMask makeKeyMask(const torch::Tensor& keyMask, torch::ScalarType dtype) {
+    KeyMask m;
+    // Half the lowest finite value: adding a score keeps it finite (no NaN through softmax in
+    // any precision) and exp() of it still underflows to exactly zero.
+    m.bias = torch::zeros(keyMask.sizes(), keyMask.options().dtype(dtype))
+                 .masked_fill(keyMask.logical_not(), 0.5 * lowestFinite(dtype))
+                 .unsqueeze(1)
+                 .unsqueeze(2);
+    const torch::Tensor anyKey = keyMask.any(1);
+    // Checked once per mask, not per layer (a host sync on a GPU).
+    if (!anyKey.all().item<bool>()) m.anyKey = anyKey.to(dtype).reshape({-1, 1, 1, 1});
+    return m;
+}
+
 torch::Tensor scaledDotProductAttention(const torch::Tensor& q, const torch::Tensor& k,
-                                        const torch::Tensor& v, const torch::Tensor& keyMask,
+                                        const torch::Tensor& v, const KeyMask* mask,
                                         torch::nn::Dropout& dropout) {
     const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(3)));
-    torch::Tensor scores = torch::matmul(q, k.transpose(2, 3)) * scale;
-    if (!keyMask.defined()) return torch::matmul(dropout(torch::softmax(scores, -1)), v);
-    const torch::Tensor blocked = keyMask.logical_not().unsqueeze(1).unsqueeze(2);
-    scores = scores.masked_fill(blocked, lowestFinite(scores.scalar_type()));
+    torch::Tensor scores = torch::matmul(q * scale, k.transpose(2, 3));
+    if (mask) scores = scores + mask->bias;
     torch::Tensor weights = torch::softmax(scores, -1);
     // Masked keys underflow to 0 except in rows where every key is masked: zero those rows.
-    const torch::Tensor anyKey = keyMask.any(1).to(weights.scalar_type()).reshape({-1, 1, 1, 1});
-    weights = weights.masked_fill(blocked, 0.0) * anyKey;
+    if (mask && mask->anyKey.defined()) weights = weights * mask->anyKey;
     return torch::matmul(dropout(weights), v);
 }
 
@@ -66,12 +77,44 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
     checkSize(query, 2, options_.dim, "attention query");
     checkSize(context, 2, options_.kvDim, "attention context");
     checkSize(context, 0, query.size(0), "attention context");
-    if (keyMask.defined())
-        checkMask(keyMask, context.size(0), context.size(1), "attention key mask");
+    if (!keyMask.defined()) return attend(query, projectContext(context), nullptr);
+    checkMask(keyMask, context.size(0), context.size(1), "attention key mask");
+    const KeyMask mask = makeKeyMask(keyMask, query.scalar_type());
+    return attend(query, projectContext(context), &mask);
+}
+
+StackedProjection AttentionImpl::stackProjections() const {
+    if (options_.kvDim != options_.dim)
+        throw std::runtime_error("attention: self-attention needs equal query and key widths");
+    return {torch::cat({q_->weight, k_->weight, v_->weight}),
+            torch::cat({q_->bias, k_->bias, v_->bias})};
+}
+
+torch::Tensor AttentionImpl::attendSelf(const torch::Tensor& x, const KeyMask* mask,
+                                        const StackedProjection* stacked) {
+    // One wider product instead of three narrow ones.
+    const StackedProjection own = stacked ? StackedProjection{} : stackProjections();
+    const StackedProjection& p = stacked ? *stacked : own;
+    const torch::Tensor qkv = torch::linear(x, p.weight, p.bias);
+    const std::vector<torch::Tensor> parts = qkv.chunk(3, 2);
     const int64_t h = options_.heads;
-    const torch::Tensor o =
-        scaledDotProductAttention(splitHeads(q_(query), h), splitHeads(k_(context), h),
-                                  splitHeads(v_(context), h), keyMask, dropout_);
+    return mergeHeads(scaledDotProductAttention(splitHeads(parts[0], h), splitHeads(parts[1], h),
+                                                splitHeads(parts[2], h), mask, dropout_),
+                      x);
+}
+
+AttentionContext AttentionImpl::projectContext(const torch::Tensor& context) {
+    return {splitHeads(k_(context), options_.heads), splitHeads(v_(context), options_.heads)};
+}
+
+torch::Tensor AttentionImpl::attend(const torch::Tensor& query, const AttentionContext& context,
+                                    const KeyMask* mask) {
+    return mergeHeads(scaledDotProductAttention(splitHeads(q_(query), options_.heads), context.keys,
+                                                context.values, mask, dropout_),
+                      query);
+}
+
+torch::Tensor AttentionImpl::mergeHeads(const torch::Tensor& o, const torch::Tensor& query) {
     return out_(o.transpose(1, 2).reshape({query.size(0), query.size(1), options_.dim}));
 }
 

@@ -2,6 +2,7 @@
 
 #include "model/masks.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace come::model {
@@ -47,19 +48,15 @@ int64_t CcditImpl::skipSource(int64_t block) const {
     return (source >= 0 && source < numSkips_) ? source : -1;
 }
 
-void CcditImpl::checkInputs(const torch::Tensor& x, const torch::Tensor& t,
-                            const torch::Tensor& sentence, const torch::Tensor& words,
-                            const torch::Tensor& wordMask, const torch::Tensor& latentMask) const {
-    checkRank(x, 3, "ccDIT latent");
-    checkFloating(x, "ccDIT latent");
-    checkSize(x, 2, config_.latentDim, "ccDIT latent");
-    const int64_t b = x.size(0), n = x.size(1);
+void CcditImpl::checkConditions(const torch::Tensor& sentence, const torch::Tensor& words,
+                                const torch::Tensor& wordMask,
+                                const torch::Tensor& latentMask) const {
+    checkRank(latentMask, 2, "ccDIT latent mask");
+    const int64_t b = latentMask.size(0), n = latentMask.size(1);
     if (n < 1 || n > config_.maxLatentTokens)
         throw std::runtime_error("ccDIT latent: " + std::to_string(n) + " tokens; expected 1 to " +
                                  std::to_string(config_.maxLatentTokens));
     checkMask(latentMask, b, n, "ccDIT latent mask");
-    checkRank(t, 1, "ccDIT timesteps");
-    checkSize(t, 0, b, "ccDIT timesteps");
     if (config_.useSentence) {
         checkRank(sentence, 2, "ccDIT sentence embedding");
         checkFloating(sentence, "ccDIT sentence embedding");
@@ -78,6 +75,102 @@ void CcditImpl::checkInputs(const torch::Tensor& x, const torch::Tensor& t,
     }
 }
 
+void CcditImpl::checkLatents(const CcditPrepared& prepared, const torch::Tensor& x,
+                             const torch::Tensor& t) const {
+    checkRank(x, 3, "ccDIT latent");
+    checkFloating(x, "ccDIT latent");
+    checkSize(x, 0, prepared.batch, "ccDIT latent");
+    checkSize(x, 1, prepared.latentMask.size(1), "ccDIT latent");
+    checkSize(x, 2, config_.latentDim, "ccDIT latent");
+    checkRank(t, 1, "ccDIT timesteps");
+    checkSize(t, 0, prepared.batch, "ccDIT timesteps");
+}
+
+StackedProjection CcditImpl::stackModulation() const {
+    std::vector<torch::Tensor> weights, biases;
+    const auto add = [&](const torch::nn::Linear& adaLn, std::vector<int64_t> scaleChunks) {
+        weights.push_back(adaLn->weight);
+        torch::Tensor bias = adaLn->bias;
+        const int64_t w = config_.width;
+        // The scales enter as (1 + scale): add the 1 here, once.
+        torch::Tensor one = torch::zeros_like(bias);
+        for (int64_t c : scaleChunks) one.narrow(0, c * w, w).fill_(1.0);
+        biases.push_back(bias + one);
+    };
+    for (const auto& module : *blocks_) {
+        const auto* block = module->as<CcditBlock>();
+        add(block->adaLn(), block->hasCrossAttention() ? std::vector<int64_t>{1, 4, 7}
+                                                       : std::vector<int64_t>{1, 4});
+    }
+    if (withOutputHead_) add(finalAdaLn_, {1});
+    return {torch::cat(weights), torch::cat(biases)};
+}
+
+CcditPrepared CcditImpl::prepare(const torch::Tensor& sentence, const torch::Tensor& words,
+                                 const torch::Tensor& wordMask, const torch::Tensor& latentMask) {
+    checkConditions(sentence, words, wordMask, latentMask);
+    CcditPrepared p;
+    p.batch = latentMask.size(0);
+    p.latentMask = latentMask;
+    const torch::ScalarType dtype = inputProj_->weight.scalar_type();
+    if (sentenceEmbed_) p.sentenceCondition = sentenceEmbed_(sentence);
+    torch::Tensor projected;
+    if (wordProj_) projected = wordProj_(words);
+    if (wordsInContext()) {
+        p.words = projected;
+        p.wordMask = wordMask;
+        p.tokenMask = makeKeyMask(torch::cat({wordMask, latentMask}, 1), dtype);
+    } else {
+        p.tokenMask = makeKeyMask(latentMask, dtype);
+        if (usesWords()) p.wordKeyMask = makeKeyMask(wordMask, dtype);
+    }
+    p.modulation = stackModulation();
+    p.blocks.reserve(static_cast<size_t>(config_.depth));
+    for (const auto& module : *blocks_)
+        p.blocks.push_back(
+            module->as<CcditBlock>()->prepare(wordsInContext() ? torch::Tensor() : projected));
+    return p;
+}
+
+torch::Tensor CcditImpl::conditionAt(const CcditPrepared& prepared, const torch::Tensor& t) {
+    torch::Tensor condition = timeEmbed_(t);
+    if (prepared.sentenceCondition.defined()) condition = condition + prepared.sentenceCondition;
+    return condition;
+}
+
+void CcditImpl::precomputeTimesteps(CcditPrepared& prepared, const std::vector<double>& timesteps) {
+    prepared.modulationAt.clear();
+    const auto steps = static_cast<int64_t>(timesteps.size());
+    const int64_t bytes = steps * prepared.batch * prepared.modulation.bias.numel() *
+                          static_cast<int64_t>(prepared.modulation.bias.element_size());
+    if (steps == 0 || bytes > (int64_t{64} << 20)) return;
+    const torch::Device device = prepared.latentMask.device();
+    std::vector<float> values(timesteps.begin(), timesteps.end());
+    const torch::Tensor t = torch::tensor(values).to(device);
+    // (S, 1, w) + (1, B, w): every timestep with every row's sentence.
+    torch::Tensor condition = timeEmbed_(t).unsqueeze(1);
+    if (prepared.sentenceCondition.defined())
+        condition = condition + prepared.sentenceCondition.unsqueeze(0);
+    else
+        condition = condition.expand({steps, prepared.batch, -1});
+    const torch::Tensor rows =
+        torch::linear(torch::silu(condition), prepared.modulation.weight, prepared.modulation.bias);
+    for (int64_t s = 0; s < steps; ++s) prepared.modulationAt.emplace_back(values[s], rows[s]);
+}
+
+torch::Tensor CcditImpl::modulation(const CcditPrepared& prepared, const torch::Tensor& t) {
+    if (!prepared.modulationAt.empty() && t.is_cpu() && t.scalar_type() == torch::kFloat) {
+        const torch::Tensor tc = t.contiguous();
+        const float* v = tc.data_ptr<float>();
+        const bool uniform = std::all_of(v, v + tc.numel(), [&](float x) { return x == v[0]; });
+        if (uniform)
+            for (const auto& [timestep, rows] : prepared.modulationAt)
+                if (timestep == v[0]) return rows;
+    }
+    return torch::linear(torch::silu(conditionAt(prepared, t)), prepared.modulation.weight,
+                         prepared.modulation.bias);
+}
+
 torch::Tensor CcditImpl::embedTokens(const torch::Tensor& x) {
     torch::Tensor h = inputProj_(x);
     const int64_t n = x.size(1);
@@ -93,42 +186,32 @@ torch::Tensor CcditImpl::embedTokens(const torch::Tensor& x) {
     return h;
 }
 
-CcditConditioning CcditImpl::embedConditions(const torch::Tensor& t, const torch::Tensor& sentence,
-                                             const torch::Tensor& words,
-                                             const torch::Tensor& wordMask) {
-    CcditConditioning cond;
-    cond.condition = timeEmbed_(t);
-    if (sentenceEmbed_) cond.condition = cond.condition + sentenceEmbed_(sentence);
-    if (wordProj_) {
-        cond.words = wordProj_(words);
-        cond.wordMask = wordMask;
-    }
-    return cond;
-}
-
-torch::Tensor CcditImpl::runBlocks(const torch::Tensor& tokens, const CcditConditioning& cond,
-                                   const torch::Tensor& latentMask, const ControlResiduals* control,
+torch::Tensor CcditImpl::runBlocks(const torch::Tensor& tokens, const torch::Tensor& modulation,
+                                   const CcditPrepared& prepared, const ControlResiduals* control,
                                    std::vector<torch::Tensor>* blockOutputs) {
     if (control && static_cast<int64_t>(control->blocks.size()) != config_.depth)
         throw std::runtime_error("ccDIT: " + std::to_string(control->blocks.size()) +
                                  " control residuals for " + std::to_string(config_.depth) +
                                  " blocks");
     // In-context (plain DiT) mode runs words and latents as one sequence: words first.
-    const int64_t prefix = wordsInContext() ? cond.words.size(1) : 0;
-    torch::Tensor h = prefix > 0 ? torch::cat({cond.words, tokens}, 1) : tokens;
-    const torch::Tensor mask = prefix > 0 ? torch::cat({cond.wordMask, latentMask}, 1) : latentMask;
-    const int64_t total = h.size(1);
+    const int64_t prefix = wordsInContext() ? prepared.words.size(1) : 0;
+    torch::Tensor h = prefix > 0 ? torch::cat({prepared.words, tokens}, 1) : tokens;
+    const int64_t total = h.size(1), w = config_.width, b = tokens.size(0);
+    const KeyMask* wordMask = usesWords() && !wordsInContext() ? &prepared.wordKeyMask : nullptr;
     std::vector<torch::Tensor> outputs;
     outputs.reserve(config_.depth);
+    int64_t offset = 0;  // into the modulation rows
     for (int64_t j = 0; j < config_.depth; ++j) {
         const int64_t source = skipSource(j);
         if (source >= 0)
             h = skips_[source]->as<torch::nn::LinearImpl>()->forward(
                 torch::cat({h, outputs[source]}, 2));
         auto* block = blocks_[j]->as<CcditBlock>();
-        h = block->hasCrossAttention()
-                ? block->forward(h, cond.condition, mask, cond.words, cond.wordMask)
-                : block->forward(h, cond.condition, mask);
+        const int64_t chunks = block->modulationChunks();
+        const torch::Tensor m = modulation.narrow(1, offset, chunks * w).view({b, chunks, 1, w});
+        offset += chunks * w;
+        h = block->forward(h, m, prepared.tokenMask, prepared.blocks[static_cast<size_t>(j)],
+                           wordMask);
         if (control) {
             const torch::Tensor& r = control->blocks[j];
             if (r.sizes() != tokens.sizes())
@@ -143,21 +226,30 @@ torch::Tensor CcditImpl::runBlocks(const torch::Tensor& tokens, const CcditCondi
     return h.slice(1, prefix, total);
 }
 
-torch::Tensor CcditImpl::outputHead(const torch::Tensor& hidden, const CcditConditioning& cond,
-                                    const torch::Tensor& latentMask) {
+torch::Tensor CcditImpl::outputHead(const torch::Tensor& hidden, const torch::Tensor& modulation,
+                                    const CcditPrepared& prepared) {
     if (!withOutputHead_) throw std::runtime_error("ccDIT: this trunk has no output head");
-    const auto m = finalAdaLn_(torch::silu(cond.condition)).chunk(2, 1);
-    return maskTokens(outputProj_(modulate(finalNorm_(hidden), m[0], m[1])), latentMask);
+    const int64_t w = config_.width;
+    const torch::Tensor m =
+        modulation.narrow(1, modulation.size(1) - 2 * w, 2 * w).view({hidden.size(0), 2, 1, w});
+    return maskTokens(
+        outputProj_(modulatePlusOne(finalNorm_(hidden), m.select(1, 0), m.select(1, 1))),
+        prepared.latentMask);
+}
+
+torch::Tensor CcditImpl::forward(const CcditPrepared& prepared, const torch::Tensor& x,
+                                 const torch::Tensor& t, const ControlResiduals* control) {
+    checkLatents(prepared, x, t);
+    const torch::Tensor m = modulation(prepared, t);
+    const torch::Tensor hidden = runBlocks(embedTokens(x), m, prepared, control, nullptr);
+    return outputHead(hidden, m, prepared);
 }
 
 torch::Tensor CcditImpl::forward(const torch::Tensor& x, const torch::Tensor& t,
                                  const torch::Tensor& sentence, const torch::Tensor& words,
                                  const torch::Tensor& wordMask, const torch::Tensor& latentMask,
                                  const ControlResiduals* control) {
-    checkInputs(x, t, sentence, words, wordMask, latentMask);
-    const CcditConditioning cond = embedConditions(t, sentence, words, wordMask);
-    const torch::Tensor hidden = runBlocks(embedTokens(x), cond, latentMask, control, nullptr);
-    return outputHead(hidden, cond, latentMask);
+    return forward(prepare(sentence, words, wordMask, latentMask), x, t, control);
 }
 
 }  // namespace come::model

@@ -27,11 +27,22 @@ struct ControlResiduals {
     std::vector<torch::Tensor> blocks;
 };
 
-// Conditioning computed once per forward and shared by all blocks.
-struct CcditConditioning {
-    torch::Tensor condition;  // (B, width): timestep (+ sentence) embedding
-    torch::Tensor words;      // (B, W, width) projected word features, undefined without words
-    torch::Tensor wordMask;   // (B, W) bool
+// Everything of a forward pass that does not depend on the noisy latents or the timestep,
+// computed once per generation (and once per forward in training): the sentence condition, the
+// words' cross-attention keys and values, the masks, the stacked projections, and, for the
+// sampler's known timesteps, every block's AdaLN rows.
+struct CcditPrepared {
+    int64_t batch = 0;
+    torch::Tensor latentMask;         // (B, N) bool
+    torch::Tensor sentenceCondition;  // (B, width), undefined without a sentence input
+    torch::Tensor words, wordMask;    // projected words (B, W, width) and (B, W); in-context mode
+    KeyMask tokenMask;                // over the blocks' tokens (words first in in-context mode)
+    KeyMask wordKeyMask;              // over the words, for cross-attention
+    // Every block's AdaLN layer and the head's stacked into one, the 1 of "1 + scale" in the bias.
+    StackedProjection modulation;
+    std::vector<CcditBlockPrepared> blocks;
+    // AdaLN rows (B, total) at each precomputed timestep (see precomputeTimesteps).
+    std::vector<std::pair<float, torch::Tensor>> modulationAt;
 };
 
 class CcditImpl : public torch::nn::Module {
@@ -48,20 +59,29 @@ class CcditImpl : public torch::nn::Module {
                           const torch::Tensor& wordMask, const torch::Tensor& latentMask,
                           const ControlResiduals* control = nullptr);
 
+    // forward() in two parts: what stays fixed over a generation's steps, once; then per step.
+    CcditPrepared prepare(const torch::Tensor& sentence, const torch::Tensor& words,
+                          const torch::Tensor& wordMask, const torch::Tensor& latentMask);
+    // Computes the AdaLN rows of these timesteps in one product (the weights read once rather
+    // than once per step); forward() at a timestep in the table uses them when t is on the CPU
+    // (readable without a device sync). Skipped when the table would pass 64 MB.
+    void precomputeTimesteps(CcditPrepared& prepared, const std::vector<double>& timesteps);
+    torch::Tensor forward(const CcditPrepared& prepared, const torch::Tensor& x,
+                          const torch::Tensor& t, const ControlResiduals* control = nullptr);
+
     // The stages of forward(), for the ControlNet.
-    void checkInputs(const torch::Tensor& x, const torch::Tensor& t, const torch::Tensor& sentence,
-                     const torch::Tensor& words, const torch::Tensor& wordMask,
-                     const torch::Tensor& latentMask) const;
+    void checkLatents(const CcditPrepared& prepared, const torch::Tensor& x,
+                      const torch::Tensor& t) const;
     torch::Tensor embedTokens(const torch::Tensor& x);
-    CcditConditioning embedConditions(const torch::Tensor& t, const torch::Tensor& sentence,
-                                      const torch::Tensor& words, const torch::Tensor& wordMask);
+    // (B, total) AdaLN rows of all blocks (and the head) at timesteps t (B).
+    torch::Tensor modulation(const CcditPrepared& prepared, const torch::Tensor& t);
     // Runs all blocks with skips; adds control->blocks[i] to block i's output; records each
     // block's (latent-token) output in blockOutputs when given. Returns the last hidden state.
-    torch::Tensor runBlocks(const torch::Tensor& tokens, const CcditConditioning& cond,
-                            const torch::Tensor& latentMask, const ControlResiduals* control,
+    torch::Tensor runBlocks(const torch::Tensor& tokens, const torch::Tensor& modulation,
+                            const CcditPrepared& prepared, const ControlResiduals* control,
                             std::vector<torch::Tensor>* blockOutputs);
-    torch::Tensor outputHead(const torch::Tensor& hidden, const CcditConditioning& cond,
-                             const torch::Tensor& latentMask);
+    torch::Tensor outputHead(const torch::Tensor& hidden, const torch::Tensor& modulation,
+                             const CcditPrepared& prepared);
 
     const CcditConfig& config() const { return config_; }
     bool usesWords() const { return config_.useWordCrossAttention; }
@@ -70,6 +90,11 @@ class CcditImpl : public torch::nn::Module {
     int64_t skipSource(int64_t block) const;
 
   private:
+    void checkConditions(const torch::Tensor& sentence, const torch::Tensor& words,
+                         const torch::Tensor& wordMask, const torch::Tensor& latentMask) const;
+    StackedProjection stackModulation() const;
+    torch::Tensor conditionAt(const CcditPrepared& prepared, const torch::Tensor& t);
+
     CcditConfig config_;
     bool withOutputHead_;
     int64_t numSkips_ = 0;

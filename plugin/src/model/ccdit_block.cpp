@@ -15,9 +15,9 @@ torch::nn::LayerNorm plainLayerNorm(int64_t width) {
 
 }  // namespace
 
-torch::Tensor modulate(const torch::Tensor& normed, const torch::Tensor& shift,
-                       const torch::Tensor& scale) {
-    return normed * (1 + scale.unsqueeze(1)) + shift.unsqueeze(1);
+torch::Tensor modulatePlusOne(const torch::Tensor& normed, const torch::Tensor& shift,
+                              const torch::Tensor& scalePlusOne) {
+    return torch::addcmul(shift, normed, scalePlusOne);
 }
 
 CcditBlockImpl::CcditBlockImpl(const CcditBlockOptions& o) : options_(o) {
@@ -32,29 +32,38 @@ CcditBlockImpl::CcditBlockImpl(const CcditBlockOptions& o) : options_(o) {
     norm3_ = register_module("norm3", plainLayerNorm(o.width));
     mlp_ = register_module(
         "mlp", Mlp(MlpOptions{o.width, o.width * o.mlpMultiplier, o.width, true, o.dropout}));
-    const int64_t chunks = o.crossAttention ? 9 : 6;
-    adaLn_ = register_module("adaln", torch::nn::Linear(o.width, chunks * o.width));
+    adaLn_ = register_module("adaln", torch::nn::Linear(o.width, modulationChunks() * o.width));
     zeroParameters(*adaLn_);
 }
 
-torch::Tensor CcditBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& condition,
-                                      const torch::Tensor& tokenMask, const torch::Tensor& words,
-                                      const torch::Tensor& wordMask) {
-    const int64_t chunks = options_.crossAttention ? 9 : 6;
-    const std::vector<torch::Tensor> m = adaLn_(torch::silu(condition)).chunk(chunks, 1);
+CcditBlockPrepared CcditBlockImpl::prepare(const torch::Tensor& words) {
+    CcditBlockPrepared p;
+    p.selfProjection = selfAttention_->stackProjections();
+    if (options_.crossAttention) {
+        if (!words.defined())
+            throw std::runtime_error("ccDIT block: cross-attention needs words and a word mask");
+        p.words = crossAttention_->projectContext(words);
+    }
+    return p;
+}
+
+torch::Tensor CcditBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& modulation,
+                                      const KeyMask& tokenMask, const CcditBlockPrepared& prepared,
+                                      const KeyMask* wordMask) {
+    const auto m = [&](int64_t i) { return modulation.select(1, i); };  // (B, 1, width)
     torch::Tensor h = x;
-    const torch::Tensor a = modulate(norm1_(h), m[0], m[1]);
-    h = h + m[2].unsqueeze(1) * selfAttention_(a, a, tokenMask);
+    const torch::Tensor a = modulatePlusOne(norm1_(h), m(0), m(1));
+    h = torch::addcmul(h, m(2),
+                       selfAttention_->attendSelf(a, &tokenMask, &prepared.selfProjection));
     int64_t next = 3;
     if (options_.crossAttention) {
-        if (!words.defined() || !wordMask.defined())
+        if (!prepared.words.keys.defined() || !wordMask)
             throw std::runtime_error("ccDIT block: cross-attention needs words and a word mask");
-        h = h +
-            m[5].unsqueeze(1) * crossAttention_(modulate(norm2_(h), m[3], m[4]), words, wordMask);
+        const torch::Tensor query = modulatePlusOne(norm2_(h), m(3), m(4));
+        h = torch::addcmul(h, m(5), crossAttention_->attend(query, prepared.words, wordMask));
         next = 6;
     }
-    h = h + m[next + 2].unsqueeze(1) * mlp_(modulate(norm3_(h), m[next], m[next + 1]));
-    return h;
+    return torch::addcmul(h, m(next + 2), mlp_(modulatePlusOne(norm3_(h), m(next), m(next + 1))));
 }
 
 }  // namespace come::model

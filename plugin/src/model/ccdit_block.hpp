@@ -20,16 +20,27 @@ struct CcditBlockOptions {
     bool crossAttention = true;
 };
 
+// What a block reuses across the denoising steps of one generation.
+struct CcditBlockPrepared {
+    StackedProjection selfProjection;
+    AttentionContext words;  // the words' cross-attention keys and values (ccDIT blocks)
+};
+
 class CcditBlockImpl : public torch::nn::Module {
   public:
     explicit CcditBlockImpl(const CcditBlockOptions& options);
-    // x (B, N, width); condition (B, width); tokenMask (B, N); words (B, W, width) and wordMask
-    // (B, W) when the block has cross-attention (else ignored).
-    torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& condition,
-                          const torch::Tensor& tokenMask, const torch::Tensor& words = {},
-                          const torch::Tensor& wordMask = {});
+    // words (B, W, width) when the block has cross-attention (else ignored).
+    CcditBlockPrepared prepare(const torch::Tensor& words);
+    // x (B, N, width); modulation (B, chunks, 1, width): the AdaLN rows b1, s1 + 1, g1, (b2,
+    // s2 + 1, g2,) b3, s3 + 1, g3 (the ccDIT computes them for all blocks at once); tokenMask over
+    // x's tokens; wordMask over the words when the block has cross-attention.
+    torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& modulation,
+                          const KeyMask& tokenMask, const CcditBlockPrepared& prepared,
+                          const KeyMask* wordMask);
 
     bool hasCrossAttention() const { return options_.crossAttention; }
+    int64_t modulationChunks() const { return options_.crossAttention ? 9 : 6; }
+    const torch::nn::Linear& adaLn() const { return adaLn_; }
 
   private:
     CcditBlockOptions options_;
@@ -40,8 +51,8 @@ class CcditBlockImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CcditBlock);
 
-// LN(x) * (1 + scale) + shift with per-sample (B, width) shift and scale.
-torch::Tensor modulate(const torch::Tensor& normed, const torch::Tensor& shift,
-                       const torch::Tensor& scale);
+// LN(x) * (1 + scale) + shift from (B, 1, width) rows with the 1 already added to the scale.
+torch::Tensor modulatePlusOne(const torch::Tensor& normed, const torch::Tensor& shift,
+                              const torch::Tensor& scalePlusOne);
 
 }  // namespace come::model

@@ -74,23 +74,45 @@ void ControlNetImpl::copyFrom(Ccdit source) {
     }
 }
 
+ControlNetPrepared ControlNetImpl::prepare(const torch::Tensor& sentence,
+                                           const torch::Tensor& words,
+                                           const torch::Tensor& wordMask,
+                                           const torch::Tensor& latentMask,
+                                           const torch::Tensor& control, double scale) {
+    ControlNetPrepared p;
+    p.trunk = trunk_->prepare(sentence, words, wordMask, latentMask);
+    p.controlTokens = encoder_(control, latentMask);
+    p.scale = scale;
+    return p;
+}
+
+void ControlNetImpl::precomputeTimesteps(ControlNetPrepared& prepared,
+                                         const std::vector<double>& timesteps) {
+    trunk_->precomputeTimesteps(prepared.trunk, timesteps);
+}
+
+ControlResiduals ControlNetImpl::forward(const ControlNetPrepared& prepared, const torch::Tensor& x,
+                                         const torch::Tensor& t) {
+    trunk_->checkLatents(prepared.trunk, x, t);
+    const torch::Tensor tokens = trunk_->embedTokens(x) + prepared.controlTokens;
+    std::vector<torch::Tensor> outputs;
+    trunk_->runBlocks(tokens, trunk_->modulation(prepared.trunk, t), prepared.trunk, nullptr,
+                      &outputs);
+    ControlResiduals residuals;
+    residuals.blocks.reserve(outputs.size());
+    for (size_t i = 0; i < outputs.size(); ++i) {
+        torch::Tensor r = zeroLinears_[i]->as<torch::nn::LinearImpl>()->forward(outputs[i]);
+        residuals.blocks.push_back(maskTokens(r, prepared.trunk.latentMask) * prepared.scale);
+    }
+    return residuals;
+}
+
 ControlResiduals ControlNetImpl::forward(const torch::Tensor& x, const torch::Tensor& t,
                                          const torch::Tensor& sentence, const torch::Tensor& words,
                                          const torch::Tensor& wordMask,
                                          const torch::Tensor& latentMask,
                                          const torch::Tensor& control, double scale) {
-    trunk_->checkInputs(x, t, sentence, words, wordMask, latentMask);
-    const CcditConditioning cond = trunk_->embedConditions(t, sentence, words, wordMask);
-    const torch::Tensor tokens = trunk_->embedTokens(x) + encoder_(control, latentMask);
-    std::vector<torch::Tensor> outputs;
-    trunk_->runBlocks(tokens, cond, latentMask, nullptr, &outputs);
-    ControlResiduals residuals;
-    residuals.blocks.reserve(outputs.size());
-    for (size_t i = 0; i < outputs.size(); ++i) {
-        torch::Tensor r = zeroLinears_[i]->as<torch::nn::LinearImpl>()->forward(outputs[i]);
-        residuals.blocks.push_back(maskTokens(r, latentMask) * scale);
-    }
-    return residuals;
+    return forward(prepare(sentence, words, wordMask, latentMask, control, scale), x, t);
 }
 
 ControlNet makeControlNet(Ccdit ccdit, const ControlNetConfig& config) {

@@ -27,6 +27,14 @@ class ControlEncoderImpl : public torch::nn::Module {
 };
 TORCH_MODULE(ControlEncoder);
 
+// What stays fixed over a generation's steps: the trunk's prepared conditions and the encoded
+// control signal.
+struct ControlNetPrepared {
+    CcditPrepared trunk;
+    torch::Tensor controlTokens;  // (B, N, width)
+    double scale = 1.0;
+};
+
 class ControlNetImpl : public torch::nn::Module {
   public:
     // A fresh ControlNet for a ccDIT of this configuration (trunk randomly initialised: call
@@ -42,6 +50,13 @@ class ControlNetImpl : public torch::nn::Module {
                              const torch::Tensor& sentence, const torch::Tensor& words,
                              const torch::Tensor& wordMask, const torch::Tensor& latentMask,
                              const torch::Tensor& control, double scale = 1.0);
+    // forward() in two parts, as Ccdit's.
+    ControlNetPrepared prepare(const torch::Tensor& sentence, const torch::Tensor& words,
+                               const torch::Tensor& wordMask, const torch::Tensor& latentMask,
+                               const torch::Tensor& control, double scale = 1.0);
+    void precomputeTimesteps(ControlNetPrepared& prepared, const std::vector<double>& timesteps);
+    ControlResiduals forward(const ControlNetPrepared& prepared, const torch::Tensor& x,
+                             const torch::Tensor& t);
 
     const ControlNetConfig& config() const { return config_; }
     const CcditConfig& ccditConfig() const { return ccditConfig_; }

@@ -17,6 +17,14 @@ torch::Tensor sinusoidalEmbedding(const torch::Tensor& positions, int64_t dim, d
     return torch::cat({torch::cos(args), torch::sin(args)}, 1);
 }
 
+torch::Tensor geluTanh(const torch::Tensor& x) {
+    if (!x.is_cpu() || x.scalar_type() != torch::kFloat) return torch::gelu(x, "tanh");
+    const double k = 2.0 * std::sqrt(2.0 / M_PI);
+    if (torch::GradMode::is_enabled() && x.requires_grad())  // autograd: no in-place ops
+        return x * torch::sigmoid(x * (k + k * 0.044715 * x.square()));
+    return x.square().mul_(k * 0.044715).add_(k).mul_(x).sigmoid_().mul_(x);
+}
+
 MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
     fc1_ = register_module("fc1", torch::nn::Linear(options.inDim, options.hiddenDim));
     fc2_ = register_module("fc2", torch::nn::Linear(options.hiddenDim, options.outDim));
@@ -25,7 +33,7 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
 
 torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
     torch::Tensor h = fc1_(x);
-    h = options_.gelu ? torch::gelu(h, "tanh") : torch::silu(h);
+    h = options_.gelu ? geluTanh(h) : torch::silu(h);
     return fc2_(dropout_(h));
 }
 

@@ -17,6 +17,11 @@ struct MlpOptions {
     bool gelu = true;  // GELU (tanh approximation) inside Transformers; SiLU for embedders
     double dropout = 0.0;
 };
+// GELU, tanh approximation, as x * sigmoid(2 u) with u = sqrt(2 / pi) (x + 0.044715 x^3): the
+// same function (tanh(u) = 2 sigmoid(2 u) - 1), 2 to 3 times faster than LibTorch's CPU kernel,
+// whose tanh is not vectorised. Other devices and precisions use LibTorch's.
+torch::Tensor geluTanh(const torch::Tensor& x);
+
 class MlpImpl : public torch::nn::Module {
   public:
     explicit MlpImpl(const MlpOptions& options);

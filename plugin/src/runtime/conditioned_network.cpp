@@ -28,7 +28,8 @@ torch::Tensor lengthMask(const std::vector<int>& lengths, int64_t maxLength) {
 ConditionedNetwork conditionNetwork(const LoadedModel& model,
                                     const std::vector<std::string>& prompts,
                                     const std::vector<int>& tokens, int64_t maxTokens,
-                                    const torch::Tensor& controlSignal, float controlScale) {
+                                    const torch::Tensor& controlSignal, float controlScale,
+                                    const std::vector<double>& timesteps) {
     const int64_t batch = static_cast<int64_t>(prompts.size());
     if (batch < 1 || tokens.size() != prompts.size())
         throw std::invalid_argument("conditionNetwork: one token count per prompt is needed");
@@ -55,28 +56,32 @@ ConditionedNetwork conditionNetwork(const LoadedModel& model,
     const torch::Tensor wordMask2 =
         torch::cat({condMask, uncondMask.expand({batch, -1})}, 0).to(device);
     const torch::Tensor latentMask2 = torch::cat({latentMask, latentMask}, 0);
-    torch::Tensor control2;
-    if (controlSignal.defined()) {
-        const torch::Tensor signal = controlSignal.to(device, dtype);
-        control2 = torch::cat({signal, signal}, 0);
-    }
 
     // Module holders are shared pointers: copies give non-const access for forward(), which in
     // eval mode under inference mode mutates nothing, so concurrent jobs may share the weights.
+    // The prepared conditions are this job's own.
     model::Ccdit ccdit = model.ccdit;
     model::ControlNet controlnet = model.controlnet;
+    auto prepared = std::make_shared<model::CcditPrepared>(
+        ccdit->prepare(sentence2, words2, wordMask2, latentMask2));
+    ccdit->precomputeTimesteps(*prepared, timesteps);
+    std::shared_ptr<model::ControlNetPrepared> control;
+    if (controlSignal.defined()) {
+        const torch::Tensor signal = controlSignal.to(device, dtype);
+        control = std::make_shared<model::ControlNetPrepared>(
+            controlnet->prepare(sentence2, words2, wordMask2, latentMask2,
+                                torch::cat({signal, signal}, 0), controlScale));
+        controlnet->precomputeTimesteps(*control, timesteps);
+    }
     ConditionedNetwork network;
     network.unknownWords = std::move(cond.unknownWords);
     network.forward = [=](const torch::Tensor& x2Float, const torch::Tensor& t2) mutable {
         const torch::Tensor x2 = x2Float.to(dtype);  // no copy in float32
-        if (control2.defined()) {
-            const model::ControlResiduals residuals = controlnet->forward(
-                x2, t2, sentence2, words2, wordMask2, latentMask2, control2, controlScale);
-            return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2, &residuals)
-                .to(torch::kFloat32);
+        if (control) {
+            const model::ControlResiduals residuals = controlnet->forward(*control, x2, t2);
+            return ccdit->forward(*prepared, x2, t2, &residuals).to(torch::kFloat32);
         }
-        return ccdit->forward(x2, t2, sentence2, words2, wordMask2, latentMask2)
-            .to(torch::kFloat32);
+        return ccdit->forward(*prepared, x2, t2).to(torch::kFloat32);
     };
     return network;
 }

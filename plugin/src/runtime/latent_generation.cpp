@@ -6,6 +6,7 @@
 
 #include "come/skeleton/humanml3d.hpp"
 #include "diffusion/guidance.hpp"
+#include "diffusion/scheduler.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"
 #include "runtime/latent_codec.hpp"
@@ -166,8 +167,10 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
             fitted = toFrames(request.fitMask.to(device), maxFrames) & constrained;
         signal = model::makeControlSignal(positions, constrained);
     }
+    const auto samplerConfig = samplerConfigFor(model.manifest, request.sampler, request.steps);
     ConditionedNetwork network =
-        conditionNetwork(model, request.prompts, tokens, maxTokens, signal, request.controlScale);
+        conditionNetwork(model, request.prompts, tokens, maxTokens, signal, request.controlScale,
+                         diffusion::makeScheduler(samplerConfig)->timesteps());
     diffusion::Denoiser denoiser = diffusion::guided(network.forward, request.cfgScale);
     const JointTargets targets = targetsToFrames(request.targets, frameMask);
     if (!targets.empty())
@@ -180,7 +183,6 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
     auto generator = at::make_generator<at::CPUGeneratorImpl>(request.seed);
     const int64_t channels = config.ccdit.latentDim;
     torch::Tensor noise = torch::randn({batch, maxTokens, channels}, generator).to(device);
-    const auto samplerConfig = samplerConfigFor(model.manifest, request.sampler, request.steps);
     const diffusion::NoiseSource stepNoise =
         diffusion::generatorNoise(request.seed ^ 0x9E3779B97F4A7C15ull);
     torch::Tensor z = diffusion::sample(samplerConfig, denoiser, noise, stepNoise, onStep);

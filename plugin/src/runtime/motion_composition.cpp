@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "diffusion/scheduler.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"
 #include "runtime/latent_codec.hpp"
@@ -290,7 +291,10 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
         scales.push_back(r.segments[w.segment].cfgScale.value_or(r.cfgScale));
         rows = std::max(rows, w.length);
     }
-    ConditionedNetwork network = conditionNetwork(model, prompts, lengths, rows);
+    const auto samplerConfig = samplerConfigFor(model.manifest, r.sampler, r.steps);
+    ConditionedNetwork network =
+        conditionNetwork(model, prompts, lengths, rows, {}, 1.0f,
+                         diffusion::makeScheduler(samplerConfig)->timesteps());
     const torch::Tensor scale =
         torch::tensor(scales).view({static_cast<int64_t>(windows.size()), 1, 1}).to(device);
     std::vector<torch::Tensor> weights;
@@ -323,10 +327,9 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
     const torch::Tensor noise =
         torch::randn({1, tokens, config.ccdit.latentDim}, generator).to(device);
     const diffusion::KnownSample known{clean, held, {}};
-    const torch::Tensor z =
-        diffusion::sample(samplerConfigFor(model.manifest, r.sampler, r.steps), denoiser, noise,
-                          diffusion::generatorNoise(r.seed ^ 0x9E3779B97F4A7C15ull), onStep,
-                          nullptr, held.any().item<bool>() ? &known : nullptr);
+    const torch::Tensor z = diffusion::sample(
+        samplerConfig, denoiser, noise, diffusion::generatorNoise(r.seed ^ 0x9E3779B97F4A7C15ull),
+        onStep, nullptr, held.any().item<bool>() ? &known : nullptr);
 
     ComposedMotion result;
     result.features = pasteKept(r, decodeCanvas(model, z, factor), canvasStart);
