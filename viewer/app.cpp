@@ -144,6 +144,7 @@ void App::setPrompt(const std::string& text) {
     unknownWords_ = generation_.hasModel() ? generation_.generator()->unknownWords(prompt_)
                                            : std::vector<std::string>{};
     familiarity_.request(generation_.sharedGenerator(), prompt_);
+    updateLive();
 }
 
 GenerationRequest App::buildRequest() const {
@@ -207,10 +208,28 @@ void App::setGuidance(float guidance) {
 }
 
 void App::generate() {
-    generation_.start(buildRequest());
+    if (live_.previewRunning()) {  // the preview gives way: the full clip starts when it ends
+        generation_.cancel();
+        fullPending_ = true;
+        status_ = "generating...";
+        return;
+    }
+    const GenerationRequest request = buildRequest();
+    generation_.start(request);
+    live_.markShown(request);  // the full clip stands for these settings: no preview replaces it
     if (history_.empty() || history_.back() != prompt_) history_.push_back(prompt_);
     if (history_.size() > 50) history_.erase(history_.begin());
     status_ = "generating...";
+}
+
+void App::startPendingGenerate() {
+    if (!fullPending_ || generation_.running()) return;
+    fullPending_ = false;
+    try {
+        generate();
+    } catch (const std::exception& e) {
+        status_ = e.what();
+    }
 }
 
 void App::cancelGeneration() {
@@ -228,15 +247,49 @@ std::string App::waitForCompute() {
 
 void App::waitForGeneration() {
     if (auto moved = generation_.waitForReload()) status_ = *moved;
-    generation_.waitForJob();
-    if (auto clips = generation_.poll()) takeGeneratedClips(std::move(*clips));
+    do {
+        generation_.waitForJob();
+        takeFinishedJob();
+        startPendingGenerate();
+        updateLive();  // a cancelled preview is followed by the current one
+    } while (generation_.running());
 }
 
-void App::takeGeneratedClips(std::vector<GeneratedClip> clips) {
+void App::setLive(bool on, int steps, SamplerChoice sampler) {
+    if (steps < 1 || steps > 20) throw std::invalid_argument("live: steps must be in 1..20");
+    live_.enabled = on;
+    live_.steps = steps;
+    live_.sampler = sampler;
+    updateLive();
+}
+
+void App::setCfg(float cfg) {
+    if (!(cfg >= 0.0f && cfg <= 10.0f)) throw std::invalid_argument("CFG scale: expected 0..10");
+    cfg_ = cfg;
+    updateLive();
+}
+
+void App::updateLive() {
+    if (prompt_.empty() || fullPending_) return;
+    if (std::string problem = live_.update(generation_, buildRequest()); !problem.empty())
+        status_ = problem;
+}
+
+void App::takeFinishedJob() {
+    auto clips = generation_.poll();
+    if (!clips) return;
+    const bool cancelled = clips->empty() && generation_.lastError() == "cancelled";
+    const bool preview = live_.jobEnded(cancelled);
+    if (preview && cancelled) return;  // superseded by a newer edit: nothing to show
+    takeGeneratedClips(std::move(*clips), preview);
+}
+
+void App::takeGeneratedClips(std::vector<GeneratedClip> clips, bool preview) {
     if (clips.empty()) {
         status_ = "generation: " + generation_.lastError();
         return;
     }
+    const bool firstTake = takes_.empty();
     std::vector<MotionTake> takes;
     for (auto& clip : clips) {
         takes.push_back(makeTake(clip.prompt + " #" + std::to_string(clip.sample),
@@ -245,6 +298,15 @@ void App::takeGeneratedClips(std::vector<GeneratedClip> clips) {
     }
     takes_ = std::move(takes);
     current_ = 0;
+    if (preview) {
+        // Playback and the camera stay where they were, so edits read as changes of one clip.
+        time_ = std::min(time_, float(takes_[0].frames() - 1) / kFps);
+        if (firstTake) frameCurrentTake();
+        status_ = "live preview " + std::to_string(live_.previewsShown()) + " (" +
+                  std::to_string(live_.steps) + " " + samplerChoiceName(live_.sampler) +
+                  " steps; " + std::to_string(live_.previewsCancelled()) + " superseded)";
+        return;
+    }
     time_ = 0.0f;
     frameCurrentTake();
     status_ = "generated " + std::to_string(takes_.size()) + " sample(s)";
@@ -317,7 +379,9 @@ glm::vec3 App::takeOffset(size_t index) const {
 
 void App::frame(float dt) {
     if (auto moved = generation_.pollReload()) status_ = *moved;
-    if (auto clips = generation_.poll()) takeGeneratedClips(std::move(*clips));
+    takeFinishedJob();
+    startPendingGenerate();
+    updateLive();
     if (const MotionTake* take = currentTake(); take && playing_) {
         const float length = float(take->frames()) / kFps;
         time_ += dt * speed_;

@@ -10,6 +10,7 @@
 #include "come/skeleton/dataset.hpp"
 #include "familiarity_watcher.hpp"
 #include "generation_session.hpp"
+#include "live_preview.hpp"
 #include "motion_take.hpp"
 #include "renderer.hpp"
 #include "sequence_track.hpp"
@@ -56,14 +57,21 @@ class App {
     void openDataset(const std::string& dir, const std::string& split);
     void playDatasetItem(size_t index);
     void setPrompt(const std::string& text);
-    void generate();  // throws with the reason when it cannot start
+    // Throws with the reason when it cannot start; in live mode a running preview is cancelled
+    // first and the clip starts when it has ended.
+    void generate();
     void cancelGeneration();
     // Moves the model to another device or precision in the background (scripts' "set_device";
     // the panel's dropdowns); throws with the reason when it cannot start.
     void setCompute(const ComputeOptions& compute);
     // Waits for that move; what became of it ("model on cpu (bfloat16)", or why not).
     std::string waitForCompute();
-    void waitForGeneration();  // blocks, then takes the result in
+    // Blocks, then takes the result in (in live mode: until the preview of the current settings
+    // is in).
+    void waitForGeneration();
+    // Live mode (live_preview.hpp): every edit regenerates a short preview; `steps` 1..20.
+    void setLive(bool on, int steps, SamplerChoice sampler);
+    void setCfg(float cfg);  // the CFG slider, 0..10
     void setFrame(int frame);
     void setPlaying(bool playing) { playing_ = playing; }
     void selectTake(size_t index);
@@ -112,6 +120,7 @@ class App {
     const MotionTake* currentTake() const;
     const std::vector<MotionTake>& takes() const { return takes_; }
     const GenerationSession& generation() const { return generation_; }
+    const LivePreview& live() const { return live_; }
     const std::string& status() const { return status_; }
     const TrajectoryTool& trajectory() const { return trajectory_; }
     const CharacterRig& rig() const { return rig_; }
@@ -129,13 +138,17 @@ class App {
     void datasetTab();
     void characterTab();
     void clipTab();
-    void devicePanel();                    // in the prompt panel: device and precision
+    void devicePanel();  // in the prompt panel: device and precision
+    void livePanel(const std::vector<const char*>& samplerItems);  // live mode's settings
     void constraintsPanel();               // in the prompt panel: targets, guidance, feet
     void sequenceTrackPanel(float width);  // in the timeline panel (ui_sequence.cpp)
     void startComposition(const CompositionRequest& request, const std::string& what);
     const FeatureClip& currentFeatures(const char* what) const;
     void handleMouse(int width, int height);
-    void takeGeneratedClips(std::vector<GeneratedClip> clips);
+    void takeFinishedJob();
+    void startPendingGenerate();
+    void updateLive();
+    void takeGeneratedClips(std::vector<GeneratedClip> clips, bool preview = false);
     glm::vec3 takeOffset(size_t index) const;
     GenerationRequest buildRequest() const;
 
@@ -153,6 +166,8 @@ class App {
     bool showCharacter_ = true, showSkeleton_ = true, showTrajectory_ = true, showContacts_ = true;
 
     GenerationSession generation_;
+    LivePreview live_;
+    bool fullPending_ = false;  // Generate pressed while a preview ran: starts when it ends
     std::string prompt_;
     std::vector<std::string> history_;
     std::vector<std::string> unknownWords_;

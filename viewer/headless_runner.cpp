@@ -149,6 +149,15 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
     } else if (name == "set_prompt") {
         a.allowOnly({"action", "text"});
         app.setPrompt(a.string("text"));
+    } else if (name == "live") {
+        // {"on": true, "steps": 3, "sampler": "ddim"}: live mode; every later edit regenerates.
+        a.allowOnly({"action", "on", "steps", "sampler"});
+        const LivePreview& live = app.live();
+        app.setLive(a.flag("on", true), a.has("steps") ? a.integer("steps", 1, 20) : live.steps,
+                    a.has("sampler") ? parseSamplerChoice(a.string("sampler")) : live.sampler);
+    } else if (name == "set_cfg") {
+        a.allowOnly({"action", "value"});
+        app.setCfg(float(a.number("value", 0.0, 10.0)));
     } else if (name == "generate") {
         a.allowOnly({"action"});
         app.generate();
@@ -201,6 +210,7 @@ void runAction(App& app, GLFWwindow* window, const Action& a, const std::string&
     } else if (name == "wait") {
         a.allowOnly({"action"});
         app.waitForGeneration();
+        std::printf("%s\n", app.status().c_str());
     } else if (name == "cancel") {
         a.allowOnly({"action"});
         app.cancelGeneration();

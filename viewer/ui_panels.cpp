@@ -50,6 +50,21 @@ void App::drawPanels(int width, int height) {
     browsePanel(width, height);
 }
 
+void App::livePanel(const std::vector<const char*>& samplerItems) {
+    ImGui::Checkbox("live", &live_.enabled);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("every edit of the prompt or a setting regenerates a short preview");
+    if (!live_.enabled) return;
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(90);
+    ImGui::SliderInt("live steps", &live_.steps, 1, 20, "%d", ImGuiSliderFlags_AlwaysClamp);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(100);
+    int sampler = static_cast<int>(live_.sampler);
+    if (ImGui::Combo("##live sampler", &sampler, samplerItems.data(), int(samplerItems.size())))
+        live_.sampler = samplerChoiceAt(sampler);
+}
+
 void App::promptPanel(int, int height) {
     place(10, 10, 380, float(std::max(200, height - 140)));
     ImGui::Begin("Prompt", nullptr, kPanelFlags);
@@ -100,11 +115,12 @@ void App::promptPanel(int, int height) {
         seed_ = std::random_device{}() | (uint64_t(std::random_device{}()) << 32);
     ImGui::SliderInt("samples", &samples_, 1, 4);
     ImGui::Checkbox("side by side", &sideBySide_);
+    livePanel(samplerItems);
     devicePanel();
 
     const bool running = generation_.running();
     {
-        Disabled off(!generation_.hasModel() || running);
+        Disabled off(!generation_.hasModel() || (running && !live_.previewRunning()));
         if (ImGui::Button("Generate", ImVec2(120, 0))) {
             try {
                 generate();

@@ -561,3 +561,61 @@ TEST_F(ViewerTest, KeyedPosesAndTargetsGiveTheClipTheCliGives) {
               0);
     EXPECT_NE(out.find("no joint named 'hand'"), std::string::npos) << out;
 }
+
+// Live mode: each edit supersedes the preview still running, and what the viewer ends up showing
+// is exactly the CLI's clip of the last settings with live mode's sampler and steps; Generate
+// pressed during a preview makes the full clip once the preview has given way.
+TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
+    const fs::path model = come::test::sourceDir() / "assets/models/default";
+    if (!fs::exists(model / "model.json")) GTEST_SKIP() << model << " not found (no shipped model)";
+    const fs::path come = viewerBinary().parent_path() / "come";
+    ASSERT_TRUE(fs::exists(come)) << come;
+    const fs::path dir = come::test::scratchDir("viewer_live");
+    const std::string walk = "A person walks forward and turns left.";
+    const std::string wave = "A person waves both hands above the head in a normal way.";
+    writeText(dir / "live.json",
+              "[{\"action\": \"live\", \"on\": true, \"steps\": 3, \"sampler\": \"ddim\"},"
+              " {\"action\": \"set_prompt\", \"text\": \"" +
+                  walk +
+                  "\"},"
+                  " {\"action\": \"set_cfg\", \"value\": 1.5}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_live.bvh") +
+                  "},"
+                  " {\"action\": \"set_cfg\", \"value\": 2.5},"
+                  " {\"action\": \"set_prompt\", \"text\": \"" +
+                  wave +
+                  "\"},"
+                  " {\"action\": \"generate\"}, {\"action\": \"wait\"},"
+                  " {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_full.bvh") + "}]");
+    std::string out;
+    ASSERT_EQ(
+        runViewer("--headless --model " + q(model) + " --script " + q(dir / "live.json"), out), 0)
+        << out;
+    // The start-up prompt's preview gave way to the edits; one preview of the last was shown.
+    EXPECT_NE(out.find("live preview 1 (3 ddim steps; 1 superseded)"), std::string::npos) << out;
+    EXPECT_NE(out.find("generated 1 sample(s)"), std::string::npos) << out;
+
+    const auto cli = [&](const std::string& args, const fs::path& to) {
+        const std::string command =
+            q(come) + " generate " + args + " --out " + q(to) + " > /dev/null 2>&1";
+        ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    };
+    cli("--prompt \"" + walk + "\" --cfg 1.5 --steps 3 --sampler ddim", dir / "cli_live.bvh");
+    cli("--prompt \"" + wave + "\"", dir / "cli_full.bvh");
+    const auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_FALSE(bytes(dir / "viewer_live.bvh").empty());
+    EXPECT_TRUE(bytes(dir / "viewer_live.bvh") == bytes(dir / "cli_live.bvh"))
+        << "the live preview is not the clip of the last edit";
+    EXPECT_TRUE(bytes(dir / "viewer_full.bvh") == bytes(dir / "cli_full.bvh"))
+        << "Generate in live mode did not make the full clip";
+
+    writeText(dir / "bad.json", "[{\"action\": \"live\", \"steps\": 50}]");
+    EXPECT_NE(runViewer("--headless --model " + q(model) + " --script " + q(dir / "bad.json"), out),
+              0);
+    EXPECT_NE(out.find("steps"), std::string::npos) << out;
+}
