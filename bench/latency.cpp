@@ -1,13 +1,15 @@
-// Generation latency of 196-frame clips (text encoding, 10 guided DPM-Solver++ steps, MoCMAE
-// decoding), median over repeated runs after warm-up, at each thread count, device precision and
-// batch size, for the paper-size configuration (random weights: speed does not depend on their
+// Generation latency of 196-frame clips (text encoding, the guided sampler's steps, MoCMAE
+// decoding), median over repeated runs after warm-up, at each thread count, device precision,
+// batch size and sampler (default the 10-step DPM-Solver++ ODE; --samplers ddim:3,ddim:1 side by
+// side), for the paper-size configuration (random weights: speed does not depend on their
 // values), the embedded configuration and the shipped default model; in the same run the
 // device's matrix-multiply rate and each model's analytic FLOPs per clip, so the report states
 // the achieved fraction.
 //   bench_latency [--runs 7] [--threads 1,2] [--model DIR] [--device cpu|cuda:N]
 //                 [--precision float32,bfloat16,float16] [--batch 1,32] [--profile trace.json]
-// --profile also records one more generation of the last model (first thread count, precision
-// and batch) as a Chrome trace of every operator (open it in Perfetto or chrome://tracing).
+//                 [--samplers dpmpp-ode:10,ddim:3]
+// --profile also records one more generation of the last model (first thread count, precision,
+// batch and sampler) as a Chrome trace of every operator (open it in Perfetto or chrome://tracing).
 #include <unistd.h>
 
 #include <filesystem>
@@ -17,6 +19,7 @@
 #include "bench_common.hpp"
 #include "model/flops.hpp"
 #include "runtime/compute_device.hpp"
+#include "runtime/generator.hpp"
 #include "runtime/latent_generation.hpp"
 #include "runtime/model_directory.hpp"
 #include "runtime/random_model.hpp"
@@ -28,7 +31,31 @@ struct Subject {
     std::filesystem::path dir;
 };
 
-// FLOPs of one clip: 10 steps x 2 (CFG) denoiser evaluations plus the decoder.
+struct SamplerSteps {
+    come::SamplerChoice sampler;
+    int steps;
+};
+
+// "name:steps,name:steps" (exits with a message when malformed).
+std::vector<SamplerSteps> samplerList(int argc, char** argv) {
+    std::vector<SamplerSteps> out;
+    for (const std::string& item :
+         come::bench::listOption(argc, argv, "samplers", "dpmpp-ode:10")) {
+        const size_t colon = item.find(':');
+        try {
+            const int steps = colon == std::string::npos ? 0 : std::stoi(item.substr(colon + 1));
+            if (steps < 1 || steps > 1000) throw std::invalid_argument("steps");
+            out.push_back({come::parseSamplerChoice(item.substr(0, colon)), steps});
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "--samplers: '%s' is not NAME:STEPS (1..1000): %s\n", item.c_str(),
+                         e.what());
+            std::exit(2);
+        }
+    }
+    return out;
+}
+
+// FLOPs of one clip: steps x 2 (CFG) denoiser evaluations plus the decoder.
 double clipFlops(const come::ModelManifest& m, int frames, int steps, int64_t words) {
     const int factor = 1 << m.config.mocmae.downsampleLayers;
     return 2.0 * steps * come::model::ccditFlops(m.config.ccdit, frames / factor, words) +
@@ -56,7 +83,8 @@ int main(int argc, char** argv) {
         subjects.push_back({"shipped default model", shipped});
 
     const std::string prompt = "a person walks forward and waves the right hand";
-    const int frames = 196, steps = 10;
+    const int frames = 196;
+    const std::vector<SamplerSteps> samplers = samplerList(argc, argv);
     const std::string deviceOption = come::bench::option(argc, argv, "device", "cpu");
     std::vector<come::ComputePlacement> placements;
     for (const std::string& precision :
@@ -69,39 +97,44 @@ int main(int argc, char** argv) {
     }
     const auto batches = come::bench::intListOption(argc, argv, "batch", "1", 1, 64);
     std::printf(
-        "| model | ccDIT | device | precision | threads | batch | latency (s) | per clip (ms) | "
-        "GFLOP / clip | achieved GFLOP/s | matmul GFLOP/s | fraction |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+        "| model | ccDIT | device | precision | threads | batch | sampler | latency (s) | "
+        "per clip (ms) | GFLOP / clip | achieved GFLOP/s | matmul GFLOP/s | fraction |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (int t : threads) {
         at::set_num_threads(t);
         for (const auto& placement : placements) {
             const double peak = come::bench::matmulGflops(placement.device, placement.dtype);
             for (const auto& s : subjects) {
                 const come::LoadedModel m = come::loadModelDirectory(s.dir, {}, placement);
-                for (int batch : batches) {
-                    come::LatentBatchRequest request;  // exactly come::Generator's pipeline
-                    request.prompts.assign(static_cast<size_t>(batch), prompt);
-                    request.frames.assign(static_cast<size_t>(batch), frames);
-                    request.steps = steps;
-                    c10::InferenceMode inference;
-                    // generateBatch returns its clips on the CPU: each run ends synchronised.
-                    const double latency =
-                        come::bench::medianSeconds([&] { come::generateBatch(m, request); }, runs);
-                    const auto words = static_cast<int64_t>(
-                        m.textEncoder->encode({prompt}).wordMask.sum().item<int64_t>());
-                    const double gflop = clipFlops(m.manifest, frames, steps, words) / 1e9;
-                    const double perClip = latency / batch;
-                    const auto& c = m.manifest.config.ccdit;
-                    std::printf(
-                        "| %s | %lld x %lld | %s | %s | %d | %d | %.3f | %.1f | %.2f | %.1f | "
-                        "%.1f | %.1f%% |\n",
-                        s.name.c_str(), static_cast<long long>(c.depth),
-                        static_cast<long long>(c.width), come::deviceName(placement.device).c_str(),
-                        come::precisionName(placement.dtype).c_str(), t, batch, latency,
-                        1e3 * perClip, gflop, gflop / perClip, peak,
-                        100.0 * gflop / perClip / peak);
-                    std::fflush(stdout);
-                }
+                for (int batch : batches)
+                    for (const SamplerSteps& sampler : samplers) {
+                        come::LatentBatchRequest request;  // exactly come::Generator's pipeline
+                        request.prompts.assign(static_cast<size_t>(batch), prompt);
+                        request.frames.assign(static_cast<size_t>(batch), frames);
+                        request.sampler = sampler.sampler;
+                        request.steps = sampler.steps;
+                        c10::InferenceMode inference;
+                        // generateBatch returns its clips on the CPU: each run ends synchronised.
+                        const double latency = come::bench::medianSeconds(
+                            [&] { come::generateBatch(m, request); }, runs);
+                        const auto words = static_cast<int64_t>(
+                            m.textEncoder->encode({prompt}).wordMask.sum().item<int64_t>());
+                        const double gflop =
+                            clipFlops(m.manifest, frames, sampler.steps, words) / 1e9;
+                        const double perClip = latency / batch;
+                        const auto& c = m.manifest.config.ccdit;
+                        std::printf(
+                            "| %s | %lld x %lld | %s | %s | %d | %d | %s %d | %.3f | %.1f | %.2f | "
+                            "%.1f | %.1f | %.1f%% |\n",
+                            s.name.c_str(), static_cast<long long>(c.depth),
+                            static_cast<long long>(c.width),
+                            come::deviceName(placement.device).c_str(),
+                            come::precisionName(placement.dtype).c_str(), t, batch,
+                            come::samplerChoiceName(sampler.sampler).c_str(), sampler.steps,
+                            latency, 1e3 * perClip, gflop, gflop / perClip, peak,
+                            100.0 * gflop / perClip / peak);
+                        std::fflush(stdout);
+                    }
             }
         }
     }
@@ -113,7 +146,8 @@ int main(int argc, char** argv) {
         come::LatentBatchRequest request;
         request.prompts.assign(static_cast<size_t>(batches.front()), prompt);
         request.frames.assign(static_cast<size_t>(batches.front()), frames);
-        request.steps = steps;
+        request.sampler = samplers.front().sampler;
+        request.steps = samplers.front().steps;
         c10::InferenceMode inference;
         come::generateBatch(m, request);  // warm-up outside the trace
         {

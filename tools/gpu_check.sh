@@ -60,7 +60,7 @@ set -e
 cuda_tests=$(build-gpu/tests/runtime/test_compute_device --gtest_filter='*Cuda*' 2>&1 | tail -3)
 
 latency=$(build-gpu/bin/bench_latency --device cuda:0 --precision float32,bfloat16,float16 \
-    --batch 1,32 --threads "$jobs" --runs 20)
+    --batch 1,32 --threads "$jobs" --runs 20 --samplers dpmpp-ode:10,ddim:3,ddim:1)
 latency_cpu=$(build-gpu/bin/bench_latency --device cpu --batch 1 --threads "$jobs" --runs 5)
 training=$(build-gpu/bin/bench_training_throughput --device cuda:0 --threads "$jobs" --runs 10)
 
@@ -72,7 +72,7 @@ training=$(build-gpu/bin/bench_training_throughput --device cuda:0 --threads "$j
     echo "- build: ${built} s; ctest: $(tail -3 "$out/ctest.log" | grep -m1 'tests passed' || echo "exit $ctest_status")"
     echo "- CUDA tests (test_compute_device, *Cuda*): $(echo "$cuda_tests" | tr '\n' ' ')"
     echo
-    echo "## Generation latency, 196-frame clips, 10 guided DPM-Solver++ steps (bench_latency)"
+    echo "## Generation latency, 196-frame clips (bench_latency): 10 DPM-Solver++ steps, 3 and 1 DDIM"
     echo
     echo "$latency"
     echo
