@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
     const int runs = std::atoi(come::bench::option(argc, argv, "runs", "7").c_str());
     if (runs < 1 || runs > 1000) return std::fprintf(stderr, "--runs must be in 1..1000\n"), 2;
     const auto threads = come::bench::threadCounts(argc, argv);
+    const std::vector<SamplerSteps> samplers = samplerList(argc, argv);  // before any file is made
     const std::filesystem::path scratch =
         std::filesystem::temp_directory_path() / ("come-bench-" + std::to_string(getpid()));
     std::vector<Subject> subjects;
@@ -84,7 +85,6 @@ int main(int argc, char** argv) {
 
     const std::string prompt = "a person walks forward and waves the right hand";
     const int frames = 196;
-    const std::vector<SamplerSteps> samplers = samplerList(argc, argv);
     const std::string deviceOption = come::bench::option(argc, argv, "device", "cpu");
     std::vector<come::ComputePlacement> placements;
     for (const std::string& precision :
