@@ -3,6 +3,7 @@ come_add_test(NAME test_model_mocmae LABEL unit SOURCES mocmae_test.cpp LIBS com
 come_add_test(NAME test_model_ccdit LABEL unit SOURCES ccdit_test.cpp LIBS come_model)
 come_add_test(NAME test_model_controlnet LABEL unit SOURCES controlnet_test.cpp LIBS come_model)
 come_add_test(NAME test_model_flops LABEL unit SOURCES flops_test.cpp LIBS come_model)
+come_add_test(NAME test_parallel_linear LABEL unit SOURCES parallel_linear_test.cpp LIBS come_model)
 come_add_test(NAME test_model_root_trajectory LABEL data SOURCES root_trajectory_test.cpp
     LIBS come_model come_skeleton)
 come_add_test(NAME test_row_quantization LABEL unit SOURCES row_quantization_test.cpp

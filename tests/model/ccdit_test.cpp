@@ -101,6 +101,7 @@ TEST(Ccdit, FreshNetworkPredictsZeroAndBlocksAreIdentity) {
 // attention with masked_fill, LibTorch's GELU), to hold the stacked, prepared implementation to.
 TEST(Ccdit, BlockMatchesTheAdaLnZeroFormulaWrittenOut) {
     torch::manual_seed(11);
+    torch::NoGradGuard noGrad;  // as in generation: the column-split products (parallel_linear)
     const int64_t w = 32, heads = 4;
     CcditBlock block(CcditBlockOptions{w, heads, 2, 0.0, true});
     block->eval();

@@ -1,4 +1,5 @@
 #include "model/attention.hpp"
+#include "model/parallel_linear.hpp"
 
 #include "model/masks.hpp"
 
@@ -95,7 +96,7 @@ torch::Tensor AttentionImpl::attendSelf(const torch::Tensor& x, const KeyMask* m
     // One wider product instead of three narrow ones.
     const StackedProjection own = stacked ? StackedProjection{} : stackProjections();
     const StackedProjection& p = stacked ? *stacked : own;
-    const torch::Tensor qkv = torch::linear(x, p.weight, p.bias);
+    const torch::Tensor qkv = linear(x, p.weight, p.bias);
     const std::vector<torch::Tensor> parts = qkv.chunk(3, 2);
     const int64_t h = options_.heads;
     return mergeHeads(scaledDotProductAttention(splitHeads(parts[0], h), splitHeads(parts[1], h),
@@ -104,18 +105,19 @@ torch::Tensor AttentionImpl::attendSelf(const torch::Tensor& x, const KeyMask* m
 }
 
 AttentionContext AttentionImpl::projectContext(const torch::Tensor& context) {
-    return {splitHeads(k_(context), options_.heads), splitHeads(v_(context), options_.heads)};
+    return {splitHeads(linear(k_, context), options_.heads),
+            splitHeads(linear(v_, context), options_.heads)};
 }
 
 torch::Tensor AttentionImpl::attend(const torch::Tensor& query, const AttentionContext& context,
                                     const KeyMask* mask) {
-    return mergeHeads(scaledDotProductAttention(splitHeads(q_(query), options_.heads), context.keys,
-                                                context.values, mask, dropout_),
+    return mergeHeads(scaledDotProductAttention(splitHeads(linear(q_, query), options_.heads),
+                                                context.keys, context.values, mask, dropout_),
                       query);
 }
 
 torch::Tensor AttentionImpl::mergeHeads(const torch::Tensor& o, const torch::Tensor& query) {
-    return out_(o.transpose(1, 2).reshape({query.size(0), query.size(1), options_.dim}));
+    return linear(out_, o.transpose(1, 2).reshape({query.size(0), query.size(1), options_.dim}));
 }
 
 }  // namespace come::model

@@ -1,4 +1,5 @@
 #include "model/ccdit.hpp"
+#include "model/parallel_linear.hpp"
 
 #include "model/masks.hpp"
 
@@ -115,7 +116,7 @@ CcditPrepared CcditImpl::prepare(const torch::Tensor& sentence, const torch::Ten
     const torch::ScalarType dtype = inputProj_->weight.scalar_type();
     if (sentenceEmbed_) p.sentenceCondition = sentenceEmbed_(sentence);
     torch::Tensor projected;
-    if (wordProj_) projected = wordProj_(words);
+    if (wordProj_) projected = linear(wordProj_, words);
     if (wordsInContext()) {
         p.words = projected;
         p.wordMask = wordMask;
@@ -154,7 +155,7 @@ void CcditImpl::precomputeTimesteps(CcditPrepared& prepared, const std::vector<d
     else
         condition = condition.expand({steps, prepared.batch, -1});
     const torch::Tensor rows =
-        torch::linear(torch::silu(condition), prepared.modulation.weight, prepared.modulation.bias);
+        linear(torch::silu(condition), prepared.modulation.weight, prepared.modulation.bias);
     for (int64_t s = 0; s < steps; ++s) prepared.modulationAt.emplace_back(values[s], rows[s]);
 }
 
@@ -167,12 +168,12 @@ torch::Tensor CcditImpl::modulation(const CcditPrepared& prepared, const torch::
             for (const auto& [timestep, rows] : prepared.modulationAt)
                 if (timestep == v[0]) return rows;
     }
-    return torch::linear(torch::silu(conditionAt(prepared, t)), prepared.modulation.weight,
-                         prepared.modulation.bias);
+    return linear(torch::silu(conditionAt(prepared, t)), prepared.modulation.weight,
+                  prepared.modulation.bias);
 }
 
 torch::Tensor CcditImpl::embedTokens(const torch::Tensor& x) {
-    torch::Tensor h = inputProj_(x);
+    torch::Tensor h = linear(inputProj_, x);
     const int64_t n = x.size(1);
     if (positionEmbedding_.defined()) {
         h = h + positionEmbedding_.slice(0, 0, n).unsqueeze(0);
@@ -204,8 +205,9 @@ torch::Tensor CcditImpl::runBlocks(const torch::Tensor& tokens, const torch::Ten
     for (int64_t j = 0; j < config_.depth; ++j) {
         const int64_t source = skipSource(j);
         if (source >= 0)
-            h = skips_[source]->as<torch::nn::LinearImpl>()->forward(
-                torch::cat({h, outputs[source]}, 2));
+            h = linear(torch::cat({h, outputs[source]}, 2),
+                       skips_[source]->as<torch::nn::LinearImpl>()->weight,
+                       skips_[source]->as<torch::nn::LinearImpl>()->bias);
         auto* block = blocks_[j]->as<CcditBlock>();
         const int64_t chunks = block->modulationChunks();
         const torch::Tensor m = modulation.narrow(1, offset, chunks * w).view({b, chunks, 1, w});
@@ -233,7 +235,7 @@ torch::Tensor CcditImpl::outputHead(const torch::Tensor& hidden, const torch::Te
     const torch::Tensor m =
         modulation.narrow(1, modulation.size(1) - 2 * w, 2 * w).view({hidden.size(0), 2, 1, w});
     return maskTokens(
-        outputProj_(modulatePlusOne(finalNorm_(hidden), m.select(1, 0), m.select(1, 1))),
+        linear(outputProj_, modulatePlusOne(finalNorm_(hidden), m.select(1, 0), m.select(1, 1))),
         prepared.latentMask);
 }
 

@@ -1,4 +1,5 @@
 #include "model/controlnet.hpp"
+#include "model/parallel_linear.hpp"
 
 #include "model/layers.hpp"
 #include "model/masks.hpp"
@@ -101,7 +102,8 @@ ControlResiduals ControlNetImpl::forward(const ControlNetPrepared& prepared, con
     ControlResiduals residuals;
     residuals.blocks.reserve(outputs.size());
     for (size_t i = 0; i < outputs.size(); ++i) {
-        torch::Tensor r = zeroLinears_[i]->as<torch::nn::LinearImpl>()->forward(outputs[i]);
+        const auto* zero = zeroLinears_[i]->as<torch::nn::LinearImpl>();
+        torch::Tensor r = linear(outputs[i], zero->weight, zero->bias);
         residuals.blocks.push_back(maskTokens(r, prepared.trunk.latentMask) * prepared.scale);
     }
     return residuals;

@@ -1,4 +1,5 @@
 #include "model/layers.hpp"
+#include "model/parallel_linear.hpp"
 
 #include "model/masks.hpp"
 
@@ -32,9 +33,9 @@ MlpImpl::MlpImpl(const MlpOptions& options) : options_(options) {
 }
 
 torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
-    torch::Tensor h = fc1_(x);
+    torch::Tensor h = linear(fc1_, x);
     h = options_.gelu ? geluTanh(h) : torch::silu(h);
-    return fc2_(dropout_(h));
+    return linear(fc2_, dropout_(h));
 }
 
 TimestepEmbedderImpl::TimestepEmbedderImpl(int64_t frequencyDim, int64_t width)
