@@ -210,7 +210,7 @@ void App::setGuidance(float guidance) {
 void App::generate() {
     if (live_.previewRunning()) {  // the preview gives way: the full clip starts when it ends
         generation_.cancel();
-        fullPending_ = true;
+        pendingStart_ = [this] { generate(); };
         status_ = "generating...";
         return;
     }
@@ -222,11 +222,12 @@ void App::generate() {
     status_ = "generating...";
 }
 
-void App::startPendingGenerate() {
-    if (!fullPending_ || generation_.running()) return;
-    fullPending_ = false;
+void App::startPending() {
+    if (!pendingStart_ || generation_.running()) return;
+    const std::function<void()> start = std::move(pendingStart_);
+    pendingStart_ = nullptr;
     try {
-        generate();
+        start();
     } catch (const std::exception& e) {
         status_ = e.what();
     }
@@ -250,7 +251,7 @@ void App::waitForGeneration() {
     do {
         generation_.waitForJob();
         takeFinishedJob();
-        startPendingGenerate();
+        startPending();
         updateLive();  // a cancelled preview is followed by the current one
     } while (generation_.running());
 }
@@ -270,7 +271,7 @@ void App::setCfg(float cfg) {
 }
 
 void App::updateLive() {
-    if (prompt_.empty() || fullPending_) return;
+    if (prompt_.empty() || pendingStart_) return;
     if (std::string problem = live_.update(generation_, buildRequest()); !problem.empty())
         status_ = problem;
 }
@@ -380,7 +381,7 @@ glm::vec3 App::takeOffset(size_t index) const {
 void App::frame(float dt) {
     if (auto moved = generation_.pollReload()) status_ = *moved;
     takeFinishedJob();
-    startPendingGenerate();
+    startPending();
     updateLive();
     if (const MotionTake* take = currentTake(); take && playing_) {
         const float length = float(take->frames()) / kFps;

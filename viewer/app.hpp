@@ -1,6 +1,7 @@
 #pragma once
 // The viewer's state and every user action. The panels and the headless script runner call the
 // same action functions, so a script exercises exactly the code paths the UI does.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -146,7 +147,7 @@ class App {
     const FeatureClip& currentFeatures(const char* what) const;
     void handleMouse(int width, int height);
     void takeFinishedJob();
-    void startPendingGenerate();
+    void startPending();
     void updateLive();
     void takeGeneratedClips(std::vector<GeneratedClip> clips, bool preview = false);
     glm::vec3 takeOffset(size_t index) const;
@@ -167,7 +168,8 @@ class App {
 
     GenerationSession generation_;
     LivePreview live_;
-    bool fullPending_ = false;  // Generate pressed while a preview ran: starts when it ends
+    // Generate or a composition asked for while a preview ran: started once the preview has ended.
+    std::function<void()> pendingStart_;
     std::string prompt_;
     std::vector<std::string> history_;
     std::vector<std::string> unknownWords_;

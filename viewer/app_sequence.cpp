@@ -54,7 +54,14 @@ void App::startComposition(const CompositionRequest& base, const std::string& wh
     request.steps = steps_;
     request.sampler = samplerChoiceAt(sampler_);
     request.seed = seed_;
+    if (live_.previewRunning()) {  // the preview gives way first, as for Generate
+        generation_.cancel();
+        pendingStart_ = [this, request, what] { startComposition(request, what); };
+        status_ = what + "...";
+        return;
+    }
     generation_.startComposition(request);
+    live_.markShown(buildRequest());  // no preview of the same settings replaces the result
     status_ = what + "...";
 }
 

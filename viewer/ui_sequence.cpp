@@ -84,7 +84,7 @@ void App::sequenceTrackPanel(float width) {
                                 IM_COL32(255, 80, 80, 180));
     }
 
-    const bool busy = !generation_.hasModel() || generation_.running();
+    const bool busy = !generation_.hasModel() || (generation_.running() && !live_.previewRunning());
     if (ImGui::Button("+ segment")) attempt(status_, [&] { addSegment(prompt_, 3.0f); });
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("a 3 s segment of the prompt box's prompt");
     ImGui::SameLine();

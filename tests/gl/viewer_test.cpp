@@ -588,7 +588,14 @@ TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
                   "\"},"
                   " {\"action\": \"generate\"}, {\"action\": \"wait\"},"
                   " {\"action\": \"export\", \"path\": " +
-                  q(dir / "viewer_full.bvh") + "}]");
+                  q(dir / "viewer_full.bvh") +
+                  "},"
+                  " {\"action\": \"add_segment\", \"prompt\": \"" +
+                  walk +
+                  "\", \"seconds\": 3},"
+                  " {\"action\": \"set_cfg\", \"value\": 2.0}, {\"action\": \"compose\"},"
+                  " {\"action\": \"wait\"}, {\"action\": \"export\", \"path\": " +
+                  q(dir / "viewer_composed.bvh") + "}]");
     std::string out;
     ASSERT_EQ(
         runViewer("--headless --model " + q(model) + " --script " + q(dir / "live.json"), out), 0)
@@ -596,6 +603,8 @@ TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
     // The start-up prompt's preview gave way to the edits; one preview of the last was shown.
     EXPECT_NE(out.find("live preview 1 (3 ddim steps; 1 superseded)"), std::string::npos) << out;
     EXPECT_NE(out.find("generated 1 sample(s)"), std::string::npos) << out;
+    // Compose asked for while the preview of the new CFG ran: the 3 s composition, not a preview.
+    EXPECT_NE(out.find("viewer_composed.bvh (60 frames"), std::string::npos) << out;
 
     const auto cli = [&](const std::string& args, const fs::path& to) {
         const std::string command =
