@@ -19,10 +19,12 @@ torch::Tensor sinusoidalEmbedding(const torch::Tensor& positions, int64_t dim, d
 }
 
 torch::Tensor geluTanh(const torch::Tensor& x) {
-    if (!x.is_cpu() || x.scalar_type() != torch::kFloat) return torch::gelu(x, "tanh");
+    // Under autograd, LibTorch's kernel and its fused backward (the composite's five-op
+    // backward measured slower in training).
+    if (!x.is_cpu() || x.scalar_type() != torch::kFloat ||
+        (torch::GradMode::is_enabled() && x.requires_grad()))
+        return torch::gelu(x, "tanh");
     const double k = 2.0 * std::sqrt(2.0 / M_PI);
-    if (torch::GradMode::is_enabled() && x.requires_grad())  // autograd: no in-place ops
-        return x * torch::sigmoid(x * (k + k * 0.044715 * x.square()));
     return x.square().mul_(k * 0.044715).add_(k).mul_(x).sigmoid_().mul_(x);
 }
 

@@ -19,7 +19,7 @@ struct MlpOptions {
 };
 // GELU, tanh approximation, as x * sigmoid(2 u) with u = sqrt(2 / pi) (x + 0.044715 x^3): the
 // same function (tanh(u) = 2 sigmoid(2 u) - 1), 2 to 3 times faster than LibTorch's CPU kernel,
-// whose tanh is not vectorised. Other devices and precisions use LibTorch's.
+// whose tanh is not vectorised. Training (autograd), other devices and precisions use LibTorch's.
 torch::Tensor geluTanh(const torch::Tensor& x);
 
 class MlpImpl : public torch::nn::Module {
