@@ -55,6 +55,17 @@ std::vector<SamplerSteps> samplerList(int argc, char** argv) {
     return out;
 }
 
+// `batch` clips of one prompt: exactly come::Generator's pipeline.
+come::LatentBatchRequest clipRequest(const std::string& prompt, int frames, int batch,
+                                     const SamplerSteps& sampler) {
+    come::LatentBatchRequest request;
+    request.prompts.assign(static_cast<size_t>(batch), prompt);
+    request.frames.assign(static_cast<size_t>(batch), frames);
+    request.sampler = sampler.sampler;
+    request.steps = sampler.steps;
+    return request;
+}
+
 // FLOPs of one clip: steps x 2 (CFG) denoiser evaluations plus the decoder.
 double clipFlops(const come::ModelManifest& m, int frames, int steps, int64_t words) {
     const int factor = 1 << m.config.mocmae.downsampleLayers;
@@ -108,11 +119,8 @@ int main(int argc, char** argv) {
                 const come::LoadedModel m = come::loadModelDirectory(s.dir, {}, placement);
                 for (int batch : batches)
                     for (const SamplerSteps& sampler : samplers) {
-                        come::LatentBatchRequest request;  // exactly come::Generator's pipeline
-                        request.prompts.assign(static_cast<size_t>(batch), prompt);
-                        request.frames.assign(static_cast<size_t>(batch), frames);
-                        request.sampler = sampler.sampler;
-                        request.steps = sampler.steps;
+                        const come::LatentBatchRequest request =
+                            clipRequest(prompt, frames, batch, sampler);
                         c10::InferenceMode inference;
                         // generateBatch returns its clips on the CPU: each run ends synchronised.
                         const double latency = come::bench::medianSeconds(
@@ -143,11 +151,8 @@ int main(int argc, char** argv) {
         at::set_num_threads(threads.front());
         const come::LoadedModel m =
             come::loadModelDirectory(subjects.back().dir, {}, placements.front());
-        come::LatentBatchRequest request;
-        request.prompts.assign(static_cast<size_t>(batches.front()), prompt);
-        request.frames.assign(static_cast<size_t>(batches.front()), frames);
-        request.sampler = samplers.front().sampler;
-        request.steps = samplers.front().steps;
+        const come::LatentBatchRequest request =
+            clipRequest(prompt, frames, batches.front(), samplers.front());
         c10::InferenceMode inference;
         come::generateBatch(m, request);  // warm-up outside the trace
         {
