@@ -66,10 +66,14 @@ come::LatentBatchRequest clipRequest(const std::string& prompt, int frames, int 
     return request;
 }
 
-// FLOPs of one clip: steps x 2 (CFG) denoiser evaluations plus the decoder.
-double clipFlops(const come::ModelManifest& m, int frames, int steps, int64_t words) {
+// FLOPs of one clip: steps x 2 (CFG) denoiser evaluations, 1 for the distilled student (its
+// guidance is an input), plus the decoder.
+double clipFlops(const come::ModelManifest& m, int frames, const SamplerSteps& sampler,
+                 int64_t words) {
     const int factor = 1 << m.config.mocmae.downsampleLayers;
-    return 2.0 * steps * come::model::ccditFlops(m.config.ccdit, frames / factor, words) +
+    const double branches = sampler.sampler == come::SamplerChoice::kLcm ? 1.0 : 2.0;
+    return branches * sampler.steps *
+               come::model::ccditFlops(m.config.ccdit, frames / factor, words) +
            come::model::mocmaeDecoderFlops(m.config.mocmae, frames);
 }
 
@@ -127,8 +131,7 @@ int main(int argc, char** argv) {
                             [&] { come::generateBatch(m, request); }, runs);
                         const auto words = static_cast<int64_t>(
                             m.textEncoder->encode({prompt}).wordMask.sum().item<int64_t>());
-                        const double gflop =
-                            clipFlops(m.manifest, frames, sampler.steps, words) / 1e9;
+                        const double gflop = clipFlops(m.manifest, frames, sampler, words) / 1e9;
                         const double perClip = latency / batch;
                         const auto& c = m.manifest.config.ccdit;
                         std::printf(

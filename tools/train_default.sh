@@ -2,8 +2,9 @@
 # Trains the embedded default model end to end on this machine, every stage resumable: re-run
 # the script after an interruption and each stage continues from its last checkpoint (finished
 # stages are skipped). Stages: import the Bandai Namco capture -> MoCMAE -> (word text encoder)
-# -> ccDIT -> MoCMAE decoder fine-tune -> ControlNet -> evaluator -> package -> evaluation
-# (INSTALL=1: into assets/models/default and assets/evaluator).
+# -> ccDIT -> MoCMAE decoder fine-tune -> ControlNet -> evaluator -> package -> the few-step
+# student distilled from the packaged model (sampler lcm) -> evaluation (INSTALL=1: into
+# assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
 # (default: all cores), TEXT_ENCODER: "word" (default: the embedded word-vocabulary encoder,
 # trained here as its own stage, as the shipped model) or "sentence" (the pretrained
@@ -45,8 +46,12 @@ if [ ! -f "$work/evaluator/evaluator.json" ]; then
     "$come" train evaluator --data "$data" --out "$work/evaluator" --run "$work/evaluator.run" \
         --steps "${EVALUATOR_STEPS:-1500}" --threads "$threads" --resume
 fi
-"$come" package --base-model "$work/decoder2/model" --controlnet "$work/controlnet" \
-    --example-prompts $configs/example_prompts.json --out "$work/model" --int8-controlnet
+[ -f "$work/teacher/model.json" ] ||
+    "$come" package --base-model "$work/decoder2/model" --controlnet "$work/controlnet" \
+        --example-prompts $configs/example_prompts.json --out "$work/teacher" --int8-controlnet
+# The consistency-distilled student beside the ccDIT: RUN/model is the shipped model.
+stage lcm "$work/lcm" --model "$work/teacher" --config $configs/default_lcm.json
+rm -rf "$work/model" && cp -r "$work/lcm/model" "$work/model"
 echo "train-default: model directory $work/model"
 
 # The tables of the model card, on the test split.
@@ -55,6 +60,11 @@ mkdir -p "$reports"
 "$come" eval --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
     --repeats "$EVAL_REPEATS" --mm-captions 30 --threads "$threads" \
     --out "$reports/t2m.md" --json "$reports/t2m.json"
+for steps in 1 2 4; do  # the distilled student
+    "$come" eval --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
+        --sampler lcm --steps "$steps" --repeats "$EVAL_REPEATS" --mm-captions 30 \
+        --threads "$threads" --out "$reports/t2m_lcm$steps.md" --json "$reports/t2m_lcm$steps.json"
+done
 "$come" eval-mocmae --model "$work/model" --data "$data" --evaluator "$work/evaluator" \
     --out "$reports/mocmae.md" --png "$reports/mocmae_latents.png"
 for mode in dense sparse end; do

@@ -42,6 +42,11 @@ App::App(GLFWwindow* window, const AppOptions& options)
     if (generation_.hasModel()) {
         const auto examples = generation_.generator()->examplePrompts();
         if (!examples.empty()) prompt_ = examples.front();
+        // Live mode previews with the distilled student where the model ships one.
+        if (const auto student = generation_.generator()->student()) {
+            live_.sampler = SamplerChoice::kLcm;
+            live_.steps = student->defaultSteps;
+        }
     }
     setPrompt(prompt_.empty() ? "a person walks forward and waves" : prompt_);
     if (!options.data.empty()) openDataset(options.data, options.split);

@@ -1,7 +1,8 @@
 #pragma once
 // Live mode: the motion follows every edit of the prompt and the sampling settings. Each change
-// starts a short preview (a few steps of a fast sampler; DDIM at 3 to 5 steps stays close to the
-// full 10-step clip on the shipped model), cancelling the preview still running. A full Generate
+// starts a short preview (the model's distilled student at its default steps where it ships one,
+// else DDIM at 3 steps, which stays close to the full 10-step clip on the shipped model),
+// cancelling the preview still running. A full Generate
 // is never cancelled: the preview waits for it. Everything runs on the session's worker thread;
 // the UI thread only compares requests, so no frame waits on the model.
 #include <string>

@@ -269,6 +269,24 @@ void modelInfo(come_model* model, const std::string& modelDir) {
     }
     CHECK(come_model_has_controlnet(model) == (manifest.at("has_controlnet").get<bool>() ? 1 : 0),
           "has_controlnet");
+    // The distilled student (1.6) as model.json describes it.
+    int32_t steps = -1, most = -1;
+    float low = -1.0f, high = -1.0f;
+    const int32_t student = come_model_student(model, &steps, &most, &low, &high);
+    if (manifest.contains("student")) {
+        const nlohmann::json& s = manifest.at("student");
+        CHECK(student == 1 && steps == s.at("default_steps").get<int>() &&
+                  most == 1000 / s.at("consistency_interval").get<int>() &&
+                  low == s.at("guidance_range")[0].get<float>() &&
+                  high == s.at("guidance_range")[1].get<float>(),
+              "student %d: %d steps of %d, guidance %g..%g", student, steps, most, low, high);
+    } else {
+        CHECK(student == 0 && steps == -1, "a student reported for a model without one");
+    }
+    CHECK(come_model_student(model, nullptr, nullptr, nullptr, nullptr) == student,
+          "come_model_student without outputs");
+    expectError(come_model_student(nullptr, &steps, nullptr, nullptr, nullptr), COME_ERR_ARG,
+                "student(NULL)");
     CHECK(come_model_min_seconds(model) == 2.0f && come_model_max_seconds(model) == 9.8f,
           "seconds %f .. %f", come_model_min_seconds(model), come_model_max_seconds(model));
     CHECK(come_model_fps(model) == 20.0f, "fps");
@@ -466,6 +484,35 @@ struct LogCapture {
         return false;
     }
 };
+
+// COME_SAMPLER_LCM (1.6): the student's clip, the same from a job and from come_generate, apart
+// from the teacher's; more steps than its grid refused.
+void studentSampler(come_model* model) {
+    int32_t steps = 0, most = 0;
+    if (come_model_student(model, &steps, &most, nullptr, nullptr) != 1) {
+        come_generate_params p = quick("a person walks forward", 5);
+        p.sampler = COME_SAMPLER_LCM;
+        come_job* job = nullptr;
+        expectError(come_job_start(model, &p, &job), COME_ERR_UNSUPPORTED, "lcm without a student");
+        return;
+    }
+    come_generate_params p = quick("a person walks forward", 5);
+    p.sampler = COME_SAMPLER_LCM;
+    p.steps = steps;
+    const auto async = runAsync(model, p);
+    const auto sync = runSync(model, p);
+    CHECK(async.size() == 1 && sync.size() == 1 && sameBytes(async[0], sync[0]),
+          "the lcm job's clip differs from come_generate's");
+    p.sampler = COME_SAMPLER_DDIM;
+    const auto teacher = runSync(model, p);
+    CHECK(teacher.size() == 1 && sync.size() == 1 && !sameBytes(teacher[0], sync[0]),
+          "the lcm sampler gave the teacher's clip");
+    p.sampler = COME_SAMPLER_LCM;
+    p.steps = most + 1;
+    come_job* job = nullptr;
+    expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "lcm past its grid");
+    CHECK(job == nullptr, "a job from a refused lcm request");
+}
 
 void onLog(int32_t level, const char* message, void* userData) {
     auto* capture = static_cast<LogCapture*>(userData);
@@ -1108,6 +1155,7 @@ int main(int argc, char** argv) {
     nearestCaptions(model, modelDir);
     batches(model);
     syncGenerate(model);
+    studentSampler(model);
     logCallback(model, modelDir);
     modelLoad(modelDir);
     pollsRacingFree(model);

@@ -574,7 +574,7 @@ TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
     const std::string walk = "A person walks forward and turns left.";
     const std::string wave = "A person waves both hands above the head in a normal way.";
     writeText(dir / "live.json",
-              "[{\"action\": \"live\", \"on\": true, \"steps\": 3, \"sampler\": \"ddim\"},"
+              "[{\"action\": \"live\", \"on\": true},"
               " {\"action\": \"set_prompt\", \"text\": \"" +
                   walk +
                   "\"},"
@@ -601,7 +601,8 @@ TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
         runViewer("--headless --model " + q(model) + " --script " + q(dir / "live.json"), out), 0)
         << out;
     // The start-up prompt's preview gave way to the edits; one preview of the last was shown.
-    EXPECT_NE(out.find("live preview 1 (3 ddim steps; 1 superseded)"), std::string::npos) << out;
+    // With the shipped student, live mode previews with it at its default 2 steps.
+    EXPECT_NE(out.find("live preview 1 (2 lcm steps; 1 superseded)"), std::string::npos) << out;
     EXPECT_NE(out.find("generated 1 sample(s)"), std::string::npos) << out;
     // Compose asked for while the preview of the new CFG ran: the 3 s composition, not a preview.
     EXPECT_NE(out.find("viewer_composed.bvh (60 frames"), std::string::npos) << out;
@@ -611,7 +612,7 @@ TEST_F(ViewerTest, LiveModeShowsThePreviewOfTheLatestEdit) {
             q(come) + " generate " + args + " --out " + q(to) + " > /dev/null 2>&1";
         ASSERT_EQ(std::system(command.c_str()), 0) << command;
     };
-    cli("--prompt \"" + walk + "\" --cfg 1.5 --steps 3 --sampler ddim", dir / "cli_live.bvh");
+    cli("--prompt \"" + walk + "\" --cfg 1.5 --steps 2 --sampler lcm", dir / "cli_live.bvh");
     cli("--prompt \"" + wave + "\"", dir / "cli_full.bvh");
     const auto bytes = [](const fs::path& p) {
         std::ifstream in(p, std::ios::binary);

@@ -349,3 +349,58 @@ TEST(Ccdit, SkipPairsFollowUVit) {
     for (int64_t j = 0; j < 10; ++j) EXPECT_EQ(plain->skipSource(j), -1);
     EXPECT_EQ(plain->named_parameters().find("skips.0.weight"), nullptr);
 }
+
+// A distilled student (guidanceInput): copied from its teacher it is the teacher at every
+// guidance scale (the new input starts at zero); trained, the scale changes the prediction, and
+// the per-step path (with its timestep table) equals a fresh prepare at each step.
+TEST(Ccdit, StudentStartsAsItsTeacherAndTakesTheGuidanceScale) {
+    torch::manual_seed(21);
+    CcditConfig teacherConfig = tinyConfig();
+    Ccdit teacher(teacherConfig);
+    teacher->eval();
+    perturbZeroParameters(*teacher);
+    CcditConfig studentConfig = teacherConfig;
+    studentConfig.guidanceInput = true;
+    Ccdit student(studentConfig);
+    student->eval();
+    {
+        torch::NoGradGuard noGrad;
+        const auto source = teacher->named_parameters();
+        for (auto& p : student->named_parameters())
+            if (const torch::Tensor* t = source.find(p.key())) p.value().copy_(*t);
+    }
+    const Inputs in = randomInputs(teacherConfig, 3, 9, 6);
+    const torch::Tensor reference = run(teacher, in);
+    for (float w : {1.0f, 2.5f, 7.0f}) {
+        const CcditPrepared p = student->prepare(in.sentence, in.words, in.wordMask, in.latentMask,
+                                                 torch::full({3}, w));
+        EXPECT_LT(maxAbsDiff(student->forward(p, in.x, in.t.to(torch::kFloat)), reference), 1e-6)
+            << "w = " << w;
+    }
+    perturbZeroParameters(*student);  // the guidance embedding's zero output layer
+    const auto predict = [&](const torch::Tensor& w) {
+        CcditPrepared p = student->prepare(in.sentence, in.words, in.wordMask, in.latentMask, w);
+        student->precomputeTimesteps(p, {999.0});
+        return student->forward(p, in.x, torch::full({3}, 999.0f));
+    };
+    const torch::Tensor low = predict(torch::full({3}, 1.0f));
+    const torch::Tensor high = predict(torch::full({3}, 4.0f));
+    EXPECT_GT(maxAbsDiff(low, high), 1e-3);
+    // Each row hears its own scale.
+    const torch::Tensor mixed = predict(torch::tensor({1.0f, 4.0f, 1.0f}));
+    EXPECT_LT(maxAbsDiff(mixed[0], low[0]), 1e-5);
+    EXPECT_LT(maxAbsDiff(mixed[1], high[1]), 1e-5);
+    // The table's rows equal the condition computed at the step.
+    CcditPrepared plain =
+        student->prepare(in.sentence, in.words, in.wordMask, in.latentMask, torch::full({3}, 4.0f));
+    EXPECT_LT(maxAbsDiff(student->forward(plain, in.x, torch::full({3}, 999.0f)), high), 1e-5);
+    // A student needs the scales; a teacher refuses them.
+    EXPECT_THROW(student->prepare(in.sentence, in.words, in.wordMask, in.latentMask),
+                 std::runtime_error);
+    EXPECT_THROW(
+        student->prepare(in.sentence, in.words, in.wordMask, in.latentMask, torch::full({2}, 1.0f)),
+        std::runtime_error);
+    EXPECT_THROW(
+        teacher->prepare(in.sentence, in.words, in.wordMask, in.latentMask, torch::full({3}, 1.0f)),
+        std::runtime_error);
+}

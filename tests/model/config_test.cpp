@@ -61,6 +61,7 @@ TEST(ModelConfig, JsonRoundTripKeepsEveryField) {
         c.ccdit.blockType = "dit";
         c.ccdit.target = "eps";
         c.ccdit.minSnrPhi = 0.5;
+        c.ccdit.guidanceInput = true;
         c.controlnet.controlScale = 0.75;
         const nlohmann::json j = toJson(c);
         const ModelConfig back = modelConfigFromJson(nlohmann::json::parse(j.dump()));
@@ -68,7 +69,8 @@ TEST(ModelConfig, JsonRoundTripKeepsEveryField) {
         EXPECT_EQ(back.ccdit.blockType, "dit");
         EXPECT_DOUBLE_EQ(back.mocmae.klWeight, 3e-3);
         EXPECT_EQ(j["mocmae"].size(), 22u);
-        EXPECT_EQ(j["ccdit"].size(), 24u);
+        EXPECT_TRUE(back.ccdit.guidanceInput);
+        EXPECT_EQ(j["ccdit"].size(), 25u);
         EXPECT_EQ(j["controlnet"].size(), 4u);
     }
 }

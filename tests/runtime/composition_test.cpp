@@ -148,6 +148,34 @@ TEST_F(Composition, ATimelineLongerThanOneClipFollowsEachSegment) {
     EXPECT_EQ(generator_->compose(r).features.values, clip.features.values);
 }
 
+// The same timeline with the distilled student in 2 steps (each window's own guidance scale an
+// input of the network): every segment still does what it says, kept frames stay exact.
+TEST_F(Composition, TheDistilledStudentComposesInTwoSteps) {
+    ASSERT_TRUE(generator_->student()) << "the shipped model has no distilled student";
+    CompositionRequest r;
+    r.frames = 320;
+    r.segments = {
+        {kWalk, 0, 120, std::nullopt}, {kRaise, 120, 200, 3.5f}, {kWalk, 200, 320, std::nullopt}};
+    r.seed = 3;
+    r.sampler = SamplerChoice::kLcm;
+    r.steps = 2;
+    const GeneratedClip clip = generator_->compose(r);
+    ASSERT_EQ(clip.features.frames, 320);
+    EXPECT_GT(horizontalTravel(clip.joints, 0, 120), 1.0);
+    EXPECT_GT(horizontalTravel(clip.joints, 200, 320), 1.0);
+    EXPECT_GE(handAboveHeadShare(clip.joints, 120, 200), 0.1);
+    EXPECT_LT(handAboveHeadShare(clip.joints, 0, 110), 0.05);
+    EXPECT_EQ(generator_->compose(r).features.values, clip.features.values);
+
+    const GeneratedClip first = single(kWalk, 4.0f, 11);
+    CompositionRequest extend = continuationRequest(first.features, kRaise, 3.0f);
+    extend.sampler = SamplerChoice::kLcm;
+    extend.steps = 2;
+    const GeneratedClip extended = generator_->compose(extend);
+    expectFramesEqual(extended.features, 0, first.features, 0, 80);
+    EXPECT_GE(handAboveHeadShare(extended.joints, 90, 140), 0.1);
+}
+
 TEST_F(Composition, ContinuationKeepsTheClipAndJoinsItSmoothly) {
     const GeneratedClip first = single(kWalk, 4.0f, 11);
 

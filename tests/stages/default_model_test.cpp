@@ -157,21 +157,30 @@ TEST_F(DefaultModel, ControlNetActsOnTheClipAndTheFitFollowsThePath) {
 // of 300 (0.76). The bounds sit 6 to 9 points below, so that another LibTorch build's rounding
 // may flip a dozen close calls (walk / walk-left / walk-right, bye / byebye); the model card's
 // R-precision is the full measure.
-TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
+namespace {
+
+struct Tally {
+    int clips = 0, top1 = 0, top3 = 0;
+    double rate(int n) const { return double(n) / std::max(clips, 1); }
+};
+struct Ranking {
+    Tally all, rich, sparse;  // every content; dataset 2's; dataset 1's others
+};
+
+// The shipped evaluator's rank of each prompt among one caption of each of the 25 contents,
+// for 4 seeds x 3 styles of every content, sampled with `sampler` at `steps`.
+Ranking rankPrompts(const Generator& generator, SamplerChoice sampler, int steps) {
+    Ranking out;
+    Tally &all = out.all, &rich = out.rich, &sparse = out.sparse;
     const fs::path evaluatorDir = test::sourceDir() / "assets/evaluator";
-    ASSERT_TRUE(fs::exists(evaluatorDir / "evaluator.json")) << evaluatorDir;
+    EXPECT_TRUE(fs::exists(evaluatorDir / "evaluator.json")) << evaluatorDir;
     eval::TrainedEvaluator evaluator = eval::TrainedEvaluator::load(evaluatorDir);
     const CaptionTable table = readCaptionTable(test::sourceDir() / "assets/captions/bandai.json");
-    ASSERT_EQ(table.contents.size(), 25u);
+    EXPECT_EQ(table.contents.size(), 25u);
     constexpr int kSeeds = 4;
     const std::vector<std::string> styles = {"normal", "elderly", "happy"};
     const std::set<std::string> richContents(test::bandaiDataset2Contents().begin(),
                                              test::bandaiDataset2Contents().end());
-    struct Tally {
-        int clips = 0, top1 = 0, top3 = 0;
-        double rate(int n) const { return double(n) / std::max(clips, 1); }
-    };
-    Tally all, rich, sparse;
     std::map<std::string, int> top1ByContent;
     for (const std::string& style : styles)
         for (int seed = 1; seed <= kSeeds; ++seed) {
@@ -190,8 +199,10 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
             for (const auto& c : candidates) request.prompts.push_back(c.caption);
             request.seconds = 6.0f;
             request.seed = uint64_t(seed);
-            const auto generated = generator_->generate(request);
-            ASSERT_EQ(generated.size(), candidates.size());
+            request.sampler = sampler;
+            request.steps = steps;
+            const auto generated = generator.generate(request);
+            EXPECT_EQ(generated.size(), candidates.size());
             std::vector<const DatasetText*> texts;
             for (const auto& t : candidates) texts.push_back(&t);
             std::vector<const FeatureClip*> motions;
@@ -222,10 +233,19 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
     for (const auto& [name, t] : {std::pair<const char*, const Tally&>{"all", all},
                                   {"dataset 2's contents", rich},
                                   {"dataset 1's other contents", sparse}})
-        std::printf("[ranking] %s: %d clips, top 1 %d (%.3f), top 3 %d (%.3f)\n", name, t.clips,
-                    t.top1, t.rate(t.top1), t.top3, t.rate(t.top3));
-    ASSERT_EQ(all.clips, int(25 * kSeeds * styles.size()));
-    ASSERT_EQ(rich.clips, int(10 * kSeeds * styles.size()));
+        std::printf("[ranking] %s %d steps, %s: %d clips, top 1 %d (%.3f), top 3 %d (%.3f)\n",
+                    samplerChoiceName(sampler).c_str(), steps, name, t.clips, t.top1,
+                    t.rate(t.top1), t.top3, t.rate(t.top3));
+    return out;
+}
+
+}  // namespace
+
+TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
+    const Ranking r = rankPrompts(*generator_, kDefaultSampler, 10);
+    const Tally &all = r.all, &rich = r.rich, &sparse = r.sparse;
+    ASSERT_EQ(all.clips, 25 * 4 * 3);
+    ASSERT_EQ(rich.clips, 10 * 4 * 3);
     EXPECT_GE(rich.rate(rich.top1), 0.80);
     EXPECT_GE(sparse.rate(sparse.top1), 0.12);
     EXPECT_GE(all.rate(all.top3), 0.68);

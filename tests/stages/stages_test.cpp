@@ -18,12 +18,14 @@
 #include "come/skeleton/trajectory.hpp"
 #include "runtime/generator.hpp"
 #include "runtime/model_directory.hpp"
+#include "runtime/request_validation.hpp"
 #include "support/sentence_encoder_dir.hpp"
 #include "support/shared_dir.hpp"
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
 #include "train/stages/finetune_pipeline.hpp"
+#include "train/stages/lcm_stage.hpp"
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
@@ -344,12 +346,16 @@ struct SampleDistance {
     double toA = 0.0, toB = 0.0;
 };
 std::vector<SampleDistance> sampleDistances(const Generator& generator, const fs::path& data,
-                                            int samplesPerPrompt) {
+                                            int samplesPerPrompt,
+                                            SamplerChoice sampler = kDefaultSampler,
+                                            int steps = 10) {
     GenerationRequest request;
     request.prompts = {kOriginal, kMirrored};
     request.seconds = 3.2f;
     request.seed = 5;
     request.samplesPerPrompt = samplesPerPrompt;
+    request.sampler = sampler;
+    request.steps = steps;
     const auto stats = loadNormalizationStats(data / "Mean.npy", data / "Std.npy");
     const auto a = normalisedTensor(readFeatureClip(data / "new_joint_vecs/A.npy"), stats);
     const auto b = normalisedTensor(readFeatureClip(data / "new_joint_vecs/B.npy"), stats);
@@ -364,8 +370,9 @@ std::vector<SampleDistance> sampleDistances(const Generator& generator, const fs
 
 // Each caption's samples are nearer (best-matching window, normalised features) to its own
 // training clip than to the other: the model learned which caption is which motion.
-void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data) {
-    const auto clips = sampleDistances(generator, data, 2);
+void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data,
+                               SamplerChoice sampler = kDefaultSampler, int steps = 10) {
+    const auto clips = sampleDistances(generator, data, 2, sampler, steps);
     ASSERT_EQ(clips.size(), 4u);
     for (const auto& clip : clips) {
         EXPECT_EQ(clip.frames, 64);
@@ -887,4 +894,44 @@ TEST_F(Pipeline, FineTuneTeachesSwappedCaptionsAndKeepsTheRest) {
     plan.controlnet = stages::ControlNetPolicy::Refresh;
     EXPECT_THROW(stages::runFinetune(plan), std::runtime_error);
     EXPECT_FALSE(fs::exists(plan.out));
+}
+
+// `come train lcm`: the student ships beside the teacher in a copy of the model and tells the
+// captions apart in two steps (what distillation gains is measured on the shipped model:
+// DefaultModel.DistilledStudentBeatsTheTeachersCopyInTwoSteps).
+TEST_F(Pipeline, DistilledStudentShipsBesideTheTeacherAndKnowsEachCaptionInTwoSteps) {
+    const fs::path base = *dir_ / "ccdit" / "model";
+    auto config = stages::LcmStageConfig::byName("tiny");
+    config.train.progress = false;
+    config.train.threads = 1;  // ctest runs two test processes at once on 2 cores
+    config.train.steps = 40;
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "lcm";
+    stages::distillStudent(config, base, o);
+    const fs::path model = *dir_ / "lcm" / "model";
+
+    const auto generator = Generator::load(model);
+    const auto student = generator->student();
+    ASSERT_TRUE(student.has_value());
+    EXPECT_EQ(student->defaultSteps, 2);
+    EXPECT_EQ(student->maxSteps, 10);
+    EXPECT_EQ(student->guidanceMin, 1.0f);
+    EXPECT_EQ(student->guidanceMax, 5.0f);
+    expectEachCaptionsOwnClip(*generator, *dir_ / "data", SamplerChoice::kLcm, 2);
+    for (const char* f : {"mocmae.safetensors", "ccdit.safetensors", "text_encoder.safetensors",
+                          "vocabulary.json", "Mean.npy", "Std.npy"})
+        EXPECT_EQ(fileBytes(model / f), fileBytes(base / f)) << f;
+
+    GenerationRequest request;
+    request.prompts = {kOriginal};
+    request.seconds = 2.4f;
+    request.sampler = SamplerChoice::kLcm;
+    request.steps = 11;  // past the grid of 10
+    EXPECT_THROW(generator->generate(request), std::invalid_argument);
+    request.steps = 2;
+    EXPECT_THROW(Generator::load(base)->generate(request), UnsupportedRequest);
+    // A model is distilled once.
+    o.out = *dir_ / "lcm_again";
+    EXPECT_THROW(stages::distillStudent(config, model, o), std::runtime_error);
 }

@@ -22,6 +22,7 @@ const std::vector<Command>& commands();
 
 #define COME_CONCAT_INNER(a, b) a##b
 #define COME_CONCAT(a, b) COME_CONCAT_INNER(a, b)
-#define COME_COMMAND(name, usage, summary, fn)                                                  \
-    static const bool COME_CONCAT(come_command_registered_, __LINE__) =                         \
+// __COUNTER__, not __LINE__: unity builds put several commands' files in one translation unit.
+#define COME_COMMAND(name, usage, summary, fn)                             \
+    static const bool COME_CONCAT(come_command_registered_, __COUNTER__) = \
         ::come::cli::registerCommand({name, usage, summary, fn})

@@ -7,6 +7,7 @@ SAMPLER_ITEMS = [
     ("dpmpp-sde", "DPM-Solver++ SDE", "DPM-Solver++ second order SDE (the paper's)"),
     ("ddim", "DDIM", "Deterministic DDIM"),
     ("ddpm", "DDPM", "Ancestral DDPM"),
+    ("lcm", "LCM (fast)", "The model's distilled student: 1 to 4 steps, for quick previews"),
 ]
 
 

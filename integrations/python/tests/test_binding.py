@@ -81,6 +81,25 @@ def test_nearest_captions_name_what_the_prompt_asks(model):
     assert similarities == sorted(similarities, reverse=True) and similarities[0] <= 1.0 + 1e-6
 
 
+def test_the_distilled_student_is_the_model_json_and_samples_in_two_steps(model, model_dir):
+    info = json.loads((model_dir / "model.json").read_text())
+    if "student" not in info:
+        assert model.student is None
+        with pytest.raises(Exception, match="student"):
+            quick(model, sampler="lcm", steps=2)
+        return
+    spec = info["student"]
+    assert model.student == {"default_steps": spec["default_steps"],
+                             "max_steps": 1000 // spec["consistency_interval"],
+                             "guidance_range": tuple(spec["guidance_range"])}
+    (fast,) = quick(model, sampler="lcm", steps=2)
+    assert fast.frames == 40
+    assert quick(model, sampler="lcm", steps=2)[0].features() == fast.features()
+    assert fast.features() != quick(model, sampler="ddim", steps=2)[0].features()
+    with pytest.raises(ValueError, match="steps"):
+        quick(model, sampler="lcm", steps=model.student["max_steps"] + 1)
+
+
 def test_generation_is_reproducible_and_jobs_give_the_same_clips(model):
     first = quick(model)[0]
     assert first.frames == 40 and first.fps == 20.0

@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 5
+#define COME_VERSION_MINOR 6
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -98,6 +98,9 @@ typedef int32_t come_status;
 #define COME_SAMPLER_DPMPP_ODE 1 /* DPM-Solver++ 2nd order (2M), Karras sigmas: the default */
 #define COME_SAMPLER_DDIM 2
 #define COME_SAMPLER_DDPM 3
+#define COME_SAMPLER_LCM                                                  \
+    4 /* since 1.6: the model's consistency-distilled student, 1 to a few \
+       * steps (come_model_student); COME_ERR_UNSUPPORTED without one */
 
 /* Log levels (come_set_log_callback). */
 #define COME_LOG_DEBUG 0   /* nothing logs at this level yet */
@@ -515,6 +518,15 @@ COME_API int32_t come_clip_transition_frame(const come_clip* clip, int32_t index
 COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, int32_t frame,
                                    float weight, int32_t space, come_joint_target* dst,
                                    int64_t capacity);
+
+/* ---- Since 1.6 ---- */
+
+/* Whether the model ships a consistency-distilled student (COME_SAMPLER_LCM): returns 1 and
+ * writes, where the pointers are not NULL, its default and largest step counts and the range of
+ * guidance scales (cfg_scale) it was distilled on (others are extrapolated); returns 0 without
+ * one (nothing written), or a negative come_status. */
+COME_API int32_t come_model_student(const come_model* model, int32_t* default_steps,
+                                    int32_t* max_steps, float* guidance_min, float* guidance_max);
 
 #ifdef __cplusplus
 }

@@ -179,6 +179,14 @@ class Model {
     bool hasControlNet() const {
         return detail::checked(come_model_has_controlnet(model_.get())) != 0;
     }
+    // The distilled student's default step count for COME_SAMPLER_LCM, 0 without one (1.6).
+    int studentSteps() const {
+        int32_t steps = 0;
+        return detail::checked(
+                   come_model_student(model_.get(), &steps, nullptr, nullptr, nullptr)) != 0
+                   ? steps
+                   : 0;
+    }
     std::string name() const {
         return detail::copyString(
             [&](char* dst, int64_t cap) { return come_model_name(model_.get(), dst, cap); });

@@ -24,7 +24,8 @@ static_assert(offsetof(come_generate_params, prompts) == COME_GENERATE_PARAMS_V1
 static_assert(come::kSamplerChoices[COME_SAMPLER_DPMPP_SDE] == come::SamplerChoice::kDpmppSde &&
               come::kSamplerChoices[COME_SAMPLER_DPMPP_ODE] == come::SamplerChoice::kDpmppOde &&
               come::kSamplerChoices[COME_SAMPLER_DDIM] == come::SamplerChoice::kDdim &&
-              come::kSamplerChoices[COME_SAMPLER_DDPM] == come::SamplerChoice::kDdpm);
+              come::kSamplerChoices[COME_SAMPLER_DDPM] == come::SamplerChoice::kDdpm &&
+              come::kSamplerChoices[COME_SAMPLER_LCM] == come::SamplerChoice::kLcm);
 
 constexpr std::initializer_list<uint32_t> kGenerateParamsSizes = {
     COME_GENERATE_PARAMS_V1_SIZE, COME_GENERATE_PARAMS_V2_SIZE, COME_GENERATE_PARAMS_V3_SIZE};

@@ -121,6 +121,19 @@ COME_API int32_t come_model_has_controlnet(const come_model* model) {
         [&]() -> come_status { return live(model, "model")->generator->hasControlNet() ? 1 : 0; });
 }
 
+COME_API int32_t come_model_student(const come_model* model, int32_t* default_steps,
+                                    int32_t* max_steps, float* guidance_min, float* guidance_max) {
+    return abiCall([&]() -> come_status {
+        const std::optional<come::StudentInfo> student = live(model, "model")->generator->student();
+        if (!student) return 0;
+        if (default_steps) *default_steps = student->defaultSteps;
+        if (max_steps) *max_steps = student->maxSteps;
+        if (guidance_min) *guidance_min = student->guidanceMin;
+        if (guidance_max) *guidance_max = student->guidanceMax;
+        return 1;
+    });
+}
+
 COME_API int64_t come_model_unknown_words(const come_model* model, const char* prompt, char* dst,
                                           int64_t capacity) {
     return abiCount([&]() -> int64_t {

@@ -11,8 +11,9 @@ SamplerKind parseSamplerKind(const std::string& name) {
     if (name == "ddim") return SamplerKind::Ddim;
     if (name == "ddpm") return SamplerKind::Ddpm;
     if (name == "euler") return SamplerKind::Euler;
+    if (name == "lcm") return SamplerKind::Lcm;
     throw std::invalid_argument("unknown sampler '" + name +
-                                "' (expected dpmpp-sde, dpmpp-ode, ddim, ddpm or euler)");
+                                "' (expected dpmpp-sde, dpmpp-ode, ddim, ddpm, euler or lcm)");
 }
 
 std::string samplerKindName(SamplerKind kind) {
@@ -27,6 +28,8 @@ std::string samplerKindName(SamplerKind kind) {
             return "ddpm";
         case SamplerKind::Euler:
             return "euler";
+        case SamplerKind::Lcm:
+            return "lcm";
     }
     return "?";
 }
@@ -39,7 +42,7 @@ TimestepSpacing SamplerConfig::effectiveSpacing() const {
 
 bool SamplerConfig::stochastic() const {
     return kind == SamplerKind::DpmppSde || kind == SamplerKind::Ddpm ||
-           (kind == SamplerKind::Ddim && eta > 0.0);
+           (kind == SamplerKind::Ddim && eta > 0.0) || (kind == SamplerKind::Lcm && steps > 1);
 }
 
 void SamplerConfig::validate() const {
@@ -53,6 +56,8 @@ void SamplerConfig::validate() const {
     if (solverOrder != 1 && solverOrder != 2)
         throw std::invalid_argument("sampler: solverOrder must be 1 or 2, got " +
                                     std::to_string(solverOrder));
+    if (consistencyInterval < 1 || consistencyInterval > schedule.numTrainTimesteps)
+        throw std::invalid_argument("sampler: consistencyInterval out of range");
     if (!std::isfinite(eta) || eta < 0.0) throw std::invalid_argument("sampler: eta must be >= 0");
     if (!std::isfinite(clipSampleRange) || clipSampleRange <= 0.0)
         throw std::invalid_argument("sampler: clipSampleRange must be > 0");

@@ -16,9 +16,10 @@ enum class SamplerKind {
     Ddim,      // DDIM (eta 0 by default)
     Ddpm,      // DDPM ancestral sampler, fixed_small variance
     Euler,     // Euler (discrete), Karras sigmas
+    Lcm,       // multistep consistency sampling of a distilled student (diffusion/lcm)
 };
 
-// "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm", "euler".
+// "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm", "euler", "lcm".
 SamplerKind parseSamplerKind(const std::string& name);
 std::string samplerKindName(SamplerKind kind);
 
@@ -50,6 +51,9 @@ struct SamplerConfig {
     // DDIM / DDPM: clamp the x0 prediction to [-range, range] (diffusers' default is on).
     bool clipSample = true;
     double clipSampleRange = 1.0;
+
+    // LCM: the interval of the grid of timesteps the student was distilled on.
+    int64_t consistencyInterval = 100;
 
     TimestepSpacing effectiveSpacing() const;
     bool stochastic() const;  // draws noise while sampling

@@ -8,6 +8,7 @@
 #include "diffusion/ddpm.hpp"
 #include "diffusion/dpm_solver.hpp"
 #include "diffusion/euler.hpp"
+#include "diffusion/lcm.hpp"
 
 namespace come::diffusion {
 
@@ -69,6 +70,8 @@ std::unique_ptr<Scheduler> makeScheduler(const SamplerConfig& config) {
             return std::make_unique<DdpmScheduler>(config);
         case SamplerKind::Euler:
             return std::make_unique<EulerScheduler>(config);
+        case SamplerKind::Lcm:
+            return std::make_unique<LcmScheduler>(config);
     }
     throw std::invalid_argument("makeScheduler: bad sampler kind");
 }

@@ -17,6 +17,11 @@ CcditImpl::CcditImpl(const CcditConfig& config, bool withOutputHead)
         positionEmbedding_ =
             register_parameter("pos_embed", torch::randn({config_.maxLatentTokens, w}) * 0.02);
     timeEmbed_ = register_module("time_embed", TimestepEmbedder(config_.timestepFrequencyDim, w));
+    if (config_.guidanceInput) {
+        guidanceEmbed_ =
+            register_module("guidance_embed", TimestepEmbedder(config_.timestepFrequencyDim, w));
+        guidanceEmbed_->zeroOutput();
+    }
     if (config_.useSentence)
         sentenceEmbed_ = register_module("sentence_embed",
                                          Mlp(MlpOptions{config_.sentenceDim, w, w, false, 0.0}));
@@ -108,13 +113,26 @@ StackedProjection CcditImpl::stackModulation() const {
 }
 
 CcditPrepared CcditImpl::prepare(const torch::Tensor& sentence, const torch::Tensor& words,
-                                 const torch::Tensor& wordMask, const torch::Tensor& latentMask) {
+                                 const torch::Tensor& wordMask, const torch::Tensor& latentMask,
+                                 const torch::Tensor& guidance) {
     checkConditions(sentence, words, wordMask, latentMask);
     CcditPrepared p;
     p.batch = latentMask.size(0);
     p.latentMask = latentMask;
     const torch::ScalarType dtype = inputProj_->weight.scalar_type();
-    if (sentenceEmbed_) p.sentenceCondition = sentenceEmbed_(sentence);
+    if (sentenceEmbed_) p.rowCondition = sentenceEmbed_(sentence);
+    if (guidanceEmbed_) {
+        if (!guidance.defined())
+            throw std::runtime_error("ccDIT student: the guidance scales are required");
+        checkRank(guidance, 1, "ccDIT guidance scales");
+        checkFloating(guidance, "ccDIT guidance scales");
+        checkSize(guidance, 0, p.batch, "ccDIT guidance scales");
+        // Scaled like timesteps, so the sinusoid's frequencies resolve tenths of a scale.
+        const torch::Tensor g = guidanceEmbed_(guidance.to(torch::kFloat) * 100.0);
+        p.rowCondition = p.rowCondition.defined() ? p.rowCondition + g : g;
+    } else if (guidance.defined()) {
+        throw std::runtime_error("ccDIT: guidance scales given to a network without that input");
+    }
     torch::Tensor projected;
     if (wordProj_) projected = linear(wordProj_, words);
     if (wordsInContext()) {
@@ -135,7 +153,7 @@ CcditPrepared CcditImpl::prepare(const torch::Tensor& sentence, const torch::Ten
 
 torch::Tensor CcditImpl::conditionAt(const CcditPrepared& prepared, const torch::Tensor& t) {
     torch::Tensor condition = timeEmbed_(t);
-    if (prepared.sentenceCondition.defined()) condition = condition + prepared.sentenceCondition;
+    if (prepared.rowCondition.defined()) condition = condition + prepared.rowCondition;
     return condition;
 }
 
@@ -150,8 +168,8 @@ void CcditImpl::precomputeTimesteps(CcditPrepared& prepared, const std::vector<d
     const torch::Tensor t = torch::tensor(values).to(device);
     // (S, 1, w) + (1, B, w): every timestep with every row's sentence.
     torch::Tensor condition = timeEmbed_(t).unsqueeze(1);
-    if (prepared.sentenceCondition.defined())
-        condition = condition + prepared.sentenceCondition.unsqueeze(0);
+    if (prepared.rowCondition.defined())
+        condition = condition + prepared.rowCondition.unsqueeze(0);
     else
         condition = condition.expand({steps, prepared.batch, -1});
     const torch::Tensor rows =

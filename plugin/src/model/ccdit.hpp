@@ -6,6 +6,8 @@
 //   U-ViT long skips: block i's output is concatenated to block N-1-i's input and projected
 //   back to the width (pairs i < (N-1)/2, so no block is paired with its neighbour)
 //   head: AdaLN (zero-init) + Linear(width -> C) (zero-init): the prediction starts at 0
+//   a distilled student (guidanceInput) adds MLP(sinusoidal(100 w)) of its guidance scale w to
+//   c, zero-initialised so that a student copied from its teacher starts as the teacher
 // The target (v, eps or x0) is the diffusion side's choice; the network is the same.
 //
 // Table 5's "DIT" block (blockType "dit"): the plain DiT backbone where the word features are
@@ -33,11 +35,13 @@ struct ControlResiduals {
 // sampler's known timesteps, every block's AdaLN rows.
 struct CcditPrepared {
     int64_t batch = 0;
-    torch::Tensor latentMask;         // (B, N) bool
-    torch::Tensor sentenceCondition;  // (B, width), undefined without a sentence input
-    torch::Tensor words, wordMask;    // projected words (B, W, width) and (B, W); in-context mode
-    KeyMask tokenMask;                // over the blocks' tokens (words first in in-context mode)
-    KeyMask wordKeyMask;              // over the words, for cross-attention
+    torch::Tensor latentMask;  // (B, N) bool
+    // (B, width): the sentence's part of the AdaLN condition plus the guidance scale's (a
+    // student); undefined with neither input.
+    torch::Tensor rowCondition;
+    torch::Tensor words, wordMask;  // projected words (B, W, width) and (B, W); in-context mode
+    KeyMask tokenMask;              // over the blocks' tokens (words first in in-context mode)
+    KeyMask wordKeyMask;            // over the words, for cross-attention
     // Every block's AdaLN layer and the head's stacked into one, the 1 of "1 + scale" in the bias.
     StackedProjection modulation;
     std::vector<CcditBlockPrepared> blocks;
@@ -52,7 +56,8 @@ class CcditImpl : public torch::nn::Module {
 
     // x (B, N, C) noisy latents; t (B) timesteps (integer or real); sentence (B, sentenceDim);
     // words (B, W, wordDim) with wordMask (B, W) (true = a real word); latentMask (B, N).
-    // Inputs the configuration does not use (sentence, words) may be undefined.
+    // Inputs the configuration does not use (sentence, words) may be undefined. A student
+    // (config().guidanceInput) needs prepare()'s guidance scales.
     // Returns the prediction (B, N, C), zero on padded tokens.
     torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& t,
                           const torch::Tensor& sentence, const torch::Tensor& words,
@@ -60,8 +65,11 @@ class CcditImpl : public torch::nn::Module {
                           const ControlResiduals* control = nullptr);
 
     // forward() in two parts: what stays fixed over a generation's steps, once; then per step.
+    // `guidance` (B) float: a student's guidance scale per row (required by one, refused
+    // otherwise).
     CcditPrepared prepare(const torch::Tensor& sentence, const torch::Tensor& words,
-                          const torch::Tensor& wordMask, const torch::Tensor& latentMask);
+                          const torch::Tensor& wordMask, const torch::Tensor& latentMask,
+                          const torch::Tensor& guidance = {});
     // Computes the AdaLN rows of these timesteps in one product (the weights read once rather
     // than once per step); forward() at a timestep in the table uses them when t is on the CPU
     // (readable without a device sync). Skipped when the table would pass 64 MB.
@@ -101,6 +109,7 @@ class CcditImpl : public torch::nn::Module {
     torch::nn::Linear inputProj_{nullptr};
     torch::Tensor positionEmbedding_;  // learned (maxLatentTokens, width), else undefined
     TimestepEmbedder timeEmbed_{nullptr};
+    TimestepEmbedder guidanceEmbed_{nullptr};  // a student's
     Mlp sentenceEmbed_{nullptr};
     torch::nn::Linear wordProj_{nullptr};
     torch::nn::ModuleList blocks_{nullptr};

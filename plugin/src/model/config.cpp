@@ -62,6 +62,7 @@ void visitFields(Config& c, Visitor&& v) {
         v("minSnrPhi", c.minSnrPhi);
         v("conditionDropProbability", c.conditionDropProbability);
         v("guidanceScale", c.guidanceScale);
+        v("guidanceInput", c.guidanceInput);
     } else {
         static_assert(std::is_same_v<std::remove_const_t<Config>, ControlNetConfig>);
         v("controlDim", c.controlDim);

@@ -72,6 +72,9 @@ struct CcditConfig {
     double minSnrPhi = 2.0;                 // phi (Eq. 9; Table 5's second sweep)
     double conditionDropProbability = 0.1;  // classifier-free guidance training
     double guidanceScale = 2.5;             // CFG at sampling (HumanML3D)
+    // A consistency-distilled student (diffusion/lcm): the guidance scale is an input, embedded
+    // like the timestep and added to the AdaLN condition, instead of two guided branches.
+    bool guidanceInput = false;
 };
 
 // Trajectory ControlNet (MotionLCM style) on top of a ccDIT.

@@ -50,6 +50,10 @@ torch::Tensor TimestepEmbedderImpl::forward(const torch::Tensor& t) {
     return mlp_(sinusoidalEmbedding(t, frequencyDim_).to(weight.scalar_type()));
 }
 
+void TimestepEmbedderImpl::zeroOutput() {
+    zeroParameters(*mlp_->output());
+}
+
 ResBlock1dImpl::ResBlock1dImpl(int64_t channels, int64_t dilation, double dropout) {
     conv1_ = register_module(
         "conv1",

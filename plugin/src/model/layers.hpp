@@ -26,6 +26,7 @@ class MlpImpl : public torch::nn::Module {
   public:
     explicit MlpImpl(const MlpOptions& options);
     torch::Tensor forward(const torch::Tensor& x);
+    torch::nn::Linear& output() { return fc2_; }
 
   private:
     MlpOptions options_;
@@ -39,6 +40,8 @@ class TimestepEmbedderImpl : public torch::nn::Module {
   public:
     TimestepEmbedderImpl(int64_t frequencyDim, int64_t width);
     torch::Tensor forward(const torch::Tensor& t);
+    // Zeroes the last layer: the embedding starts at 0 (a new input that changes nothing yet).
+    void zeroOutput();
 
   private:
     int64_t frequencyDim_;

@@ -87,6 +87,7 @@ class ComeGenerator final : public Generator {
     GeneratedClip compose(const CompositionRequest& request,
                           const StepCallback& onStep) const override {
         validateComposition(request, limits_);
+        validateSampler(request.sampler, request.steps, *this);
         c10::InferenceMode inference;
         ComposedMotion composed = composeMotion(
             model_, request, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
@@ -117,6 +118,17 @@ class ComeGenerator final : public Generator {
     }
 
     bool hasControlNet() const override { return static_cast<bool>(model_.controlnet); }
+    std::optional<StudentInfo> student() const override {
+        const auto& spec = model_.manifest.student;
+        if (!spec) return std::nullopt;
+        StudentInfo info;
+        info.defaultSteps = spec->defaultSteps;
+        info.maxSteps = static_cast<int>(model_.manifest.schedule.numTrainTimesteps /
+                                         spec->consistencyInterval);
+        info.guidanceMin = static_cast<float>(spec->guidanceMin);
+        info.guidanceMax = static_cast<float>(spec->guidanceMax);
+        return info;
+    }
     int framesFor(float seconds) const override {
         return framesForSeconds(seconds, int64_t(1)
                                              << model_.manifest.config.mocmae.downsampleLayers);

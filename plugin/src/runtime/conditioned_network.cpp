@@ -4,9 +4,6 @@
 
 namespace come {
 
-namespace {
-
-// Pads (B, L, D) words and (B, L) masks to `length` tokens.
 std::pair<torch::Tensor, torch::Tensor> padWords(const torch::Tensor& words,
                                                  const torch::Tensor& mask, int64_t length) {
     const int64_t extra = length - words.size(1);
@@ -16,8 +13,6 @@ std::pair<torch::Tensor, torch::Tensor> padWords(const torch::Tensor& words,
             torch::cat({mask, torch::zeros({mask.size(0), extra}, mask.options())}, 1)};
 }
 
-}  // namespace
-
 torch::Tensor lengthMask(const std::vector<int>& lengths, int64_t maxLength) {
     auto mask = torch::zeros({static_cast<int64_t>(lengths.size()), maxLength}, torch::kBool);
     for (size_t i = 0; i < lengths.size(); ++i)
@@ -25,63 +20,107 @@ torch::Tensor lengthMask(const std::vector<int>& lengths, int64_t maxLength) {
     return mask;
 }
 
-ConditionedNetwork conditionNetwork(const LoadedModel& model,
-                                    const std::vector<std::string>& prompts,
-                                    const std::vector<int>& tokens, int64_t maxTokens,
-                                    const torch::Tensor& controlSignal, float controlScale,
-                                    const std::vector<double>& timesteps) {
-    const int64_t batch = static_cast<int64_t>(prompts.size());
-    if (batch < 1 || tokens.size() != prompts.size())
-        throw std::invalid_argument("conditionNetwork: one token count per prompt is needed");
-    for (int n : tokens)
-        if (n < 1 || n > maxTokens)
+namespace {
+
+// The text, masks and control signal of the rows, on the model's device and in its precision.
+struct RowInputs {
+    torch::Tensor sentence, words, wordMask, latentMask, signal;
+};
+
+// The prepared networks and one step: the ControlNet's residuals (when there is a signal) into
+// `net`'s blocks.
+struct PreparedNetworks {
+    model::Ccdit net{nullptr};
+    model::ControlNet controlnet{nullptr};
+    std::shared_ptr<model::CcditPrepared> prepared;
+    std::shared_ptr<model::ControlNetPrepared> control;
+
+    torch::Tensor operator()(const torch::Tensor& x, const torch::Tensor& t) {
+        if (control) {
+            const model::ControlResiduals residuals = controlnet->forward(*control, x, t);
+            return net->forward(*prepared, x, t, &residuals);
+        }
+        return net->forward(*prepared, x, t);
+    }
+};
+
+PreparedNetworks prepareNetworks(const LoadedModel& model, model::Ccdit net, const RowInputs& in,
+                                 const torch::Tensor& guidance, float controlScale,
+                                 const std::vector<double>& timesteps) {
+    // Module holders are shared pointers: copies give non-const access for forward(), which in
+    // eval mode under inference mode mutates nothing, so concurrent jobs may share the weights.
+    // The prepared conditions are this job's own.
+    PreparedNetworks p;
+    p.net = std::move(net);
+    p.controlnet = model.controlnet;
+    p.prepared = std::make_shared<model::CcditPrepared>(
+        p.net->prepare(in.sentence, in.words, in.wordMask, in.latentMask, guidance));
+    p.net->precomputeTimesteps(*p.prepared, timesteps);
+    if (in.signal.defined()) {
+        p.control = std::make_shared<model::ControlNetPrepared>(p.controlnet->prepare(
+            in.sentence, in.words, in.wordMask, in.latentMask, in.signal, controlScale));
+        p.controlnet->precomputeTimesteps(*p.control, timesteps);
+    }
+    return p;
+}
+
+}  // namespace
+
+ConditionedNetwork conditionNetwork(const LoadedModel& model, const NetworkConditions& c) {
+    const int64_t batch = static_cast<int64_t>(c.prompts.size());
+    if (batch < 1 || c.tokens.size() != c.prompts.size() ||
+        c.guidanceScales.size() != c.prompts.size())
+        throw std::invalid_argument(
+            "conditionNetwork: one token count and one guidance scale per prompt are needed");
+    for (int n : c.tokens)
+        if (n < 1 || n > c.maxTokens)
             throw std::invalid_argument("conditionNetwork: a row of " + std::to_string(n) +
-                                        " tokens does not fit " + std::to_string(maxTokens));
-    if (controlSignal.defined() && !model.controlnet)
+                                        " tokens does not fit " + std::to_string(c.maxTokens));
+    if (c.controlSignal.defined() && !model.controlnet)
         throw std::invalid_argument("this model has no ControlNet");
+    if (c.student && !model.student)
+        throw std::invalid_argument("this model has no distilled student (sampler lcm)");
     const torch::Device device = model.placement.device;
     const torch::ScalarType dtype = model.placement.dtype;
-    const torch::Tensor latentMask = lengthMask(tokens, maxTokens).to(device);
+    const torch::Tensor latentMask = lengthMask(c.tokens, c.maxTokens).to(device);
+    const torch::Tensor scales = torch::tensor(c.guidanceScales);
+    const torch::Tensor signal =
+        c.controlSignal.defined() ? c.controlSignal.to(device, dtype) : torch::Tensor();
 
-    // Text: the prompts and the empty prompt (the unconditional branch of guidance).
-    text::TextEncoding cond = model.textEncoder->encode(prompts);
+    text::TextEncoding cond = model.textEncoder->encode(c.prompts);
+    ConditionedNetwork network;
+    network.unknownWords = std::move(cond.unknownWords);
+    if (c.student) {
+        const RowInputs in{cond.sentence.to(device, dtype), cond.words.to(device, dtype),
+                           cond.wordMask.to(device), latentMask, signal};
+        auto step = prepareNetworks(model, model.student, in, scales.to(device, dtype),
+                                    c.controlScale, c.timesteps);
+        network.forward = [step, dtype](const torch::Tensor& x, const torch::Tensor& t) mutable {
+            return step(x.to(dtype), t).to(torch::kFloat32);
+        };
+        return network;
+    }
+
+    // The prompts' rows, then the empty prompt's (the unconditional branch).
     text::TextEncoding uncond = model.textEncoder->encode({std::string()});
     const int64_t words = std::max(cond.words.size(1), uncond.words.size(1));
     auto [condWords, condMask] = padWords(cond.words, cond.wordMask, words);
     auto [uncondWords, uncondMask] = padWords(uncond.words, uncond.wordMask, words);
-    const torch::Tensor sentence2 =
-        torch::cat({cond.sentence, uncond.sentence.expand({batch, -1})}, 0).to(device, dtype);
-    const torch::Tensor words2 =
-        torch::cat({condWords, uncondWords.expand({batch, -1, -1})}, 0).to(device, dtype);
-    const torch::Tensor wordMask2 =
-        torch::cat({condMask, uncondMask.expand({batch, -1})}, 0).to(device);
-    const torch::Tensor latentMask2 = torch::cat({latentMask, latentMask}, 0);
-
-    // Module holders are shared pointers: copies give non-const access for forward(), which in
-    // eval mode under inference mode mutates nothing, so concurrent jobs may share the weights.
-    // The prepared conditions are this job's own.
-    model::Ccdit ccdit = model.ccdit;
-    model::ControlNet controlnet = model.controlnet;
-    auto prepared = std::make_shared<model::CcditPrepared>(
-        ccdit->prepare(sentence2, words2, wordMask2, latentMask2));
-    ccdit->precomputeTimesteps(*prepared, timesteps);
-    std::shared_ptr<model::ControlNetPrepared> control;
-    if (controlSignal.defined()) {
-        const torch::Tensor signal = controlSignal.to(device, dtype);
-        control = std::make_shared<model::ControlNetPrepared>(
-            controlnet->prepare(sentence2, words2, wordMask2, latentMask2,
-                                torch::cat({signal, signal}, 0), controlScale));
-        controlnet->precomputeTimesteps(*control, timesteps);
-    }
-    ConditionedNetwork network;
-    network.unknownWords = std::move(cond.unknownWords);
-    network.forward = [=](const torch::Tensor& x2Float, const torch::Tensor& t2) mutable {
-        const torch::Tensor x2 = x2Float.to(dtype);  // no copy in float32
-        if (control) {
-            const model::ControlResiduals residuals = controlnet->forward(*control, x2, t2);
-            return ccdit->forward(*prepared, x2, t2, &residuals).to(torch::kFloat32);
-        }
-        return ccdit->forward(*prepared, x2, t2).to(torch::kFloat32);
+    const RowInputs in{
+        torch::cat({cond.sentence, uncond.sentence.expand({batch, -1})}, 0).to(device, dtype),
+        torch::cat({condWords, uncondWords.expand({batch, -1, -1})}, 0).to(device, dtype),
+        torch::cat({condMask, uncondMask.expand({batch, -1})}, 0).to(device),
+        torch::cat({latentMask, latentMask}, 0),
+        signal.defined() ? torch::cat({signal, signal}, 0) : signal};
+    auto step = prepareNetworks(model, model.ccdit, in, {}, c.controlScale, c.timesteps);
+    const torch::Tensor rowScales = scales.view({batch, 1, 1}).to(device);
+    network.forward = [step, rowScales, dtype](const torch::Tensor& x,
+                                               const torch::Tensor& t) mutable {
+        const torch::Tensor x2 = torch::cat({x, x}, 0).to(dtype);  // no copy in float32
+        const torch::Tensor out = step(x2, torch::cat({t, t}, 0)).to(torch::kFloat32);
+        const int64_t b = x.size(0);
+        const torch::Tensor conditional = out.narrow(0, 0, b), unconditional = out.narrow(0, b, b);
+        return unconditional + (conditional - unconditional) * rowScales;
     };
     return network;
 }

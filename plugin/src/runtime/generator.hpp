@@ -20,10 +20,13 @@
 namespace come {
 
 // The samplers, in the order of the C ABI's COME_SAMPLER_* values and the viewer's list.
-enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm };
-inline constexpr std::array<SamplerChoice, 4> kSamplerChoices = {
-    SamplerChoice::kDpmppSde, SamplerChoice::kDpmppOde, SamplerChoice::kDdim, SamplerChoice::kDdpm};
-// "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm" (throws std::invalid_argument listing them).
+// kLcm: the model's consistency-distilled student (1 to a few steps; models without one refuse
+// it).
+enum class SamplerChoice { kDpmppSde, kDpmppOde, kDdim, kDdpm, kLcm };
+inline constexpr std::array<SamplerChoice, 5> kSamplerChoices = {
+    SamplerChoice::kDpmppSde, SamplerChoice::kDpmppOde, SamplerChoice::kDdim, SamplerChoice::kDdpm,
+    SamplerChoice::kLcm};
+// "dpmpp-sde", "dpmpp-ode", "ddim", "ddpm", "lcm" (throws std::invalid_argument listing them).
 SamplerChoice parseSamplerChoice(const std::string& name);
 std::string samplerChoiceName(SamplerChoice choice);
 // kSamplerChoices[index]; throws std::invalid_argument for any other index.
@@ -92,6 +95,14 @@ struct GeneratorLimits {
     int maxBatch = 64;                  // prompts x samples per call
 };
 
+// The consistency-distilled student a model may ship (sampler kLcm): its default and largest
+// step counts and the guidance scales it was distilled on (others are extrapolated).
+struct StudentInfo {
+    int defaultSteps = 2;
+    int maxSteps = 10;
+    float guidanceMin = 1.0f, guidanceMax = 5.0f;
+};
+
 class Generator {
   public:
     virtual ~Generator() = default;
@@ -115,6 +126,7 @@ class Generator {
     // embeds the model's captions once.
     virtual PromptFamiliarity familiarity(const std::string& prompt, size_t count = 3) const = 0;
     virtual bool hasControlNet() const = 0;
+    virtual std::optional<StudentInfo> student() const = 0;
     // Frames a request of `seconds` produces (whole latent steps within 40..196).
     virtual int framesFor(float seconds) const = 0;
     // A few prompts the model knows well (for UIs), from its model card.

@@ -129,6 +129,13 @@ diffusion::SamplerConfig samplerConfigFor(const ModelManifest& manifest, Sampler
             c.kind = diffusion::SamplerKind::Ddpm;
             c.spacing = diffusion::TimestepSpacing::Trailing;
             break;
+        case SamplerChoice::kLcm:
+            if (!manifest.student)
+                throw std::invalid_argument(
+                    "sampler lcm: this model has no distilled student (come train lcm adds one)");
+            c.kind = diffusion::SamplerKind::Lcm;
+            c.consistencyInterval = manifest.student->consistencyInterval;
+            break;
     }
     c.validate();
     return c;
@@ -168,10 +175,17 @@ LatentBatchResult generateBatch(const LoadedModel& model, const LatentBatchReque
         signal = model::makeControlSignal(positions, constrained);
     }
     const auto samplerConfig = samplerConfigFor(model.manifest, request.sampler, request.steps);
-    ConditionedNetwork network =
-        conditionNetwork(model, request.prompts, tokens, maxTokens, signal, request.controlScale,
-                         diffusion::makeScheduler(samplerConfig)->timesteps());
-    diffusion::Denoiser denoiser = diffusion::guided(network.forward, request.cfgScale);
+    NetworkConditions conditions;
+    conditions.prompts = request.prompts;
+    conditions.tokens = tokens;
+    conditions.maxTokens = maxTokens;
+    conditions.guidanceScales.assign(request.prompts.size(), request.cfgScale);
+    conditions.student = request.sampler == SamplerChoice::kLcm;
+    conditions.controlSignal = signal;
+    conditions.controlScale = request.controlScale;
+    conditions.timesteps = diffusion::makeScheduler(samplerConfig)->timesteps();
+    ConditionedNetwork network = conditionNetwork(model, conditions);
+    diffusion::Denoiser denoiser = network.forward;
     const JointTargets targets = targetsToFrames(request.targets, frameMask);
     if (!targets.empty())
         denoiser = guideTowardTargets(std::move(denoiser), model, targets, latentMask, frameMask,

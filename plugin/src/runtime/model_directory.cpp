@@ -136,25 +136,64 @@ std::string sentenceEncoderFolder(const json& config, const std::string& where) 
     return files;
 }
 
+model::CcditConfig studentConfig(const model::CcditConfig& teacher) {
+    model::CcditConfig c = teacher;
+    c.guidanceInput = true;
+    return c;
+}
+
+namespace {
+
+json studentToJson(const StudentSpec& s) {
+    return {{"kind", "lcm"},
+            {"consistency_interval", s.consistencyInterval},
+            {"guidance_range", {s.guidanceMin, s.guidanceMax}},
+            {"default_steps", s.defaultSteps}};
+}
+
+StudentSpec studentFromJson(const json& j, int64_t numTrainTimesteps, const std::string& where) {
+    requireKeys(j, {"kind", "consistency_interval", "guidance_range", "default_steps"}, where);
+    if (field<std::string>(j, "kind", where) != "lcm") fail(where, "kind is not \"lcm\"");
+    StudentSpec s;
+    s.consistencyInterval = field<int64_t>(j, "consistency_interval", where);
+    if (s.consistencyInterval < 1 || s.consistencyInterval > numTrainTimesteps ||
+        numTrainTimesteps % s.consistencyInterval != 0)
+        fail(where, "consistency_interval must divide the schedule's " +
+                        std::to_string(numTrainTimesteps) + " timesteps");
+    const auto range = field<std::vector<double>>(j, "guidance_range", where);
+    if (range.size() != 2 || !(range[0] >= 0.0 && range[0] <= range[1] && range[1] <= 100.0))
+        fail(where, "guidance_range must be [min, max] within [0, 100]");
+    s.guidanceMin = range[0];
+    s.guidanceMax = range[1];
+    s.defaultSteps = field<int>(j, "default_steps", where);
+    if (s.defaultSteps < 1 || s.defaultSteps > numTrainTimesteps / s.consistencyInterval)
+        fail(where, "default_steps must be within the consistency grid");
+    return s;
+}
+
+}  // namespace
+
 json manifestToJson(const ModelManifest& m) {
     json text = {{"kind", m.textEncoder.kind}, {"config", m.textEncoder.config}};
     if (m.textEncoder.kind == "clip") text["clip_merges"] = m.textEncoder.clipMerges;
-    return {{"format", "come-model"},
-            {"format_version", kModelFormatVersion},
-            {"name", m.name},
-            {"description", m.description},
-            {"model", model::toJson(m.config)},
-            {"has_controlnet", m.hasControlNet},
-            {"text_encoder", text},
-            {"schedule", scheduleToJson(m.schedule)},
-            {"latent_stats", {{"mean", m.latentStats.mean}, {"std", m.latentStats.std}}},
-            {"example_prompts", m.examplePrompts}};
+    json out = {{"format", "come-model"},
+                {"format_version", kModelFormatVersion},
+                {"name", m.name},
+                {"description", m.description},
+                {"model", model::toJson(m.config)},
+                {"has_controlnet", m.hasControlNet},
+                {"text_encoder", text},
+                {"schedule", scheduleToJson(m.schedule)},
+                {"latent_stats", {{"mean", m.latentStats.mean}, {"std", m.latentStats.std}}},
+                {"example_prompts", m.examplePrompts}};
+    if (m.student) out["student"] = studentToJson(*m.student);
+    return out;
 }
 
 ModelManifest manifestFromJson(const json& j, const std::string& source) {
     requireKeys(j,
                 {"format", "format_version", "name", "description", "model", "has_controlnet",
-                 "text_encoder", "schedule", "latent_stats", "example_prompts"},
+                 "student", "text_encoder", "schedule", "latent_stats", "example_prompts"},
                 source);
     if (field<std::string>(j, "format", source) != "come-model")
         fail(source, "field 'format' is not \"come-model\"");
@@ -190,6 +229,12 @@ ModelManifest manifestFromJson(const json& j, const std::string& source) {
     m.schedule = scheduleFromJson(j.at("schedule"), source + ": schedule");
     if (m.schedule.numTrainTimesteps != m.config.ccdit.numTrainTimesteps)
         fail(source, "schedule.num_train_timesteps differs from model.ccdit's");
+    if (m.config.ccdit.guidanceInput)
+        fail(source,
+             "model.ccdit.guidanceInput: the ccDIT is the teacher (a student is 'student')");
+    if (j.contains("student"))
+        m.student =
+            studentFromJson(j.at("student"), m.schedule.numTrainTimesteps, source + ": student");
 
     const std::string latentWhere = source + ": latent_stats";
     const json& latent = j.at("latent_stats");
@@ -227,6 +272,7 @@ LoadedModel loadModelDirectory(const fs::path& dir,
     out.manifest = manifestFromJson(manifestJson, manifestPath.string());
     const ModelManifest& m = out.manifest;
     if (!m.hasControlNet) --total;
+    if (m.student) ++total;
     loaded();
 
     out.mocmae = model::MoCmae(m.config.mocmae);
@@ -244,6 +290,13 @@ LoadedModel loadModelDirectory(const fs::path& dir,
         loadModuleState(*out.controlnet, loadWeights(dir / "controlnet.safetensors"),
                         (dir / "controlnet.safetensors").string());
         out.controlnet->eval();
+        loaded();
+    }
+    if (m.student) {
+        out.student = model::Ccdit(studentConfig(m.config.ccdit));
+        loadModuleState(*out.student, loadWeights(dir / kStudentWeights),
+                        (dir / kStudentWeights).string());
+        out.student->eval();
         loaded();
     }
 
@@ -298,6 +351,7 @@ void placeModel(LoadedModel& model, const ComputePlacement& placement) {
     model.mocmae->to(placement.device, torch::kFloat32);
     model.ccdit->to(placement.device, placement.dtype);
     if (model.controlnet) model.controlnet->to(placement.device, placement.dtype);
+    if (model.student) model.student->to(placement.device, placement.dtype);
     model.placement = placement;
 }
 
@@ -311,6 +365,9 @@ void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {
     if (c.manifest.hasControlNet != !c.controlnet.empty())
         throw std::invalid_argument(
             "writeModelDirectory: has_controlnet disagrees with the weights given");
+    if (c.manifest.student.has_value() != !c.student.empty())
+        throw std::invalid_argument(
+            "writeModelDirectory: student disagrees with the weights given");
     // A previous model is replaced only once the new one is complete.
     replaceDirectoryAtomically(dir, [&](const fs::path& tmp) {
         const std::map<std::string, std::string> meta = {{"format", "come-model"}};
@@ -318,6 +375,7 @@ void writeModelDirectory(const fs::path& dir, const ModelDirectoryContents& c) {
         saveTensors(tmp / "ccdit.safetensors", c.ccdit, meta, c.storeHalf);
         if (c.manifest.hasControlNet)
             saveTensors(tmp / "controlnet.safetensors", c.controlnet, meta, c.storeHalf);
+        if (c.manifest.student) saveTensors(tmp / kStudentWeights, c.student, meta, c.storeHalf);
         if (c.manifest.textEncoder.kind == "default") {
             if (!c.vocabulary) throw std::invalid_argument("writeModelDirectory: no vocabulary");
             saveTensors(tmp / "text_encoder.safetensors", c.textEncoder, meta, c.storeHalf);

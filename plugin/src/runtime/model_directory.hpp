@@ -10,6 +10,7 @@
 //                                                         files (all-MiniLM-L6-v2), or
 //   clip_text.safetensors + the CLIP merges file          a user-supplied CLIP text tower
 //   controlnet.safetensors  optional COME-ControlNet
+//   lcm.safetensors         optional consistency-distilled student of the ccDIT (sampler "lcm")
 //   Mean.npy, Std.npy       the dataset's feature statistics (normalisation inside the model)
 //   training_captions.json + .safetensors   optional: the distinct training captions and their
 //                           sentence vectors (runtime/caption_index)
@@ -56,11 +57,23 @@ struct TextEncoderSpec {
                              // to the model directory, or absolute)
 };
 
+// A consistency-distilled student shipped beside the ccDIT (diffusion/lcm): the ccDIT's
+// configuration with the guidance scale as an input (guidanceInput), its weights in
+// lcm.safetensors. JSON: "student": {"kind": "lcm", "consistency_interval", "guidance_range":
+// [min, max], "default_steps"}.
+struct StudentSpec {
+    int64_t consistencyInterval = 100;            // the grid it was distilled on
+    double guidanceMin = 1.0, guidanceMax = 5.0;  // the guidance scales it was distilled on
+    int defaultSteps = 2;
+};
+inline constexpr const char* kStudentWeights = "lcm.safetensors";
+
 struct ModelManifest {
     std::string name = "come";
     std::string description;
     model::ModelConfig config;
     bool hasControlNet = false;
+    std::optional<StudentSpec> student;
     TextEncoderSpec textEncoder;
     diffusion::NoiseScheduleConfig schedule;
     LatentStats latentStats;
@@ -80,6 +93,7 @@ struct LoadedModel {
     model::MoCmae mocmae{nullptr};
     model::Ccdit ccdit{nullptr};
     model::ControlNet controlnet{nullptr};  // null without a ControlNet
+    model::Ccdit student{nullptr};          // null without a distilled student
     std::shared_ptr<const text::TextEncoder> textEncoder;
     std::shared_ptr<const CaptionIndex> captionIndex;  // null without training_captions.json
     NormalizationStats featureStats;
@@ -89,7 +103,10 @@ struct LoadedModel {
     ComputePlacement placement;
 };
 
-// `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, text
+// The student's network configuration: the ccDIT's with the guidance scale as an input.
+model::CcditConfig studentConfig(const model::CcditConfig& teacher);
+
+// `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, student, text
 // encoder, statistics); returning false aborts the load with come::Cancelled.
 // Whether `dir` holds a model.json (a model directory rather than a training run).
 bool isModelDirectory(const std::filesystem::path& dir);
@@ -104,6 +121,7 @@ void placeModel(LoadedModel& model, const ComputePlacement& placement);
 struct ModelDirectoryContents {
     ModelManifest manifest;
     NamedTensors mocmae, ccdit, controlnet, textEncoder;
+    NamedTensors student;                              // with manifest.student
     std::optional<text::WordVocabulary> vocabulary;    // kind "default"
     std::filesystem::path sentenceEncoderDir;          // kind "sentence": copied in
     std::shared_ptr<const CaptionIndex> captionIndex;  // written as training_captions.json

@@ -292,11 +292,14 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
         rows = std::max(rows, w.length);
     }
     const auto samplerConfig = samplerConfigFor(model.manifest, r.sampler, r.steps);
-    ConditionedNetwork network =
-        conditionNetwork(model, prompts, lengths, rows, {}, 1.0f,
-                         diffusion::makeScheduler(samplerConfig)->timesteps());
-    const torch::Tensor scale =
-        torch::tensor(scales).view({static_cast<int64_t>(windows.size()), 1, 1}).to(device);
+    NetworkConditions conditions;
+    conditions.prompts = prompts;
+    conditions.tokens = lengths;
+    conditions.maxTokens = rows;
+    conditions.guidanceScales = scales;
+    conditions.student = r.sampler == SamplerChoice::kLcm;
+    conditions.timesteps = diffusion::makeScheduler(samplerConfig)->timesteps();
+    ConditionedNetwork network = conditionNetwork(model, conditions);
     std::vector<torch::Tensor> weights;
     auto weightSum = torch::zeros({tokens}, device);
     for (const Window& w : windows) {
@@ -306,11 +309,8 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
     const int64_t count = static_cast<int64_t>(windows.size());
     // Every window denoised in one guided batch, the canvas taking their weighted mean.
     const diffusion::Denoiser denoiser = [&](const torch::Tensor& x, const torch::Tensor& t) {
-        const torch::Tensor xw = gatherWindows(x, windows, rows);
-        const torch::Tensor tw = t.expand({count});
-        const torch::Tensor out = network.forward(torch::cat({xw, xw}), torch::cat({tw, tw}));
-        const torch::Tensor cond = out.narrow(0, 0, count), uncond = out.narrow(0, count, count);
-        const torch::Tensor guided = uncond + (cond - uncond) * scale;
+        const torch::Tensor guided =
+            network.forward(gatherWindows(x, windows, rows), t.expand({count}));
         auto canvas = torch::zeros_like(x);
         for (int64_t i = 0; i < count; ++i) {
             const Window& w = windows[static_cast<size_t>(i)];

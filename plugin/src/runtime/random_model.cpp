@@ -70,6 +70,12 @@ ModelDirectoryContents makeRandomModel(const RandomModelOptions& options) {
         perturb(*controlnet, 0.02);
         c.controlnet = moduleState(*controlnet);
     }
+    if (options.withStudent) {
+        m.student = StudentSpec{};
+        model::Ccdit student(studentConfig(m.config.ccdit));
+        perturb(*student, 0.02);
+        c.student = moduleState(*student);
+    }
     textModel->eval();
     c.captionIndex = CaptionIndex::build(text::DefaultTextEncoder(vocabulary, textModel),
                                          std::vector<std::string>(captions.begin(), captions.end()),

@@ -14,6 +14,7 @@ struct RandomModelOptions {
     std::string config = "tiny";  // a named model configuration (model/config.hpp)
     uint64_t seed = 0;
     bool withControlNet = true;
+    bool withStudent = true;            // a distilled student (sampler lcm) beside the ccDIT
     std::vector<std::string> captions;  // vocabulary source; a small built-in set when empty
 };
 

@@ -83,10 +83,23 @@ void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) 
     validateTargets(r.targets, kMaxFrames);
 }
 
+void validateSampler(SamplerChoice sampler, int steps, const Generator& generator) {
+    if (sampler != SamplerChoice::kLcm) return;
+    const std::optional<StudentInfo> student = generator.student();
+    if (!student)
+        throw UnsupportedRequest(
+            "this model has no distilled student, so the lcm sampler cannot be used");
+    if (steps > student->maxSteps)
+        throw std::invalid_argument("steps: the lcm sampler takes 1 to " +
+                                    std::to_string(student->maxSteps) + " (got " +
+                                    std::to_string(steps) + ")");
+}
+
 void validateRequest(const GenerationRequest& request, const Generator& generator) {
     validateRequest(request, generator.limits());
     if (request.trajectory && !generator.hasControlNet())
         throw UnsupportedRequest("this model has no ControlNet, so a trajectory cannot be used");
+    validateSampler(request.sampler, request.steps, generator);
     validateTargets(request.targets, generator.framesFor(request.seconds));
 }
 

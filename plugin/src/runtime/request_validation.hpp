@@ -31,6 +31,9 @@ void validateTrajectory(const PelvisTrajectory& trajectory, size_t maxFrames);
 // Each target's joint, finite position (|v| <= 1000 m), weight and frame (< `frames`); throws
 // std::invalid_argument "target N: ...".
 void validateTargets(const std::vector<JointTarget>& targets, int frames);
+// UnsupportedRequest for the lcm sampler on a model without a student; std::invalid_argument
+// for more steps than its grid has.
+void validateSampler(SamplerChoice sampler, int steps, const Generator& generator);
 // Throws std::invalid_argument naming the first field out of range. Needs no model.
 void validateRequest(const GenerationRequest& request, const GeneratorLimits& limits = {});
 // The same, then what `generator` can do (UnsupportedRequest for a trajectory without a

@@ -15,6 +15,8 @@ std::string samplerChoiceName(SamplerChoice choice) {
             return "ddim";
         case SamplerChoice::kDdpm:
             return "ddpm";
+        case SamplerChoice::kLcm:
+            return "lcm";
     }
     return "unknown";
 }

@@ -122,9 +122,11 @@ int runGenerate(const std::vector<std::string>& argv) {
     const auto toInt = [](int64_t v) {
         return static_cast<int>(std::clamp<int64_t>(v, INT32_MIN, INT32_MAX));
     };
-    request.steps = toInt(args.integer("steps", 10));
     request.sampler = come::parseSamplerChoice(
         args.str("sampler", come::samplerChoiceName(come::kDefaultSampler)));
+    // Without --steps: 10, or the student's default (set once the model is loaded) for lcm.
+    request.steps =
+        toInt(args.integer("steps", request.sampler == come::SamplerChoice::kLcm ? 1 : 10));
     const int64_t seed = args.integer("seed", 1);
     if (seed < 0) throw come::cli::UsageError("--seed must be >= 0");
     request.seed = static_cast<uint64_t>(seed);
@@ -163,6 +165,11 @@ int runGenerate(const std::vector<std::string>& argv) {
     const auto generator = come::Generator::load(modelDir, {}, compute);
     std::fprintf(stderr, "model on %s (%s)\n", generator->device().c_str(),
                  generator->precision().c_str());
+    if (const auto student = generator->student();
+        student && request.sampler == come::SamplerChoice::kLcm && !args.optional("steps")) {
+        request.steps = student->defaultSteps;
+        if (composition) composition->steps = student->defaultSteps;
+    }
     if (composition) {
         std::vector<std::string> segmentPrompts;
         for (const auto& segment : composition->segments) segmentPrompts.push_back(segment.prompt);
@@ -226,7 +233,7 @@ int runGenerate(const std::vector<std::string>& argv) {
 COME_COMMAND(
     "generate",
     "[--model DIR] --prompt TEXT [--prompt TEXT ...] [--seconds 6] [--cfg 2.5] [--steps 10] "
-    "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm] [--seed 1] [--samples N] "
+    "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm|lcm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
     "[--control-scale 1] [--fit-trajectory 1|0]] [--targets TARGETS.json] [--guidance 1] "
     "[--pin-feet 1|0] [--threads N] [--device auto|cpu|cuda|cuda:N] "

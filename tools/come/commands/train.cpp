@@ -8,6 +8,7 @@
 #include "train/stages/ccdit_stage.hpp"
 #include "train/stages/controlnet_stage.hpp"
 #include "train/stages/decoder_stage.hpp"
+#include "train/stages/lcm_stage.hpp"
 #include "train/stages/stage_config.hpp"
 #include "train/stages/text_stage.hpp"
 
@@ -15,7 +16,7 @@ namespace {
 
 using come::stages::StageOptions;
 
-const char* const kStages = "mocmae, text, ccdit, controlnet, decoder, evaluator, finetune";
+const char* const kStages = "mocmae, text, ccdit, controlnet, decoder, lcm, evaluator, finetune";
 
 // {"base": NAME} from --config-name, overridden by --config FILE.
 nlohmann::json stageJson(const come::cli::Args& args) {
@@ -82,6 +83,8 @@ int runTrain(const std::vector<std::string>& argv) {
             full = come::stages::ControlNetStageConfig::fromJson(j, configSource(args)).toJson();
         else if (stage == "decoder")
             full = come::stages::DecoderStageConfig::fromJson(j, configSource(args)).toJson();
+        else if (stage == "lcm")
+            full = come::stages::LcmStageConfig::fromJson(j, configSource(args)).toJson();
         else
             throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
         std::printf("%s\n", full.dump(2).c_str());
@@ -124,6 +127,11 @@ int runTrain(const std::vector<std::string>& argv) {
         const auto result = come::stages::trainDecoder(config, args.str("model"), options);
         report("decoder", result, options.out.string());
         reportModel("decoder", result, options, " with the fine-tuned MoCMAE decoder");
+    } else if (stage == "lcm") {
+        const auto config = come::stages::LcmStageConfig::fromJson(j, configSource(args));
+        const auto result = come::stages::distillStudent(config, args.str("model"), options);
+        report("lcm", result, options.out.string());
+        reportModel("lcm", result, options, " with the distilled student");
     } else {
         throw come::cli::UsageError("unknown stage '" + stage + "' (" + kStages + ")");
     }
@@ -134,11 +142,11 @@ int runTrain(const std::vector<std::string>& argv) {
 
 COME_COMMAND(
     "train",
-    "mocmae|text|ccdit|controlnet|decoder|evaluator|finetune --data DATASET --out RUN [--mocmae "
-    "RUN] "
-    "[--text RUN] [--model DIR (controlnet, decoder)] "
+    "mocmae|text|ccdit|controlnet|decoder|lcm|evaluator|finetune --data DATASET --out RUN "
+    "[--mocmae RUN] [--text RUN] [--model DIR (controlnet, decoder, lcm)] "
     "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
     "[--threads N] [--device auto|cpu|cuda|cuda:N] [--resume] [--print-config]",
     "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet; decoder: fine-tune a "
-    "model's MoCMAE decoder, encoder frozen; finetune: a packaged model on a new dataset)",
+    "model's MoCMAE decoder, encoder frozen; lcm: distil a model's ccDIT into a few-step student "
+    "shipped beside it; finetune: a packaged model on a new dataset)",
     runTrain);

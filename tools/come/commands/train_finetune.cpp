@@ -76,7 +76,8 @@ std::string cardSection(const FinetunePlan& plan, const come::stages::FinetuneOu
                      (plan.controlnet == come::stages::ControlNetPolicy::Keep      ? "kept"
                       : plan.controlnet == come::stages::ControlNetPolicy::Refresh ? "refreshed"
                                                                                    : "dropped") +
-                     ".\n\n";
+                     "; a distilled student of the base model (sampler lcm) does not carry over "
+                     "(`come train lcm` distils the fine-tuned ccDIT).\n\n";
     come::eval::MarkdownTable phases{{"phase", "steps", "clips/s", "time"}, {}};
     for (const auto& p : outcome.phases)
         phases.rows.push_back({p.name, std::to_string(p.result.run.endStep),

@@ -69,6 +69,9 @@ void writeFineTunedModel(const LoadedModel& base, const fs::path& run, const Mot
     model::Ccdit tuned(manifest.config.ccdit);
     loadModuleState(*tuned, loadRunWeights(run), runWeightsPath(run).string());
     manifest.examplePrompts = frequentCaptions(data, 8);
+    // A distilled student learned the old ccDIT: it does not travel with the new one (distil
+    // again with `come train lcm`).
+    manifest.student.reset();
     std::vector<std::string> captions;
     std::set<std::string> seen;
     if (base.captionIndex)
@@ -82,7 +85,7 @@ void writeFineTunedModel(const LoadedModel& base, const fs::path& run, const Mot
     const bool half = storedAsHalf(base.dir / "ccdit.safetensors");
     writePatchedModel(base.dir, outDir,
                       {"ccdit.safetensors", "model.json", "training_captions.json",
-                       "training_captions.safetensors"},
+                       "training_captions.safetensors", kStudentWeights},
                       [&](const fs::path& tmp) {
                           saveTensors(tmp / "ccdit.safetensors", moduleState(*tuned),
                                       {{"format", "come-model"}}, half);

@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 5  # needs joint targets and guidance (since 1.5)
+MIN_MINOR = 6  # needs the distilled student (since 1.6)
 
 OK = 0
 PENDING = 1
@@ -27,7 +27,7 @@ TRAJECTORY_EXACT = 1
 TRAJECTORY_GUIDE = 2
 SPACES = {"world": 0, "body": 1}
 
-SAMPLERS = {"dpmpp-sde": 0, "dpmpp-ode": 1, "ddim": 2, "ddpm": 3}
+SAMPLERS = {"dpmpp-sde": 0, "dpmpp-ode": 1, "ddim": 2, "ddpm": 3, "lcm": 4}
 
 PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int32, ctypes.c_int32, ctypes.c_int32, ctypes.c_void_p)
 LOAD_PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int32, ctypes.c_int32, ctypes.c_int32,
@@ -185,6 +185,8 @@ _PROTOTYPES = {
     "come_clip_transition_count": (_i32, [_p]),
     "come_clip_transition_frame": (_i32, [_p, _i32]),
     "come_pose_targets": (_i64, [_p, _i32, _i32, _f32, _i32, _p, _i64]),
+    "come_model_student": (_i32, [_p, ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_int32),
+                                  ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_float)]),
     "come_clip_load_features": (_i32, [_char_p, _out]),
     "come_clip_load": (_i32, [_char_p, _char_p, _out]),
     "come_clip_frames": (_i32, [_p]),

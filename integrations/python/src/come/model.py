@@ -229,6 +229,20 @@ class Model(Handle):
         return check(self._lib.come_model_has_controlnet(self._h), "has_controlnet") == 1
 
     @property
+    def student(self):
+        """The distilled student (sampler "lcm") as a dict of default_steps, max_steps and
+        guidance_range, or None when the model has none."""
+        steps, most = ctypes.c_int32(), ctypes.c_int32()
+        low, high = ctypes.c_float(), ctypes.c_float()
+        has = check(self._lib.come_model_student(self._h, ctypes.byref(steps), ctypes.byref(most),
+                                                 ctypes.byref(low), ctypes.byref(high)),
+                    "student")
+        if has != 1:
+            return None
+        return {"default_steps": steps.value, "max_steps": most.value,
+                "guidance_range": (low.value, high.value)}
+
+    @property
     def min_seconds(self):
         return float(self._lib.come_model_min_seconds(self._h))
 
