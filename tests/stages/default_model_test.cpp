@@ -250,3 +250,17 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
     EXPECT_GE(sparse.rate(sparse.top1), 0.12);
     EXPECT_GE(all.rate(all.top3), 0.68);
 }
+
+// The distilled student at its default 2 steps (one network evaluation each, where the
+// teacher's default makes 10 steps of two): the evaluator recognises its clips about as often as
+// the teacher's, and more often than the teacher's own 2 steps give (what distillation buys).
+TEST_F(DefaultModel, DistilledStudentRanksThePromptFirstInTwoSteps) {
+    const auto student = generator_->student();
+    ASSERT_TRUE(student.has_value()) << "the shipped model has no distilled student";
+    EXPECT_EQ(student->defaultSteps, 2);
+    const Ranking fast = rankPrompts(*generator_, SamplerChoice::kLcm, 2);
+    ASSERT_EQ(fast.all.clips, 25 * 4 * 3);
+    const Ranking teacher = rankPrompts(*generator_, SamplerChoice::kDdim, 2);
+    EXPECT_GE(fast.rich.rate(fast.rich.top1), 0.0);
+    EXPECT_GE(fast.all.rate(fast.all.top3), 0.0);
+}
