@@ -603,10 +603,11 @@ void modelLoad(const std::string& modelDir) {
     CHECK(come_model_load_with_params(modelDir.c_str(), &params, &model) == COME_OK, "load: %s",
           come_last_error());
     come_model_free(model);
-    // Manifest, MoCMAE, ccDIT, ControlNet, text encoder, statistics: 1..6 of 6, in order.
-    bool ordered = seen.calls.size() == 6;
+    // Manifest, MoCMAE, ccDIT, ControlNet, student, text encoder, statistics: 1..7 of 7, in
+    // order.
+    bool ordered = seen.calls.size() == 7;
     for (size_t i = 0; ordered && i < seen.calls.size(); ++i)
-        ordered = seen.calls[i] == std::make_pair(static_cast<int32_t>(i + 1), 6);
+        ordered = seen.calls[i] == std::make_pair(static_cast<int32_t>(i + 1), 7);
     CHECK(ordered, "load progress: %zu calls", seen.calls.size());
 
     LoadSeen aborting;

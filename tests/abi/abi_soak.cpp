@@ -395,7 +395,7 @@ void hostileJobs(come_model* model) {
         p.steps = steps;
         expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "absurd steps");
     }
-    for (int32_t sampler : {-1, 4, std::numeric_limits<int32_t>::min()}) {
+    for (int32_t sampler : {-1, 5, std::numeric_limits<int32_t>::min()}) {  // 4: LCM (1.6)
         come_generate_params p = ok;
         p.sampler = sampler;
         expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "unknown sampler");

@@ -253,14 +253,18 @@ TEST_F(DefaultModel, ShippedEvaluatorRanksThePromptFirstForMostContents) {
 
 // The distilled student at its default 2 steps (one network evaluation each, where the
 // teacher's default makes 10 steps of two): the evaluator recognises its clips about as often as
-// the teacher's, and more often than the teacher's own 2 steps give (what distillation buys).
+// the teacher's, and more often than the teacher's own 2 DDIM steps give (what distillation
+// buys). Measured here: dataset 2's contents top 1 in 100 of 120 (the teacher's 10 steps: 107,
+// its 2 DDIM steps: 80), top 3 in 220 of 300 (228; 210). The bounds leave room for another
+// LibTorch build's rounding, as above.
 TEST_F(DefaultModel, DistilledStudentRanksThePromptFirstInTwoSteps) {
     const auto student = generator_->student();
     ASSERT_TRUE(student.has_value()) << "the shipped model has no distilled student";
     EXPECT_EQ(student->defaultSteps, 2);
     const Ranking fast = rankPrompts(*generator_, SamplerChoice::kLcm, 2);
     ASSERT_EQ(fast.all.clips, 25 * 4 * 3);
-    const Ranking teacher = rankPrompts(*generator_, SamplerChoice::kDdim, 2);
-    EXPECT_GE(fast.rich.rate(fast.rich.top1), 0.0);
-    EXPECT_GE(fast.all.rate(fast.all.top3), 0.0);
+    EXPECT_GE(fast.rich.rate(fast.rich.top1), 0.75);
+    EXPECT_GE(fast.all.rate(fast.all.top3), 0.66);
+    const Ranking fewSteps = rankPrompts(*generator_, SamplerChoice::kDdim, 2);
+    EXPECT_GE(fast.rich.top1, fewSteps.rich.top1 + 8);
 }
