@@ -992,6 +992,23 @@ void composition(come_model* model) {
               come_clip_transition_frame(timeline, 2) == -1,
           "transitions");
 
+    // A timeline with the distilled student (1.6): made in its 2 steps; past its grid refused at
+    // the start, not by the job.
+    if (come_model_student(model, nullptr, nullptr, nullptr, nullptr) == 1) {
+        come_compose_params fast = p;
+        fast.sampler = COME_SAMPLER_LCM;
+        fast.steps = 2;
+        CHECK(come_timeline_start(model, &fast, &job) == COME_OK, "lcm timeline: %s",
+              come_last_error());
+        come_clip* quick = takeOne(job, "lcm timeline");
+        CHECK(come_clip_frames(quick) == 240, "lcm timeline frames %d", come_clip_frames(quick));
+        come_clip_free(quick);
+        fast.steps = 11;
+        come_job* none = nullptr;
+        expectError(come_timeline_start(model, &fast, &none), COME_ERR_ARG, "lcm timeline steps");
+        CHECK(none == nullptr, "a job from a refused lcm timeline");
+    }
+
     // Hostile segment arrays and values: refused, naming the field, and no job.
     const auto refused = [&](come_compose_params q, const char* needle) {
         come_job* j = nullptr;

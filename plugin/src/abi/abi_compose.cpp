@@ -11,6 +11,7 @@
 #include "abi/abi_params.hpp"
 #include "abi/abi_strings.hpp"
 #include "runtime/composition_request.hpp"
+#include "runtime/request_validation.hpp"
 
 using namespace come::abi;
 
@@ -95,6 +96,7 @@ come_status startComposition(come_model* model, const come_compose_params* param
         request.sampler = come::samplerChoiceAt(p.sampler);
         request.seed = p.seed;
         come::validateComposition(request, job->generator->limits());
+        come::validateSampler(request.sampler, request.steps, *job->generator);
         startWorker(job.get(), p.progress, p.user_data,
                     [request = std::move(request)](const come::Generator& generator,
                                                    const come::StepCallback& onStep) {

@@ -5,7 +5,6 @@
 #include <tuple>
 
 #include "come/skeleton/humanml3d.hpp"
-#include "diffusion/guidance.hpp"
 #include "diffusion/scheduler.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"

@@ -35,6 +35,10 @@ ConsistencyDistillation::ConsistencyDistillation(const LoadedModel& teacher,
       schedule_(teacher.manifest.schedule),
       prediction_(diffusion::parsePredictionType(teacher.manifest.config.ccdit.target)),
       grid_(diffusion::consistencyGrid(schedule_.size(), settings.interval)) {
+    if (prediction_ == diffusion::PredictionType::Epsilon && schedule_.config().zeroTerminalSnr)
+        throw std::invalid_argument(
+            "distillation: an epsilon-predicting teacher has no clean estimate at the zero-SNR "
+            "step (train it with target v or x0)");
     if (!(settings_.guidanceMin >= 0.0 && settings_.guidanceMin <= settings_.guidanceMax &&
           settings_.guidanceMax <= 100.0))
         throw std::invalid_argument("distillation: the guidance range must be within [0, 100]");
@@ -76,7 +80,7 @@ torch::Tensor ConsistencyDistillation::loss(
     std::vector<int64_t> hi, lo;
     std::vector<float> scales;
     std::vector<torch::Tensor> noise;
-    torch::Tensor xHi, xLo;
+    torch::Tensor xHi, target;
     const text::TextEncoding cond = text_->encode(b.captions);
     {
         torch::NoGradGuard noGrad;
@@ -126,21 +130,22 @@ torch::Tensor ConsistencyDistillation::loss(
         const diffusion::AlphaSigma asLo = diffusion::alphaSigma(schedule_, tLo, guided);
         // Rows at the grid's lowest point: their target is the clean estimate itself.
         const torch::Tensor bottom = (tHi == grid_.front()).view({-1, 1, 1}).to(device);
-        xLo = torch::where(bottom, x0, asLo.alpha * x0 + asLo.sigma * eps);
+        const torch::Tensor xLo = torch::where(bottom, x0, asLo.alpha * x0 + asLo.sigma * eps);
 
         // The target: the student's own consistency function at x_{t_n}, without dropout.
         const bool training = student.is_training();
         student.eval();
-        const torch::Tensor target = consistency(
-            student, cond, latentMask, xLo, tLo.to(torch::kFloat), torch::tensor(scales), device);
+        const torch::Tensor own = consistency(student, cond, latentMask, xLo, tLo.to(torch::kFloat),
+                                              torch::tensor(scales), device);
         student.train(training);
-        xLo = torch::where(bottom, x0, target);
+        target = torch::where(bottom, x0, own);
     }
     const torch::Tensor f = consistency(student, cond, latentMask, xHi,
                                         torch::tensor(hi, torch::kLong).to(torch::kFloat),
                                         torch::tensor(scales), device);
     const auto m = latentMask.unsqueeze(-1).to(torch::kFloat).to(device);
-    const auto perClip = ((f - xLo).pow(2) * m).sum({1, 2}) / (m.sum({1, 2}) * double(f.size(2)));
+    const auto perClip =
+        ((f - target).pow(2) * m).sum({1, 2}) / (m.sum({1, 2}) * double(f.size(2)));
     return perClip.mean();
 }
 
