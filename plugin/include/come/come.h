@@ -98,9 +98,9 @@ typedef int32_t come_status;
 #define COME_SAMPLER_DPMPP_ODE 1 /* DPM-Solver++ 2nd order (2M), Karras sigmas: the default */
 #define COME_SAMPLER_DDIM 2
 #define COME_SAMPLER_DDPM 3
-#define COME_SAMPLER_LCM                                                  \
-    4 /* since 1.6: the model's consistency-distilled student, 1 to a few \
-       * steps (come_model_student); COME_ERR_UNSUPPORTED without one */
+/* Since 1.6: the model's consistency-distilled student, 1 to a few steps (come_model_student);
+ * COME_ERR_UNSUPPORTED for a model without one. */
+#define COME_SAMPLER_LCM 4
 
 /* Log levels (come_set_log_callback). */
 #define COME_LOG_DEBUG 0   /* nothing logs at this level yet */
