@@ -57,12 +57,23 @@ void App::livePanel(const std::vector<const char*>& samplerItems) {
     if (!live_.enabled) return;
     ImGui::SameLine();
     ImGui::SetNextItemWidth(90);
-    ImGui::SliderInt("live steps", &live_.steps, 1, 20, "%d", ImGuiSliderFlags_AlwaysClamp);
+    // The student's grid bounds its steps.
+    int studentSteps = 0;
+    if (generation_.hasModel())
+        if (const auto student = generation_.generator()->student())
+            studentSteps = student->maxSteps;
+    const auto mostSteps = [&] {
+        return live_.sampler == SamplerChoice::kLcm && studentSteps > 0 ? studentSteps : 20;
+    };
+    ImGui::SliderInt("live steps", &live_.steps, 1, mostSteps(), "%d",
+                     ImGuiSliderFlags_AlwaysClamp);
     ImGui::SameLine();
     ImGui::SetNextItemWidth(100);
     int sampler = static_cast<int>(live_.sampler);
-    if (ImGui::Combo("##live sampler", &sampler, samplerItems.data(), int(samplerItems.size())))
+    if (ImGui::Combo("##live sampler", &sampler, samplerItems.data(), int(samplerItems.size()))) {
         live_.sampler = samplerChoiceAt(sampler);
+        live_.steps = std::min(live_.steps, mostSteps());
+    }
 }
 
 void App::promptPanel(int, int height) {
