@@ -922,6 +922,10 @@ TEST_F(Pipeline, DistilledStudentShipsBesideTheTeacherAndKnowsEachCaptionInTwoSt
     for (const char* f : {"mocmae.safetensors", "ccdit.safetensors", "text_encoder.safetensors",
                           "vocabulary.json", "Mean.npy", "Std.npy"})
         EXPECT_EQ(fileBytes(model / f), fileBytes(base / f)) << f;
+    const std::string card = fileBytes(model / "MODEL_CARD.md");
+    EXPECT_EQ(card.rfind(fileBytes(base / "MODEL_CARD.md"), 0), 0u) << "the base card is kept";
+    EXPECT_NE(card.find("## Distilled student"), std::string::npos) << card;
+    EXPECT_NE(card.find("40 steps of 4 clips, CFG scales 1.0 to 5.0"), std::string::npos) << card;
 
     GenerationRequest request;
     request.prompts = {kOriginal};

@@ -1,5 +1,6 @@
 #include "train/stages/lcm_stage.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 #include "come/skeleton/atomic_file.hpp"
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Distillation starts at the teacher: a fine-tune's rate, and an EMA horizon
-// (1 / (1 - decay) = 100 steps) that fits a run of several hundred.
+// (1 / (1 - decay) = 100 steps) that fits a run of a thousand.
 train::TrainConfig lcmTrainDefaults(const std::string& base) {
     train::TrainConfig t;
     t.lr = 5e-5;
@@ -30,7 +31,7 @@ train::TrainConfig lcmTrainDefaults(const std::string& base) {
     t.checkpointEvery = 100;
     if (base == "embedded") {
         t.batchSize = 32;
-        t.steps = 800;
+        t.steps = 1000;
         t.valEvery = 100;
         t.checkpointEvery = 25;
     } else if (base == "tiny") {
@@ -62,6 +63,12 @@ model::Ccdit studentFromTeacher(const model::Ccdit& teacher) {
 
 namespace {
 
+std::string oneDecimal(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f", v);
+    return text;
+}
+
 void writeModelWithStudent(const fs::path& modelDir, const fs::path& run,
                            const LcmStageConfig& config, const fs::path& outDir) {
     ModelManifest manifest = readModelManifest(modelDir);
@@ -73,15 +80,32 @@ void writeModelWithStudent(const fs::path& modelDir, const fs::path& run,
     spec.guidanceMax = config.distillation.guidanceMax;
     spec.defaultSteps = config.defaultSteps;
     manifest.student = spec;
-    writePatchedModel(modelDir, outDir, {kStudentWeights, "model.json"}, [&](const fs::path& tmp) {
-        const NamedTensors weights = moduleState(*student);
-        const std::map<std::string, std::string> meta{{"format", "come-model"}};
-        if (config.storage == "int8")
-            saveTensors(tmp / kStudentWeights, quantizeRows(weights), meta);
-        else
-            saveTensors(tmp / kStudentWeights, weights, meta, true);
-        writeFileAtomically(tmp / "model.json", manifestToJson(manifest).dump(2) + "\n");
-    });
+    // The card gains a section on the student (a card written by hand may replace it).
+    std::string card;
+    if (fs::exists(modelDir / "MODEL_CARD.md"))
+        card = readFileLimited(modelDir / "MODEL_CARD.md", size_t{4} << 20);
+    card +=
+        "\n## Distilled student\n\nA few-step student of the ccDIT (`lcm.safetensors`, sampler "
+        "`lcm`, " +
+        std::to_string(config.defaultSteps) + " steps by default, at most " +
+        std::to_string(manifest.schedule.numTrainTimesteps / spec.consistencyInterval) +
+        ") distilled with `come train lcm`: " + std::to_string(config.train.steps) + " steps of " +
+        std::to_string(config.train.batchSize) + " clips, CFG scales " +
+        oneDecimal(spec.guidanceMin) + " to " + oneDecimal(spec.guidanceMax) +
+        " (others are extrapolated), stored " + config.storage +
+        ". `come eval --sampler lcm --steps 2` measures it against the default sampler.\n";
+    writePatchedModel(modelDir, outDir, {kStudentWeights, "model.json", "MODEL_CARD.md"},
+                      [&](const fs::path& tmp) {
+                          writeFileAtomically(tmp / "MODEL_CARD.md", card);
+                          const NamedTensors weights = moduleState(*student);
+                          const std::map<std::string, std::string> meta{{"format", "come-model"}};
+                          if (config.storage == "int8")
+                              saveTensors(tmp / kStudentWeights, quantizeRows(weights), meta);
+                          else
+                              saveTensors(tmp / kStudentWeights, weights, meta, true);
+                          writeFileAtomically(tmp / "model.json",
+                                              manifestToJson(manifest).dump(2) + "\n");
+                      });
 }
 
 }  // namespace
