@@ -1,6 +1,7 @@
 #include "model/ccdit.hpp"
 #include "model/attention.hpp"
 #include "model/masks.hpp"
+#include "model/student.hpp"
 
 #include "model_test_util.hpp"
 
@@ -359,16 +360,9 @@ TEST(Ccdit, StudentStartsAsItsTeacherAndTakesTheGuidanceScale) {
     Ccdit teacher(teacherConfig);
     teacher->eval();
     perturbZeroParameters(*teacher);
-    CcditConfig studentConfig = teacherConfig;
-    studentConfig.guidanceInput = true;
-    Ccdit student(studentConfig);
+    Ccdit student = makeStudent(teacher);
     student->eval();
-    {
-        torch::NoGradGuard noGrad;
-        const auto source = teacher->named_parameters();
-        for (auto& p : student->named_parameters())
-            if (const torch::Tensor* t = source.find(p.key())) p.value().copy_(*t);
-    }
+    EXPECT_TRUE(student->config().guidanceInput);
     const Inputs in = randomInputs(teacherConfig, 3, 9, 6);
     const torch::Tensor reference = run(teacher, in);
     for (float w : {1.0f, 2.5f, 7.0f}) {

@@ -4,14 +4,34 @@
 #include <stdexcept>
 #include <string>
 
-#include "diffusion/forward_process.hpp"
-
 namespace come::diffusion {
 
 ConsistencyBoundary consistencyBoundary(double timestep) {
     constexpr double kSigmaData2 = 0.25, kScaling = 10.0;
     const double s = timestep * kScaling;
     return {kSigmaData2 / (s * s + kSigmaData2), s / std::sqrt(s * s + kSigmaData2)};
+}
+
+torch::Tensor consistencyFunction(const NoiseSchedule& schedule, PredictionType type,
+                                  const torch::Tensor& prediction, const torch::Tensor& sample,
+                                  const torch::Tensor& timesteps) {
+    const torch::Tensor t = timesteps.to(torch::kCPU, torch::kLong).contiguous();
+    std::vector<float> skip, out;
+    for (int64_t i = 0; i < t.numel(); ++i) {
+        const ConsistencyBoundary c =
+            consistencyBoundary(static_cast<double>(t.data_ptr<int64_t>()[i]));
+        skip.push_back(static_cast<float>(c.skip));
+        out.push_back(static_cast<float>(c.out));
+    }
+    const AlphaSigma as = alphaSigma(schedule, t, prediction);
+    const auto like = [&](const std::vector<float>& v) {
+        return torch::tensor(v)
+            .view(as.alpha.sizes())
+            .to(prediction.device(), prediction.scalar_type());
+    };
+    const torch::Tensor x0 =
+        convertPrediction(type, PredictionType::Sample, prediction, sample, as);
+    return sample * like(skip) + x0 * like(out);
 }
 
 std::vector<int64_t> consistencyGrid(int64_t numTrainTimesteps, int64_t interval) {
@@ -40,15 +60,10 @@ LcmScheduler::LcmScheduler(const SamplerConfig& config) : Scheduler(config) {
 
 StepOutput LcmScheduler::doStep(int step, const torch::Tensor& modelOutput,
                                 const torch::Tensor& sample, const NoiseSource& noise) {
-    const double t = timesteps_[static_cast<size_t>(step)];
-    const auto ti = static_cast<int64_t>(t);
-    const AlphaSigma as{torch::full({1}, schedule_.alpha(ti), sample.options()),
-                        torch::full({1}, schedule_.sigma(ti), sample.options())};
-    const torch::Tensor x0 =
-        convertPrediction(config_.prediction, PredictionType::Sample, modelOutput, sample, as);
-    const ConsistencyBoundary c = consistencyBoundary(t);
+    const auto t = static_cast<int64_t>(timesteps_[static_cast<size_t>(step)]);
     StepOutput out;
-    out.x0Pred = sample * c.skip + x0 * c.out;
+    out.x0Pred = consistencyFunction(schedule_, config_.prediction, modelOutput, sample,
+                                     torch::full({sample.size(0)}, t, torch::kLong));
     if (step + 1 == numSteps()) {
         out.prevSample = out.x0Pred;
         return out;

@@ -5,6 +5,7 @@
 // prediction; each step takes f as the clean sample and, except at the last, noises it afresh to
 // the next timestep. Steps are chosen evenly from the grid, the first at T - 1 (pure noise on a
 // zero-SNR schedule), so at most T / k steps.
+#include "diffusion/forward_process.hpp"
 #include "diffusion/scheduler.hpp"
 
 namespace come::diffusion {
@@ -16,6 +17,13 @@ struct ConsistencyBoundary {
     double out = 1.0;
 };
 ConsistencyBoundary consistencyBoundary(double timestep);
+
+// The consistency function f(x_t, t) = c_skip(t) x_t + c_out(t) x0(x_t, t) from a prediction of
+// `type` made at `sample` with per-row integer timesteps (B): what the sampler steps to and what
+// distillation trains.
+torch::Tensor consistencyFunction(const NoiseSchedule& schedule, PredictionType type,
+                                  const torch::Tensor& prediction, const torch::Tensor& sample,
+                                  const torch::Tensor& timesteps);
 
 // The training grid, lowest first: k - 1, 2k - 1, ..., T - 1.
 std::vector<int64_t> consistencyGrid(int64_t numTrainTimesteps, int64_t interval);

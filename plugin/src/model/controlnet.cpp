@@ -3,6 +3,7 @@
 
 #include "model/layers.hpp"
 #include "model/masks.hpp"
+#include "tensor/module_state.hpp"
 
 #include <stdexcept>
 
@@ -59,20 +60,10 @@ ControlNetImpl::ControlNetImpl(const CcditConfig& ccditConfig, const ControlNetC
 }
 
 void ControlNetImpl::copyFrom(Ccdit source) {
-    torch::NoGradGuard noGrad;
-    const auto from = source->named_parameters(true);
-    for (auto& p : trunk_->named_parameters(true)) {
-        const torch::Tensor* src = from.find(p.key());
-        if (!src || src->sizes() != p.value().sizes())
-            throw std::runtime_error("ControlNet: the ccDIT has no parameter " + p.key() +
-                                     " of the trunk's shape (different configuration?)");
-        p.value().copy_(*src);
-    }
-    const auto fromBuffers = source->named_buffers(true);
-    for (auto& b : trunk_->named_buffers(true)) {
-        const torch::Tensor* src = fromBuffers.find(b.key());
-        if (src && src->sizes() == b.value().sizes()) b.value().copy_(*src);
-    }
+    const std::vector<std::string> missing = copyMatchingState(*source, *trunk_);
+    if (!missing.empty())
+        throw std::runtime_error("ControlNet: the ccDIT has no parameter " + missing.front() +
+                                 " of the trunk's shape (different configuration?)");
 }
 
 ControlNetPrepared ControlNetImpl::prepare(const torch::Tensor& sentence,

@@ -123,8 +123,7 @@ class ComeGenerator final : public Generator {
         if (!spec) return std::nullopt;
         StudentInfo info;
         info.defaultSteps = spec->defaultSteps;
-        info.maxSteps = static_cast<int>(model_.manifest.schedule.numTrainTimesteps /
-                                         spec->consistencyInterval);
+        info.maxSteps = spec->gridPoints(model_.manifest.schedule.numTrainTimesteps);
         info.guidanceMin = static_cast<float>(spec->guidanceMin);
         info.guidanceMax = static_cast<float>(spec->guidanceMax);
         return info;

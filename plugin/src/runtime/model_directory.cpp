@@ -7,6 +7,7 @@
 #include "come/skeleton/atomic_file.hpp"
 #include "come/skeleton/json_fields.hpp"
 #include "diffusion/cancelled.hpp"
+#include "model/student.hpp"
 #include "tensor/module_state.hpp"
 #include "tensor/row_quantization.hpp"
 #include "text/clip_text_encoder.hpp"
@@ -136,12 +137,6 @@ std::string sentenceEncoderFolder(const json& config, const std::string& where) 
     return files;
 }
 
-model::CcditConfig studentConfig(const model::CcditConfig& teacher) {
-    model::CcditConfig c = teacher;
-    c.guidanceInput = true;
-    return c;
-}
-
 namespace {
 
 json studentToJson(const StudentSpec& s) {
@@ -166,7 +161,7 @@ StudentSpec studentFromJson(const json& j, int64_t numTrainTimesteps, const std:
     s.guidanceMin = range[0];
     s.guidanceMax = range[1];
     s.defaultSteps = field<int>(j, "default_steps", where);
-    if (s.defaultSteps < 1 || s.defaultSteps > numTrainTimesteps / s.consistencyInterval)
+    if (s.defaultSteps < 1 || s.defaultSteps > s.gridPoints(numTrainTimesteps))
         fail(where, "default_steps must be within the consistency grid");
     return s;
 }
@@ -293,7 +288,7 @@ LoadedModel loadModelDirectory(const fs::path& dir,
         loaded();
     }
     if (m.student) {
-        out.student = model::Ccdit(studentConfig(m.config.ccdit));
+        out.student = model::Ccdit(model::studentConfig(m.config.ccdit));
         loadModuleState(*out.student, loadWeights(dir / kStudentWeights),
                         (dir / kStudentWeights).string());
         out.student->eval();

@@ -65,6 +65,10 @@ struct StudentSpec {
     int64_t consistencyInterval = 100;            // the grid it was distilled on
     double guidanceMin = 1.0, guidanceMax = 5.0;  // the guidance scales it was distilled on
     int defaultSteps = 2;
+    // The steps it can take: the grid's points.
+    int gridPoints(int64_t numTrainTimesteps) const {
+        return static_cast<int>(numTrainTimesteps / consistencyInterval);
+    }
 };
 inline constexpr const char* kStudentWeights = "lcm.safetensors";
 
@@ -102,9 +106,6 @@ struct LoadedModel {
     // outputs are moved once, not per step.
     ComputePlacement placement;
 };
-
-// The student's network configuration: the ccDIT's with the guidance scale as an input.
-model::CcditConfig studentConfig(const model::CcditConfig& teacher);
 
 // `progress` (optional) hears each part loaded (manifest, MoCMAE, ccDIT, ControlNet, student, text
 // encoder, statistics); returning false aborts the load with come::Cancelled.

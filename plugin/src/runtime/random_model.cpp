@@ -1,5 +1,6 @@
 #include "runtime/random_model.hpp"
 
+#include "model/student.hpp"
 #include "tensor/module_state.hpp"
 #include "text/default_text_encoder.hpp"
 #include "text/default_text_model.hpp"
@@ -72,7 +73,7 @@ ModelDirectoryContents makeRandomModel(const RandomModelOptions& options) {
     }
     if (options.withStudent) {
         m.student = StudentSpec{};
-        model::Ccdit student(studentConfig(m.config.ccdit));
+        model::Ccdit student(model::studentConfig(m.config.ccdit));
         perturb(*student, 0.02);
         c.student = moduleState(*student);
     }

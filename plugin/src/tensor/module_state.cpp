@@ -41,4 +41,24 @@ void loadModuleState(torch::nn::Module& module, const std::map<std::string, torc
     }
 }
 
+std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
+                                           torch::nn::Module& target) {
+    torch::NoGradGuard noGrad;
+    std::vector<std::string> missing;
+    const auto parameters = source.named_parameters(true);
+    for (auto& p : target.named_parameters(true)) {
+        const torch::Tensor* from = parameters.find(p.key());
+        if (from && from->sizes() == p.value().sizes())
+            p.value().copy_(*from);
+        else
+            missing.push_back(p.key());
+    }
+    const auto buffers = source.named_buffers(true);
+    for (auto& b : target.named_buffers(true)) {
+        const torch::Tensor* from = buffers.find(b.key());
+        if (from && from->sizes() == b.value().sizes()) b.value().copy_(*from);
+    }
+    return missing;
+}
+
 }  // namespace come

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "tensor/safetensors_torch.hpp"
 
@@ -17,5 +18,12 @@ struct ModuleGroup : torch::nn::Module {};
 NamedTensors moduleState(const torch::nn::Module& module, const std::string& prefix = "");
 void loadModuleState(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
                      const std::string& source, const std::string& prefix = "");
+
+// Copies (without gradient) each parameter and buffer of `source` into the one of `target` with
+// the same name and shape: a network started from another that shares its layers (the
+// ControlNet's trunk, a distilled student). Returns the names of `target`'s parameters that
+// found none.
+std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
+                                           torch::nn::Module& target);
 
 }  // namespace come

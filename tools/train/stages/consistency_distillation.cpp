@@ -10,37 +10,21 @@
 
 namespace come::stages {
 
-namespace {
-
-// (B) timesteps -> (B, 1, 1) coefficients of x and of the clean estimate.
-std::pair<torch::Tensor, torch::Tensor> boundaryOf(const torch::Tensor& t) {
-    std::vector<float> skip, out;
-    const auto tc = t.to(torch::kCPU, torch::kFloat).contiguous();
-    for (int64_t i = 0; i < tc.numel(); ++i) {
-        const auto c = diffusion::consistencyBoundary(tc.data_ptr<float>()[i]);
-        skip.push_back(static_cast<float>(c.skip));
-        out.push_back(static_cast<float>(c.out));
-    }
-    return {torch::tensor(skip).view({-1, 1, 1}), torch::tensor(out).view({-1, 1, 1})};
-}
-
-}  // namespace
-
 ConsistencyDistillation::ConsistencyDistillation(const LoadedModel& teacher,
                                                  std::shared_ptr<const text::TextEncoder> text,
-                                                 const DistillationSettings& settings)
+                                                 const StudentSpec& student)
     : teacher_(teacher),
       text_(std::move(text)),
-      settings_(settings),
+      spec_(student),
       schedule_(teacher.manifest.schedule),
       prediction_(diffusion::parsePredictionType(teacher.manifest.config.ccdit.target)),
-      grid_(diffusion::consistencyGrid(schedule_.size(), settings.interval)) {
+      grid_(diffusion::consistencyGrid(schedule_.size(), student.consistencyInterval)) {
     if (prediction_ == diffusion::PredictionType::Epsilon && schedule_.config().zeroTerminalSnr)
         throw std::invalid_argument(
             "distillation: an epsilon-predicting teacher has no clean estimate at the zero-SNR "
             "step (train it with target v or x0)");
-    if (!(settings_.guidanceMin >= 0.0 && settings_.guidanceMin <= settings_.guidanceMax &&
-          settings_.guidanceMax <= 100.0))
+    if (!(spec_.guidanceMin >= 0.0 && spec_.guidanceMin <= spec_.guidanceMax &&
+          spec_.guidanceMax <= 100.0))
         throw std::invalid_argument("distillation: the guidance range must be within [0, 100]");
     const auto channels = teacher.manifest.config.ccdit.latentDim;
     latentMean_ = torch::tensor(teacher.manifest.latentStats.mean).view({1, 1, channels});
@@ -64,11 +48,8 @@ torch::Tensor ConsistencyDistillation::consistency(model::CcditImpl& net,
         net.prepare(cond.sentence.to(device), cond.words.to(device), cond.wordMask.to(device),
                     latentMask.to(device), w.to(device));
     const torch::Tensor pred = net.forward(p, x.to(device), t.to(device));
-    const diffusion::AlphaSigma as = diffusion::alphaSigma(schedule_, t.to(torch::kLong), pred);
-    const torch::Tensor x0 = diffusion::convertPrediction(
-        prediction_, diffusion::PredictionType::Sample, pred, x.to(device), as);
-    const auto [skip, out] = boundaryOf(t);
-    return x.to(device) * skip.to(device) + x0 * out.to(device);
+    return diffusion::consistencyFunction(schedule_, prediction_, pred, x.to(device),
+                                          t.to(torch::kLong));
 }
 
 torch::Tensor ConsistencyDistillation::loss(
@@ -94,9 +75,9 @@ torch::Tensor ConsistencyDistillation::loss(
             const int64_t n = torch::randint(0, points, {1}, g).item<int64_t>();
             hi.push_back(grid_[static_cast<size_t>(n)]);
             lo.push_back(n > 0 ? grid_[static_cast<size_t>(n) - 1] : 0);  // 0: see `bottom`
-            scales.push_back(static_cast<float>(settings_.guidanceMin +
-                                                (settings_.guidanceMax - settings_.guidanceMin) *
-                                                    torch::rand({1}, g).item<double>()));
+            scales.push_back(
+                static_cast<float>(spec_.guidanceMin + (spec_.guidanceMax - spec_.guidanceMin) *
+                                                           torch::rand({1}, g).item<double>()));
             noise.push_back(
                 torch::randn({cc.maxLatentTokens, cc.latentDim}, g).narrow(0, 0, z.size(1)));
         }

@@ -25,18 +25,13 @@
 
 namespace come::stages {
 
-struct DistillationSettings {
-    int64_t interval = 100;  // the consistency grid's
-    double guidanceMin = 1.0, guidanceMax = 5.0;
-};
-
 class ConsistencyDistillation {
   public:
     // `teacher`: a loaded model (its ccDIT, MoCMAE and statistics stay frozen); `text`: its
-    // text encoder (a caching one in training).
+    // text encoder (a caching one in training); `student`: the grid and the guidance range.
     ConsistencyDistillation(const LoadedModel& teacher,
                             std::shared_ptr<const text::TextEncoder> text,
-                            const DistillationSettings& settings);
+                            const StudentSpec& student);
 
     torch::Tensor loss(model::CcditImpl& student, const MotionBatch& batch,
                        const std::function<torch::Generator(int64_t)>& generatorOf,
@@ -56,7 +51,7 @@ class ConsistencyDistillation {
 
     const LoadedModel& teacher_;
     std::shared_ptr<const text::TextEncoder> text_;
-    DistillationSettings settings_;
+    StudentSpec spec_;
     diffusion::NoiseSchedule schedule_;
     diffusion::PredictionType prediction_;
     std::vector<int64_t> grid_;

@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "come/skeleton/atomic_file.hpp"
-#include "model/ccdit.hpp"
+#include "model/student.hpp"
 #include "tensor/module_state.hpp"
 #include "tensor/row_quantization.hpp"
 #include "text/caching_text_encoder.hpp"
@@ -46,23 +46,6 @@ train::TrainConfig lcmTrainDefaults(const std::string& base) {
     return t;
 }
 
-}  // namespace
-
-model::Ccdit studentFromTeacher(const model::Ccdit& teacher) {
-    model::Ccdit student(studentConfig(teacher->config()));
-    torch::NoGradGuard noGrad;
-    const auto source = teacher->named_parameters();
-    for (auto& p : student->named_parameters()) {
-        if (const torch::Tensor* t = source.find(p.key())) p.value().copy_(*t);
-    }
-    const auto buffers = teacher->named_buffers();
-    for (auto& b : student->named_buffers())
-        if (const torch::Tensor* t = buffers.find(b.key())) b.value().copy_(*t);
-    return student;
-}
-
-namespace {
-
 std::string oneDecimal(double v) {
     char text[32];
     std::snprintf(text, sizeof text, "%.1f", v);
@@ -72,13 +55,9 @@ std::string oneDecimal(double v) {
 void writeModelWithStudent(const fs::path& modelDir, const fs::path& run,
                            const LcmStageConfig& config, const fs::path& outDir) {
     ModelManifest manifest = readModelManifest(modelDir);
-    model::Ccdit student(studentConfig(manifest.config.ccdit));
+    model::Ccdit student(model::studentConfig(manifest.config.ccdit));
     loadModuleState(*student, loadRunWeights(run), runWeightsPath(run).string());
-    StudentSpec spec;
-    spec.consistencyInterval = config.distillation.interval;
-    spec.guidanceMin = config.distillation.guidanceMin;
-    spec.guidanceMax = config.distillation.guidanceMax;
-    spec.defaultSteps = config.defaultSteps;
+    const StudentSpec& spec = config.student;
     manifest.student = spec;
     // The card gains a section on the student (a card written by hand may replace it).
     std::string card;
@@ -87,8 +66,8 @@ void writeModelWithStudent(const fs::path& modelDir, const fs::path& run,
     card +=
         "\n## Distilled student\n\nA few-step student of the ccDIT (`lcm.safetensors`, sampler "
         "`lcm`, " +
-        std::to_string(config.defaultSteps) + " steps by default, at most " +
-        std::to_string(manifest.schedule.numTrainTimesteps / spec.consistencyInterval) +
+        std::to_string(spec.defaultSteps) + " steps by default, at most " +
+        std::to_string(spec.gridPoints(manifest.schedule.numTrainTimesteps)) +
         ") distilled with `come train lcm`: " + std::to_string(config.train.steps) + " steps of " +
         std::to_string(config.train.batchSize) + " clips, CFG scales " +
         oneDecimal(spec.guidanceMin) + " to " + oneDecimal(spec.guidanceMax) +
@@ -114,9 +93,9 @@ nlohmann::json LcmStageConfig::toJson() const {
     return {{"stage", "lcm"},
             {"base", base},
             {"train", train.toJson()},
-            {"consistency_interval", distillation.interval},
-            {"guidance_range", {distillation.guidanceMin, distillation.guidanceMax}},
-            {"default_steps", defaultSteps},
+            {"consistency_interval", student.consistencyInterval},
+            {"guidance_range", {student.guidanceMin, student.guidanceMax}},
+            {"default_steps", student.defaultSteps},
             {"storage", storage}};
 }
 
@@ -136,26 +115,27 @@ LcmStageConfig LcmStageConfig::fromJson(const nlohmann::json& json, const std::s
     LcmStageConfig c = byName(stageBase(json, "lcm", source));
     c.train = mergedTrainConfig(c.train, json, source);
     try {
-        c.distillation.interval = json.value("consistency_interval", c.distillation.interval);
+        c.student.consistencyInterval =
+            json.value("consistency_interval", c.student.consistencyInterval);
         if (json.contains("guidance_range")) {
             const auto range = json.at("guidance_range").get<std::vector<double>>();
             if (range.size() != 2)
                 throw std::runtime_error(source + ": guidance_range must be [min, max]");
-            c.distillation.guidanceMin = range[0];
-            c.distillation.guidanceMax = range[1];
+            c.student.guidanceMin = range[0];
+            c.student.guidanceMax = range[1];
         }
-        c.defaultSteps = json.value("default_steps", c.defaultSteps);
+        c.student.defaultSteps = json.value("default_steps", c.student.defaultSteps);
         c.storage = json.value("storage", c.storage);
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(source + ": " + e.what());
     }
-    if (!(c.distillation.guidanceMin >= 0.0 &&
-          c.distillation.guidanceMin <= c.distillation.guidanceMax &&
-          c.distillation.guidanceMax <= 100.0))
+    if (!(c.student.guidanceMin >= 0.0 && c.student.guidanceMin <= c.student.guidanceMax &&
+          c.student.guidanceMax <= 100.0))
         throw std::runtime_error(source + ": guidance_range must be [min, max] within [0, 100]");
     if (c.storage != "int8" && c.storage != "half")
         throw std::runtime_error(source + ": storage must be \"int8\" or \"half\"");
-    if (c.defaultSteps < 1) throw std::runtime_error(source + ": default_steps must be >= 1");
+    if (c.student.defaultSteps < 1)
+        throw std::runtime_error(source + ": default_steps must be >= 1");
     return c;
 }
 
@@ -167,9 +147,9 @@ StageResult distillStudent(const LcmStageConfig& configIn, const fs::path& model
     if (teacher.student)
         throw std::runtime_error(modelDir.string() + ": this model already has a student");
     const int64_t gridPoints =
-        teacher.manifest.schedule.numTrainTimesteps / config.distillation.interval;
-    if (config.defaultSteps > gridPoints)
-        throw std::runtime_error("default_steps " + std::to_string(config.defaultSteps) +
+        config.student.gridPoints(teacher.manifest.schedule.numTrainTimesteps);
+    if (config.student.defaultSteps > gridPoints)
+        throw std::runtime_error("default_steps " + std::to_string(config.student.defaultSteps) +
                                  " exceeds the consistency grid's " + std::to_string(gridPoints) +
                                  " points");
     const MotionClips data = loadMotionClips(options.data, "train", &teacher.featureStats);
@@ -177,11 +157,11 @@ StageResult distillStudent(const LcmStageConfig& configIn, const fs::path& model
     if (hasSplit(options.data, "val"))
         val = loadMotionClips(options.data, "val", &teacher.featureStats);
     const auto text = std::make_shared<text::CachingTextEncoder>(teacher.textEncoder);
-    ConsistencyDistillation objective(teacher, text, config.distillation);
+    ConsistencyDistillation objective(teacher, text, config.student);
     for (auto& p : teacher.ccdit->parameters()) p.set_requires_grad(false);
 
     train::seedEverything(config.train.seed);
-    model::Ccdit student = studentFromTeacher(teacher.ccdit);
+    model::Ccdit student = model::makeStudent(teacher.ccdit);
     train::Trainer trainer(config.train, *student, options.out);
     nlohmann::json stage = config.toJson();
     stage["model_dir"] = fs::absolute(modelDir).string();

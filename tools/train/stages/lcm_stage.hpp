@@ -18,8 +18,7 @@ namespace come::stages {
 struct LcmStageConfig {
     std::string base = "embedded";
     train::TrainConfig train;
-    DistillationSettings distillation;
-    int defaultSteps = 2;
+    StudentSpec student;  // its grid, guidance range and default steps, as model.json states them
     // How lcm.safetensors is stored: int8 with a scale per row (as the shipped ControlNet) or
     // float16.
     std::string storage = "int8";
@@ -28,10 +27,6 @@ struct LcmStageConfig {
     static LcmStageConfig fromJson(const nlohmann::json& json, const std::string& source);
     static LcmStageConfig byName(const std::string& base);
 };
-
-// A student copied from `teacher`: the same weights under the same names, the guidance input as
-// built (zero output, so it starts as the teacher's conditional branch).
-model::Ccdit studentFromTeacher(const model::Ccdit& teacher);
 
 StageResult distillStudent(const LcmStageConfig& config, const std::filesystem::path& modelDir,
                            const StageOptions& options);
