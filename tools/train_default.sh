@@ -7,9 +7,10 @@
 # assets/models/default and assets/evaluator).
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default), THREADS
 # (default: all cores), TEXT_ENCODER: "word" (default: the embedded word-vocabulary encoder,
-# trained here as its own stage, as the shipped model) or "sentence" (the pretrained
-# all-MiniLM-L6-v2 that tools/setup.sh fetches, frozen, with captions balanced by content: the
-# model card's open-vocabulary retrain). Sizes and step counts: tools/train/configs/*.json.
+# trained here as its own stage, as the shipped model), "sentence" (the pretrained
+# all-MiniLM-L6-v2 that tools/setup.sh fetches, frozen, with captions balanced by content) or
+# "hybrid" (both side by side, captions augmented with synonyms): the model card's
+# open-vocabulary retrains. Sizes and step counts: tools/train/configs/*.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,7 +26,17 @@ case "${TEXT_ENCODER:-word}" in
         text=assets/models/sentence-encoder recipe=sentence
         [ -f "$text/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$text"
         ;;
-    *) echo "train-default: TEXT_ENCODER must be sentence or word" >&2; exit 2 ;;
+    hybrid)
+        # The word encoder trained here beside the sentence encoder (text/hybrid_text_encoder).
+        sentence=assets/models/sentence-encoder recipe=hybrid
+        [ -f "$sentence/model.safetensors" ] ||
+            python3 tools/text/fetch_sentence_encoder.py "$sentence"
+        stage text "$work/text" --mocmae "$work/mocmae" --config $configs/default_text.json
+        text="$work/text-hybrid.json"
+        printf '{"format": "come-hybrid-text", "version": 1, "words": "%s", "sentence": "%s"}\n' \
+            "$(realpath "$work/text")" "$(realpath "$sentence")" > "$text"
+        ;;
+    *) echo "train-default: TEXT_ENCODER must be word, sentence or hybrid" >&2; exit 2 ;;
 esac
 stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$text" \
     --config $configs/${recipe}_ccdit.json

@@ -29,6 +29,7 @@
 #include "train/stages/motion_batches.hpp"
 #include "train/stages/packaging.hpp"
 #include "train/stages/stage_config.hpp"
+#include "train/stages/text_source.hpp"
 #include "train/stages/text_stage.hpp"
 #include "train/training_log.hpp"
 
@@ -340,6 +341,9 @@ namespace {
 
 // Each sample of the two captions (seed 5, 3.2 s) and its nearest-window MSE (normalised
 // features) to the training clips A and B.
+struct Wordings {  // the prompts that ask for clip A and for clip B
+    std::string a = kOriginal, b = kMirrored;
+};
 struct SampleDistance {
     std::string prompt;
     int sample = 0, frames = 0;
@@ -347,10 +351,10 @@ struct SampleDistance {
 };
 std::vector<SampleDistance> sampleDistances(const Generator& generator, const fs::path& data,
                                             int samplesPerPrompt,
-                                            SamplerChoice sampler = kDefaultSampler,
-                                            int steps = 10) {
+                                            SamplerChoice sampler = kDefaultSampler, int steps = 10,
+                                            const Wordings& wordings = {}) {
     GenerationRequest request;
-    request.prompts = {kOriginal, kMirrored};
+    request.prompts = {wordings.a, wordings.b};
     request.seconds = 3.2f;
     request.seed = 5;
     request.samplesPerPrompt = samplesPerPrompt;
@@ -371,15 +375,16 @@ std::vector<SampleDistance> sampleDistances(const Generator& generator, const fs
 // Each caption's samples are nearer (best-matching window, normalised features) to its own
 // training clip than to the other: the model learned which caption is which motion.
 void expectEachCaptionsOwnClip(const Generator& generator, const fs::path& data,
-                               SamplerChoice sampler = kDefaultSampler, int steps = 10) {
-    const auto clips = sampleDistances(generator, data, 2, sampler, steps);
+                               SamplerChoice sampler = kDefaultSampler, int steps = 10,
+                               const Wordings& wordings = {}) {
+    const auto clips = sampleDistances(generator, data, 2, sampler, steps, wordings);
     ASSERT_EQ(clips.size(), 4u);
     for (const auto& clip : clips) {
         EXPECT_EQ(clip.frames, 64);
         const double da = clip.toA, db = clip.toB;
         std::printf("\"%s\" sample %d: nearest-window MSE original %.3f, mirrored %.3f\n",
                     clip.prompt.c_str(), clip.sample, da, db);
-        if (clip.prompt == kOriginal)
+        if (clip.prompt == wordings.a)
             EXPECT_LT(da, db);
         else
             EXPECT_LT(db, da);
@@ -546,6 +551,58 @@ TEST_F(Pipeline, SentenceEncoderCcditGeneratesEachCaptionsOwnClip) {
     EXPECT_FALSE(unrelated.familiar) << unrelated.nearest[0].similarity;
     EXPECT_NE(unfamiliarPromptWarning(unrelated).find("nothing like this"), std::string::npos);
     EXPECT_TRUE(unfamiliarPromptWarning(generator->familiarity(kOriginal, 1)).empty());
+}
+
+// The ccDIT on the hybrid encoder (the word encoder beside the sentence encoder), trained with
+// caption augmentation: the model directory carries both encoders' files, generates each
+// caption's own clip from its words, and from the augmented wordings it was trained on (words
+// the word encoder does not know, so only the sentence encoder tells them apart); familiarity
+// is judged in the sentence encoder's space; the packaged model's word half trains again.
+TEST_F(Pipeline, HybridEncoderCcditLearnsTheAugmentedWordings) {
+    COME_REQUIRE_SENTENCE_ENCODER(encoder);
+    const fs::path hybrid = *dir_ / "hybrid-text.json";
+    writeFileAtomically(hybrid, nlohmann::json{{"format", "come-hybrid-text"},
+                                               {"version", 1},
+                                               {"words", "text"},
+                                               {"sentence", encoder.string()}}
+                                    .dump());
+    stages::StageOptions o;
+    o.data = *dir_ / "data";
+    o.out = *dir_ / "ccdit-hybrid";
+    auto c = stages::CcditStageConfig::byName("tiny");
+    c.model.dropout = 0.0;
+    c.train.steps = 400;
+    c.train.progress = false;
+    c.train.threads = 1;
+    c.augmentation.probability = 0.5;
+    c.augmentation.synonyms = {{"original", {"unaltered"}}, {"mirrored", {"reflected"}}};
+    stages::trainCcdit(c, {*dir_ / "mocmae", hybrid}, o);
+    const fs::path model = o.out / "model";
+    EXPECT_TRUE(fs::exists(model / "sentence_encoder" / "model.safetensors"));
+    EXPECT_TRUE(fs::exists(model / "text_encoder.safetensors"));
+    EXPECT_TRUE(fs::exists(model / "vocabulary.json"));
+    const auto manifest = loadModelDirectory(model).manifest;
+    EXPECT_EQ(manifest.textEncoder.kind, "hybrid");
+    const auto words = stages::loadTextRun(*dir_ / "text");
+    EXPECT_EQ(manifest.config.ccdit.wordDim, words.encoder->wordDim() + 384);
+    EXPECT_EQ(manifest.config.ccdit.sentenceDim, words.encoder->sentenceDim() + 384);
+    const nlohmann::json stage =
+        nlohmann::json::parse(readFileLimited(o.out / "config.json", 1 << 20));
+    EXPECT_EQ(stage.at("stage").at("caption_augmentation").at("synonyms").size(), 2u);
+
+    const auto generator = Generator::load(model);
+    expectEachCaptionsOwnClip(*generator, *dir_ / "data");
+    expectEachCaptionsOwnClip(*generator, *dir_ / "data", kDefaultSampler, 10,
+                              {"the unaltered clip", "the reflected clip"});
+    EXPECT_TRUE(generator->familiarity(kOriginal, 1).familiar);
+    EXPECT_FALSE(generator->familiarity("Stock prices fell sharply today.", 1).familiar);
+
+    // The packaged hybrid model's word half is a word source of its own.
+    const auto source = stages::loadTextSource(model);
+    EXPECT_EQ(source.spec.kind, "default");
+    EXPECT_EQ(source.spec.config, manifest.textEncoder.config.at("words"));
+    const auto a = source.encoder->encode({kMirrored}), b = words.encoder->encode({kMirrored});
+    EXPECT_LT((a.words - b.words).abs().max().item<float>(), 1e-3f);
 }
 
 TEST_F(Pipeline, GenerateCommandEndToEnd) {

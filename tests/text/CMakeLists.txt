@@ -12,3 +12,5 @@ add_executable(bench_sentence_encoder sentence_encoder_bench.cpp)
 target_link_libraries(bench_sentence_encoder PRIVATE come_text)
 come_target_warnings(bench_sentence_encoder)
 come_use_torch_pch(bench_sentence_encoder)
+come_add_test(NAME test_hybrid_text_encoder LABEL model SOURCES hybrid_text_encoder_test.cpp
+    LIBS come_text)

@@ -6,7 +6,7 @@ come_target_warnings(come_train_test_worker)
 come_use_torch_pch(come_train_test_worker)
 
 foreach(name lr_schedule ema optimizer checkpoint resume crash distributed training_log
-        class_balance)
+        class_balance caption_augmentation)
     come_add_test(NAME test_train_${name} LABEL unit SOURCES ${name}_test.cpp LIBS come_train
         TIMEOUT 300)
     target_include_directories(test_train_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

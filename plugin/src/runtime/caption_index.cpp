@@ -49,7 +49,8 @@ std::shared_ptr<const CaptionIndex> CaptionIndex::build(const text::TextEncoder&
         const size_t end = std::min(captions.size(), begin + kEmbedBatch);
         const std::vector<std::string> batch(captions.begin() + long(begin),
                                              captions.begin() + long(end));
-        rows.push_back(encoder.encode(batch).sentence.to(torch::kCPU, torch::kFloat));
+        rows.push_back(
+            encoder.familiarityEncoder().encode(batch).sentence.to(torch::kCPU, torch::kFloat));
     }
     // Stored as float16: round now, so a built index answers as a loaded one does.
     auto embeddings = unitRows(torch::cat(rows)).to(torch::kHalf).to(torch::kFloat);
@@ -121,7 +122,8 @@ PromptFamiliarity CaptionIndex::familiarity(const text::TextEncoder& encoder,
     PromptFamiliarity out;
     if (count == 0) return out;
     c10::InferenceMode inference;
-    const auto query = unitRows(encoder.encode({prompt}).sentence.to(torch::kCPU, torch::kFloat));
+    const auto query = unitRows(
+        encoder.familiarityEncoder().encode({prompt}).sentence.to(torch::kCPU, torch::kFloat));
     if (query.size(1) != embeddings_.size(1))
         throw std::runtime_error("caption index: the text encoder is not the model's own");
     const auto similarity = embeddings_.matmul(query[0]);
@@ -139,7 +141,8 @@ float defaultFamiliarSimilarity(const std::string& textEncoderKind) {
     // Measured against the 1,702 Bandai training captions. all-MiniLM-L6-v2: everyday
     // paraphrases of trained contents score 0.56 to 0.96, prompts of other activities
     // (swimming, juggling, sitting down, a cartwheel) 0.32 to 0.50, unrelated text 0.17 to 0.29.
-    if (textEncoderKind == "sentence") return 0.55f;
+    // The hybrid encoder judges familiarity in the same sentence encoder's space.
+    if (textEncoderKind == "sentence" || textEncoderKind == "hybrid") return 0.55f;
     // The embedded encoder's sentence space is compressed (trained on 1,702 captions only):
     // paraphrases 0.78 to 0.95, unrelated text 0.62 to 0.74. CLIP is not calibrated here (no
     // weights can be had); its text embeddings share that compression.

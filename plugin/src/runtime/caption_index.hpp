@@ -6,8 +6,9 @@
 //
 //   training_captions.json         {"format": "come-training-captions", "version": 1,
 //                                   "familiar_similarity": 0.55, "captions": ["...", ...]}
-//   training_captions.safetensors  "embeddings": (captions, sentenceDim) float16, unit rows,
-//                                   made by the model's own text encoder when it was packaged
+//   training_captions.safetensors  "embeddings": (captions, D) float16, unit rows, made by the
+//                                   model's own text encoder's familiarityEncoder() when it
+//                                   was packaged (D: that encoder's sentenceDim)
 //
 // `familiar_similarity` is the encoder's threshold below which a prompt counts as unlike the
 // training data (each encoder's sentence space has its own scale; the packager writes it).
@@ -34,7 +35,7 @@ class CaptionIndex {
     // The model directory's two files, or null when training_captions.json is absent (models
     // packaged before they existed). Malformed files are errors naming the file and the field.
     static std::shared_ptr<const CaptionIndex> load(const std::filesystem::path& modelDir,
-                                                    int64_t sentenceDim);
+                                                    int64_t sentenceDim);  // the D above
     // Writes both files into `modelDir` (each atomically).
     void save(const std::filesystem::path& modelDir) const;
 
@@ -54,7 +55,8 @@ class CaptionIndex {
     torch::Tensor embeddings_;  // (N, sentenceDim) float32, unit rows
 };
 
-// The threshold the packager writes for a text encoder kind ("default", "sentence", "clip"),
+// The threshold the packager writes for a text encoder kind ("default", "sentence", "hybrid",
+// "clip"),
 // calibrated on the Bandai training captions (the numbers are in caption_index.cpp).
 float defaultFamiliarSimilarity(const std::string& textEncoderKind);
 

@@ -5,9 +5,10 @@
 //                           text encoder kind and configuration, diffusion schedule, latent
 //                           statistics, example prompts
 //   mocmae.safetensors      MoCMAE weights (EMA)          ccdit.safetensors   ccDIT weights (EMA)
-//   text_encoder.safetensors + vocabulary.json            the embedded default text encoder, or
+//   text_encoder.safetensors + vocabulary.json            the embedded default text encoder,
 //   sentence_encoder/                                     a pretrained sentence encoder's own
-//                                                         files (all-MiniLM-L6-v2), or
+//                                                         files (all-MiniLM-L6-v2), both side
+//                                                         by side (kind "hybrid"), or
 //   clip_text.safetensors + the CLIP merges file          a user-supplied CLIP text tower
 //   controlnet.safetensors  optional COME-ControlNet
 //   lcm.safetensors         optional consistency-distilled student of the ccDIT (sampler "lcm")
@@ -48,10 +49,11 @@ struct LatentStats {
 };
 
 struct TextEncoderSpec {
-    std::string kind = "default";  // "default" | "sentence" | "clip"
+    std::string kind = "default";  // "default" | "sentence" | "hybrid" | "clip"
     // DefaultTextConfig, ClipTextConfig, or for "sentence" {"name", "package", "files"}: the
     // model's name, the PyPI package its weights come from, and the folder (inside the model
-    // directory) that holds them.
+    // directory) that holds them; for "hybrid" (text/hybrid_text_encoder) {"words":
+    // DefaultTextConfig, "sentence": {"name", "package", "files"}}, with both kinds' files.
     nlohmann::json config = nlohmann::json::object();
     std::string clipMerges;  // kind "clip": path of bpe_simple_vocab_16e6.txt.gz (relative
                              // to the model directory, or absolute)
@@ -123,8 +125,8 @@ struct ModelDirectoryContents {
     ModelManifest manifest;
     NamedTensors mocmae, ccdit, controlnet, textEncoder;
     NamedTensors student;                              // with manifest.student
-    std::optional<text::WordVocabulary> vocabulary;    // kind "default"
-    std::filesystem::path sentenceEncoderDir;          // kind "sentence": copied in
+    std::optional<text::WordVocabulary> vocabulary;    // kinds "default" and "hybrid"
+    std::filesystem::path sentenceEncoderDir;          // "sentence", "hybrid": copied in
     std::shared_ptr<const CaptionIndex> captionIndex;  // written as training_captions.json
     NormalizationStats featureStats;
     std::string modelCard;

@@ -26,6 +26,7 @@ class CachingTextEncoder : public TextEncoder {
     int64_t sentenceDim() const override { return inner_->sentenceDim(); }
     int64_t wordDim() const override { return inner_->wordDim(); }
     int64_t maxWords() const override { return inner_->maxWords(); }
+    const TextEncoder& familiarityEncoder() const override { return inner_->familiarityEncoder(); }
 
     size_t cachedPrompts() const;
     const std::shared_ptr<const TextEncoder>& inner() const { return inner_; }

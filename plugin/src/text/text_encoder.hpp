@@ -1,5 +1,6 @@
 #pragma once
-// The one interface every text encoder implements (CLIP, the embedded default): a batch of
+// The one interface every text encoder implements (CLIP, the embedded default, the sentence
+// encoder and the hybrid of the last two): a batch of
 // prompts in, a sentence vector and masked per-word vectors out.
 #include <torch/torch.h>
 
@@ -30,6 +31,9 @@ class TextEncoder {
     virtual int64_t sentenceDim() const = 0;
     virtual int64_t wordDim() const = 0;
     virtual int64_t maxWords() const = 0;
+    // The encoder whose sentence vectors say how alike two prompts are (the nearest-caption
+    // hints): itself, or for a combination of encoders the one whose space is calibrated.
+    virtual const TextEncoder& familiarityEncoder() const { return *this; }
 };
 
 }  // namespace come::text

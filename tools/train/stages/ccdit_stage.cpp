@@ -77,7 +77,8 @@ nlohmann::json CcditStageConfig::toJson() const {
             {"base", base},
             {"model", model::toJson(model)},
             {"train", train.toJson()},
-            {"balance", balance.toJson()}};
+            {"balance", balance.toJson()},
+            {"caption_augmentation", augmentation.toJson()}};
 }
 
 CcditStageConfig CcditStageConfig::byName(const std::string& name) {
@@ -89,7 +90,8 @@ CcditStageConfig CcditStageConfig::byName(const std::string& name) {
 }
 
 CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const std::string& source) {
-    requireKnownKeys(json, {"stage", "base", "model", "train", "balance"}, source);
+    requireKnownKeys(json, {"stage", "base", "model", "train", "balance", "caption_augmentation"},
+                     source);
     CcditStageConfig c = byName(stageBase(json, "ccdit", source));
     c.model = model::ccditConfigFromJson(
         mergeOverrides(model::toJson(c.model), json.value("model", nlohmann::json()),
@@ -99,6 +101,9 @@ CcditStageConfig CcditStageConfig::fromJson(const nlohmann::json& json, const st
     c.train = mergedTrainConfig(c.train, json, source);
     if (json.contains("balance"))
         c.balance = train::BalanceConfig::fromJson(json["balance"], source);
+    if (json.contains("caption_augmentation"))
+        c.augmentation = train::CaptionAugmentationConfig::fromJson(
+            json["caption_augmentation"], source, fs::path(source).parent_path());
     return c;
 }
 
@@ -170,9 +175,12 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
     trainer.setStageConfig(stage);
     trainer.setDatasetSize(data.size(), sampleWeightsFor(config.balance, data, options.data));
 
+    const train::CaptionAugmenter augmenter(config.augmentation, config.train.seed);
     trainer.onStep([&](train::StepContext& ctx) {
-        const MotionBatch b = trainingBatch(data, ctx.indices, ctx.seed, ctx.step, ctx.shardBegin,
-                                            maxFrames, static_cast<int>(factor));
+        MotionBatch b = trainingBatch(data, ctx.indices, ctx.seed, ctx.step, ctx.shardBegin,
+                                      maxFrames, static_cast<int>(factor));
+        for (size_t i = 0; i < b.captions.size(); ++i)
+            b.captions[i] = augmenter.pick(b.captions[i], ctx.step, ctx.shardBegin + int64_t(i));
         torch::Tensor mse;
         const auto loss = objective.loss(
             *net, b, [&](int64_t i) { return ctx.sampleGenerator(i); },

@@ -16,6 +16,7 @@
 // "balance": {"by": "content", "power": 1}} (train/class_balance.hpp; off by default).
 #include "model/config.hpp"
 #include "runtime/model_directory.hpp"
+#include "train/caption_augmentation.hpp"
 #include "train/class_balance.hpp"
 #include "train/stages/mocmae_stage.hpp"
 #include "train/stages/motion_batches.hpp"
@@ -27,6 +28,7 @@ struct CcditStageConfig {
     model::CcditConfig model;
     train::TrainConfig train;
     train::BalanceConfig balance;  // class-balanced sampling of the clips (off by default)
+    train::CaptionAugmentationConfig augmentation;  // caption rewrites (off by default)
 
     nlohmann::json toJson() const;
     static CcditStageConfig fromJson(const nlohmann::json& json, const std::string& source);
@@ -35,7 +37,7 @@ struct CcditStageConfig {
 
 struct CcditRuns {
     std::filesystem::path mocmae;
-    std::filesystem::path text;  // a `come train text` run or a sentence encoder folder
+    std::filesystem::path text;  // what loadTextSource reads (train/stages/text_source)
 };
 
 // Trains, then (unless stopped early) writes RUN/weights.safetensors and the complete model

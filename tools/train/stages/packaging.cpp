@@ -52,9 +52,22 @@ std::string stageRow(const std::string& name, const fs::path& run) {
         return "| " + name + " | from the model `" + datasetName(run) + "` | | |\n";
     if (isSentenceEncoderFolder(run))
         return "| " + name + " | pretrained `" + run.filename().string() + "`, frozen | | |\n";
+    if (fs::is_regular_file(run))
+        return "| " + name + " | hybrid (`" + run.filename().string() +
+               "`): the word encoder beside the pretrained sentence encoder, frozen | | |\n";
     const RunSummary s = summarizeRun(run);
     return "| " + name + " | " + std::to_string(s.steps) + " | " + formatDuration(s.seconds) +
            " | `" + s.lastLine + "` |\n";
+}
+
+// The card's words for the model's text encoder.
+std::string textEncoderPhrase(const TextEncoderSpec& spec) {
+    if (spec.kind == "sentence")
+        return "the pretrained sentence encoder " + spec.config.value("name", std::string());
+    if (spec.kind == "hybrid")
+        return "the embedded word encoder beside the pretrained sentence encoder " +
+               spec.config.at("sentence").value("name", std::string());
+    return "embedded text encoder";
 }
 
 }  // namespace
@@ -121,11 +134,7 @@ ModelDirectoryContents packageContents(const PackageInputs& inputs) {
     c.storeHalf = inputs.storeHalf;
 
     std::string card = "# " + m.name + "\n\n";
-    card += "COME (MoCMAE + " +
-            std::string(m.textEncoder.kind == "sentence"
-                            ? "the pretrained sentence encoder " +
-                                  m.textEncoder.config.value("name", std::string())
-                            : "embedded text encoder") +
+    card += "COME (MoCMAE + " + textEncoderPhrase(m.textEncoder) +
             " + ccDIT) trained with `come train`.\n\n";
     card += "## Data\n\nDataset: `" + dataName + "` (" + std::to_string(data.size()) +
             " training clips). State its source and licence here "
