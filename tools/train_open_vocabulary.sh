@@ -7,10 +7,12 @@
 # suite, and (STUDENT=1, the default) given its distilled student (`come train lcm`).
 # ENCODER picks the text encoder:
 #   hybrid    (default) the base model's word-vocabulary encoder beside the pretrained sentence
-#             encoder all-MiniLM-L6-v2 (fetched by tools/setup.sh), with the training captions
-#             augmented by tools/train/configs/caption_synonyms.json (hybrid_*.json);
+#             encoder all-MiniLM-L6-v2 (fetched by tools/setup.sh): the base model's ccDIT
+#             fine-tuned (`--init`) with the training captions augmented by
+#             tools/train/configs/caption_synonyms.json (hybrid_*.json);
 #   sentence  the sentence encoder alone (sentence_*.json).
-# About 1 h for the ccDIT, 20 min for the ControlNet and 45 min for the student here; the
+# Here (2 cores): the hybrid ccDIT 21 min (the sentence one from scratch 44), the ControlNet
+# 10 to 20 min and the student 45 min; the
 # model card's open-vocabulary sections have what it measured. INSTALL=1 installs the result
 # into assets/models/default.
 # Environment: ENCODER, BASE_MODEL (default assets/models/default), STUDENT, INSTALL, and those
@@ -23,9 +25,12 @@ base=${BASE_MODEL:-assets/models/default}
 kind=${ENCODER:-hybrid}
 encoder=assets/models/sentence-encoder
 [ -f "$encoder/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$encoder"
+init=()
 case "$kind" in
     sentence) text="$encoder" ;;
     hybrid)
+        # A fine-tune of the base model's ccDIT (its weights; the new inputs' start at zero).
+        init=(--init "$base")
         # The base model's word encoder, kept as it is, beside the sentence encoder.
         text="$work/text-hybrid.json"
         printf '{"format": "come-hybrid-text", "version": 1, "words": "%s", "sentence": "%s"}\n' \
@@ -34,7 +39,7 @@ case "$kind" in
     *) echo "ENCODER must be hybrid or sentence, not '$kind'" >&2; exit 2 ;;
 esac
 
-stage ccdit "$work/ccdit-$kind" --mocmae "$base" --text "$text" \
+stage ccdit "$work/ccdit-$kind" --mocmae "$base" --text "$text" "${init[@]}" \
     --config $configs/${kind}_ccdit.json
 [ -f "$work/model-$kind-noctl/model.json" ] ||
     "$come" package --mocmae "$base" --text "$text" --ccdit "$work/ccdit-$kind" \

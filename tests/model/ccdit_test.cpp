@@ -2,6 +2,7 @@
 #include "model/attention.hpp"
 #include "model/masks.hpp"
 #include "model/student.hpp"
+#include "tensor/module_state.hpp"
 
 #include "model_test_util.hpp"
 
@@ -397,4 +398,35 @@ TEST(Ccdit, StudentStartsAsItsTeacherAndTakesTheGuidanceScale) {
     EXPECT_THROW(
         teacher->prepare(in.sentence, in.words, in.wordMask, in.latentMask, torch::full({3}, 1.0f)),
         std::runtime_error);
+}
+
+// A ccDIT for a wider text encoder (the hybrid: new features appended) started from a narrower
+// one: every weight copied, the new inputs' weights zero, so whatever the new features hold the
+// network predicts what the narrow one does; a plain copy finds no weight for the text inputs.
+TEST(Ccdit, WidenedTextInputsStartAsTheNarrowNetwork) {
+    torch::manual_seed(23);
+    const CcditConfig narrowConfig = tinyConfig();
+    Ccdit narrow(narrowConfig);
+    narrow->eval();
+    perturbZeroParameters(*narrow);
+    CcditConfig wideConfig = narrowConfig;
+    wideConfig.sentenceDim += 5;
+    wideConfig.wordDim += 7;
+    Ccdit wide(wideConfig);
+    wide->eval();
+    EXPECT_EQ(come::copyMatchingState(*narrow, *wide).size(), 2u);  // sentence_embed, word_proj
+    EXPECT_TRUE(come::copyWideningState(*narrow, *wide).empty());
+    const Inputs in = randomInputs(narrowConfig, 3, 9, 6);
+    Inputs widened = in;
+    widened.sentence = torch::cat({in.sentence, torch::randn({3, 5})}, 1);
+    widened.words = torch::cat({in.words, torch::randn({3, 6, 7})}, 2);
+    EXPECT_LT(maxAbsDiff(run(wide, widened), run(narrow, in)), 1e-5);
+    // The new inputs are trainable: with their weights no longer zero they are heard.
+    {
+        torch::NoGradGuard noGrad;
+        for (auto& p : wide->named_parameters())
+            if (p.key() == "word_proj.weight")
+                p.value().narrow(1, narrowConfig.wordDim, 7).fill_(0.1);
+    }
+    EXPECT_GT(maxAbsDiff(run(wide, widened), run(narrow, in)), 1e-4);
 }

@@ -306,7 +306,7 @@ class Pipeline : public ::testing::Test {
         c.train.progress = false;
         c.train.threads = 1;  // ctest runs two test processes at once on 2 cores
         o.out = *dir_ / "ccdit";
-        stages::trainCcdit(c, {*dir_ / "mocmae", *dir_ / "text"}, o);
+        stages::trainCcdit(c, {*dir_ / "mocmae", *dir_ / "text", std::nullopt}, o);
     }
     static void TearDownTestSuite() {
         delete dir_;
@@ -534,7 +534,7 @@ TEST_F(Pipeline, SentenceEncoderCcditGeneratesEachCaptionsOwnClip) {
     c.train.steps = 400;
     c.train.progress = false;
     c.train.threads = 1;
-    stages::trainCcdit(c, {*dir_ / "mocmae", encoder}, o);
+    stages::trainCcdit(c, {*dir_ / "mocmae", encoder, std::nullopt}, o);
     const fs::path copied = *dir_ / "sentence-model-copy";
     fs::remove_all(copied);
     fs::copy(o.out / "model", copied, fs::copy_options::recursive);
@@ -576,7 +576,7 @@ TEST_F(Pipeline, HybridEncoderCcditLearnsTheAugmentedWordings) {
     c.train.threads = 1;
     c.augmentation.probability = 0.5;
     c.augmentation.synonyms = {{"original", {"unaltered"}}, {"mirrored", {"reflected"}}};
-    stages::trainCcdit(c, {*dir_ / "mocmae", hybrid}, o);
+    stages::trainCcdit(c, {*dir_ / "mocmae", hybrid, std::nullopt}, o);
     const fs::path model = o.out / "model";
     EXPECT_TRUE(fs::exists(model / "sentence_encoder" / "model.safetensors"));
     EXPECT_TRUE(fs::exists(model / "text_encoder.safetensors"));
@@ -596,6 +596,39 @@ TEST_F(Pipeline, HybridEncoderCcditLearnsTheAugmentedWordings) {
                               {"the unaltered clip", "the reflected clip"});
     EXPECT_TRUE(generator->familiarity(kOriginal, 1).familiar);
     EXPECT_FALSE(generator->familiarity("Stock prices fell sharply today.", 1).familiar);
+
+    // A hybrid ccDIT started from the word-encoder model (`--init`): its weights, the text
+    // inputs' widened with the new features' weights at zero; a different ccDIT is refused.
+    auto start = c;
+    start.train.steps = 1;
+    start.train.lr = 1e-12;
+    start.train.checkpointEvery = 1;
+    o.out = *dir_ / "ccdit-hybrid-init";
+    stages::trainCcdit(start, {*dir_ / "mocmae", hybrid, *dir_ / "ccdit" / "model"}, o);
+    const auto base = loadModelDirectory(*dir_ / "ccdit" / "model");
+    const auto started = stages::loadRunWeights(o.out);
+    const int64_t baseWords = base.manifest.config.ccdit.wordDim;
+    for (const auto& item : base.ccdit->named_parameters()) {
+        const std::string& name = item.key();
+        const torch::Tensor& t = item.value();
+        const torch::Tensor& s = started.at(name);
+        if (s.sizes() == t.sizes()) {
+            EXPECT_LT((s - t).abs().max().item<float>(), 1e-5f) << name;
+        } else {
+            EXPECT_LT((s.narrow(1, 0, t.size(1)) - t).abs().max().item<float>(), 1e-5f) << name;
+            EXPECT_LT(s.narrow(1, t.size(1), s.size(1) - t.size(1)).abs().max().item<float>(),
+                      1e-5f)
+                << name;
+            EXPECT_TRUE(name == "word_proj.weight" || name == "sentence_embed.fc1.weight") << name;
+        }
+    }
+    EXPECT_EQ(started.at("word_proj.weight").size(1), baseWords + 384);
+    auto deeper = start;
+    deeper.model.depth += 2;
+    o.out = *dir_ / "ccdit-hybrid-init-deeper";
+    EXPECT_THROW(
+        stages::trainCcdit(deeper, {*dir_ / "mocmae", hybrid, *dir_ / "ccdit" / "model"}, o),
+        std::runtime_error);
 
     // The packaged hybrid model's word half is a word source of its own.
     const auto source = stages::loadTextSource(model);

@@ -1,6 +1,6 @@
 // The hybrid text encoder (text/hybrid_text_encoder): each prompt's word-encoder tokens then its
 // sentence-encoder tokens, packed at the front of its row and block-separated in the features,
-// both pooled vectors (sentence encoder's first), independent of the batch, and familiarity
+// both pooled vectors (word encoder's first), independent of the batch, and familiarity
 // judged by the sentence encoder alone. Needs the fetched sentence encoder: skips without it,
 // fails under CI=true.
 #include <gtest/gtest.h>
@@ -37,7 +37,7 @@ TEST(HybridTextEncoder, PacksBothEncodersTokensAndVectors) {
     const std::shared_ptr<const TextEncoder> sentence = SentenceEncoder::load(dir);
     const HybridTextEncoder hybrid(words, sentence);
     EXPECT_EQ(hybrid.wordDim(), 32 + 384);
-    EXPECT_EQ(hybrid.sentenceDim(), 384 + 24);
+    EXPECT_EQ(hybrid.sentenceDim(), 24 + 384);
     EXPECT_EQ(hybrid.maxWords(), 16 + sentence->maxWords());
     EXPECT_EQ(&hybrid.familiarityEncoder(), sentence.get());
 
@@ -60,7 +60,7 @@ TEST(HybridTextEncoder, PacksBothEncodersTokensAndVectors) {
         EXPECT_EQ(row.narrow(0, la, lb).narrow(1, 0, 32).abs().max().item<float>(), 0.f);
         EXPECT_EQ(row.narrow(0, la + lb, row.size(0) - la - lb).abs().sum().item<float>(), 0.f);
     }
-    EXPECT_TRUE(torch::equal(h.sentence, torch::cat({s.sentence, w.sentence}, 1)));
+    EXPECT_TRUE(torch::equal(h.sentence, torch::cat({w.sentence, s.sentence}, 1)));
     // The sentence encoder reads "strolls" (the word encoder drops it): nothing is unknown.
     EXPECT_TRUE(h.unknownWords[0].empty());
     EXPECT_FALSE(w.unknownWords[0].empty());

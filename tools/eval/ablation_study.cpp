@@ -89,7 +89,8 @@ std::vector<CcditAblationResult> runCcditAblation(const std::vector<AblationRow>
         r.row = row;
         std::printf("ablate: ccDIT row %s -> %s\n", row.id.c_str(), so.out.string().c_str());
         std::fflush(stdout);  // before the trainer's progress on stderr
-        r.trainSeconds = stages::trainCcdit(config, {mocmaeRun, textRun}, so).run.seconds;
+        r.trainSeconds =
+            stages::trainCcdit(config, {mocmaeRun, textRun, std::nullopt}, so).run.seconds;
         const LoadedModel model = loadModelDirectory(so.out / "model");
         ModelSourceOptions gen = generation;
         if (row.guidanceScale >= 0.0f) gen.cfgScale = row.guidanceScale;

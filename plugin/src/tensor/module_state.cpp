@@ -41,17 +41,33 @@ void loadModuleState(torch::nn::Module& module, const std::map<std::string, torc
     }
 }
 
-std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
-                                           torch::nn::Module& target) {
+namespace {
+
+// Whether `from` fits inside `to` dimension by dimension (same rank).
+bool fitsInside(const torch::Tensor& from, const torch::Tensor& to) {
+    if (from.dim() != to.dim()) return false;
+    for (int64_t d = 0; d < from.dim(); ++d)
+        if (from.size(d) > to.size(d)) return false;
+    return true;
+}
+
+std::vector<std::string> copyState(const torch::nn::Module& source, torch::nn::Module& target,
+                                   bool widen) {
     torch::NoGradGuard noGrad;
     std::vector<std::string> missing;
     const auto parameters = source.named_parameters(true);
     for (auto& p : target.named_parameters(true)) {
         const torch::Tensor* from = parameters.find(p.key());
-        if (from && from->sizes() == p.value().sizes())
+        if (from && from->sizes() == p.value().sizes()) {
             p.value().copy_(*from);
-        else
+        } else if (from && widen && fitsInside(*from, p.value())) {
+            torch::Tensor block = p.value();
+            p.value().zero_();
+            for (int64_t d = 0; d < from->dim(); ++d) block = block.narrow(d, 0, from->size(d));
+            block.copy_(*from);
+        } else {
             missing.push_back(p.key());
+        }
     }
     const auto buffers = source.named_buffers(true);
     for (auto& b : target.named_buffers(true)) {
@@ -59,6 +75,18 @@ std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
         if (from && from->sizes() == b.value().sizes()) b.value().copy_(*from);
     }
     return missing;
+}
+
+}  // namespace
+
+std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
+                                           torch::nn::Module& target) {
+    return copyState(source, target, false);
+}
+
+std::vector<std::string> copyWideningState(const torch::nn::Module& source,
+                                           torch::nn::Module& target) {
+    return copyState(source, target, true);
 }
 
 }  // namespace come

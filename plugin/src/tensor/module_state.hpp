@@ -25,5 +25,10 @@ void loadModuleState(torch::nn::Module& module, const std::map<std::string, torc
 // found none.
 std::vector<std::string> copyMatchingState(const torch::nn::Module& source,
                                            torch::nn::Module& target);
+// As copyMatchingState, and a parameter of `source` that is smaller than `target`'s in some
+// dimensions (same rank) fills its leading block, the rest zeroed: a network whose inputs were
+// widened (new input features appended) starts as `source` with the new inputs unheard.
+std::vector<std::string> copyWideningState(const torch::nn::Module& source,
+                                           torch::nn::Module& target);
 
 }  // namespace come

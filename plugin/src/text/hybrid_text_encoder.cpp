@@ -12,7 +12,7 @@ HybridTextEncoder::HybridTextEncoder(std::shared_ptr<const TextEncoder> words,
 }
 
 int64_t HybridTextEncoder::sentenceDim() const {
-    return sentence_->sentenceDim() + words_->sentenceDim();
+    return words_->sentenceDim() + sentence_->sentenceDim();
 }
 
 int64_t HybridTextEncoder::wordDim() const {
@@ -44,7 +44,7 @@ TextEncoding HybridTextEncoder::encode(const std::vector<std::string>& prompts) 
         out.words[i].narrow(0, la, lb).narrow(1, da, db).copy_(bWords[i].narrow(0, 0, lb));
         out.wordMask[i].narrow(0, 0, la + lb).fill_(true);
     }
-    out.sentence = torch::cat({cpu(b.sentence), cpu(a.sentence)}, 1);
+    out.sentence = torch::cat({cpu(a.sentence), cpu(b.sentence)}, 1);
     out.unknownWords = b.unknownWords;
     return out;
 }

@@ -6,8 +6,10 @@
 //   words    per prompt, the word encoder's real tokens then the sentence encoder's, packed at
 //            the front (padding after both); the features are block-separated, so a token says
 //            which encoder it came from: word tokens (w, 0), sentence tokens (0, s);
-//   sentence (sentence encoder's vector, word encoder's vector), in that order;
+//   sentence (word encoder's vector, sentence encoder's vector);
 //   unknownWords the sentence encoder's (what neither encoder can read).
+// The word encoder's features come first in both, so a ccDIT trained on the word encoder alone
+// can start one for this encoder: its weights, the new inputs' at zero (copyWideningState).
 // The nearest-caption hints judge familiarity in the sentence encoder's space alone
 // (familiarityEncoder), which is calibrated; the word encoder's pooled space is not.
 #include <memory>

@@ -64,11 +64,13 @@ int runTrain(const std::vector<std::string>& argv) {
     }
     const come::cli::Args args(argv,
                                {"data", "out", "config", "config-name", "steps", "threads",
-                                "device", "mocmae", "text", "model", "max-steps-this-run"},
+                                "device", "mocmae", "text", "model", "init", "max-steps-this-run"},
                                {"resume", "print-config"});
     if (args.positional().size() != 1)
         throw come::cli::UsageError(std::string("expected one stage: ") + kStages);
     const std::string stage = args.positional()[0];
+    if (args.has("init") && stage != "ccdit")
+        throw come::cli::UsageError("--init starts a ccDIT from a model's: stage ccdit only");
     if (args.has("print-config")) {
         // The complete configuration (every field) to copy into a --config file.
         const nlohmann::json j = stageJson(args);
@@ -113,8 +115,9 @@ int runTrain(const std::vector<std::string>& argv) {
                options.out.string());
     } else if (stage == "ccdit") {
         const auto config = come::stages::CcditStageConfig::fromJson(j, configSource(args));
-        const auto result =
-            come::stages::trainCcdit(config, {args.str("mocmae"), args.str("text")}, options);
+        come::stages::CcditRuns runs{args.str("mocmae"), args.str("text"), std::nullopt};
+        if (auto init = args.optional("init")) runs.init = *init;
+        const auto result = come::stages::trainCcdit(config, runs, options);
         report("ccdit", result, options.out.string());
         reportModel("ccdit", result, options, "");
     } else if (stage == "controlnet") {
@@ -143,7 +146,8 @@ int runTrain(const std::vector<std::string>& argv) {
 COME_COMMAND(
     "train",
     "mocmae|text|ccdit|controlnet|decoder|lcm|evaluator|finetune --data DATASET --out RUN "
-    "[--mocmae RUN] [--text RUN] [--model DIR (controlnet, decoder, lcm)] "
+    "[--mocmae RUN] [--text RUN|DIR|HYBRID.json] [--init DIR (ccdit: start from a model's)] "
+    "[--model DIR (controlnet, decoder, lcm)] "
     "[--config FILE.json] [--config-name paper|embedded|tiny] [--steps N] "
     "[--threads N] [--device auto|cpu|cuda|cuda:N] [--resume] [--print-config]",
     "train a COME stage (MoCMAE, default text encoder, ccDIT, ControlNet; decoder: fine-tune a "

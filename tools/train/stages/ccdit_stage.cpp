@@ -9,6 +9,7 @@
 #include "diffusion/loss_weighting.hpp"
 #include "diffusion/noise_schedule.hpp"
 #include "model/ccdit.hpp"
+#include "tensor/module_state.hpp"
 #include "train/rng_state.hpp"
 #include "train/stages/ccdit_objective.hpp"
 #include "train/stages/motion_batches.hpp"
@@ -53,6 +54,30 @@ diffusion::NoiseScheduleConfig scheduleFor(const model::CcditConfig& c) {
     s.numTrainTimesteps = c.numTrainTimesteps;
     s.zeroTerminalSnr = c.zeroTerminalSnr;
     return s;
+}
+
+// Starts `net` from the ccDIT of the packaged model `dir`: every weight copied, the text
+// inputs' widened (copyWideningState); the configurations must agree but for the text sizes.
+void startFromModel(model::CcditImpl& net, const fs::path& dir) {
+    const LoadedModel init = loadModelDirectory(dir);
+    model::CcditConfig expected = net.config(), found = init.manifest.config.ccdit;
+    found.sentenceDim = expected.sentenceDim;
+    found.wordDim = expected.wordDim;
+    found.maxWords = expected.maxWords;
+    if (model::toJson(found) != model::toJson(expected))
+        throw std::runtime_error(dir.string() +
+                                 ": its ccDIT's configuration differs from this stage's (only "
+                                 "the text sizes may differ)");
+    const auto missing = copyWideningState(*init.ccdit, net);
+    if (!missing.empty())
+        throw std::runtime_error(dir.string() + ": its ccDIT has no weight for " + missing.front());
+    std::printf(
+        "ccdit: starting from the ccDIT of %s (text inputs %lld -> %lld words, %lld -> "
+        "%lld sentence features)\n",
+        dir.string().c_str(), static_cast<long long>(init.manifest.config.ccdit.wordDim),
+        static_cast<long long>(expected.wordDim),
+        static_cast<long long>(init.manifest.config.ccdit.sentenceDim),
+        static_cast<long long>(expected.sentenceDim));
 }
 
 }  // namespace
@@ -167,10 +192,12 @@ StageResult trainCcdit(const CcditStageConfig& configIn, const CcditRuns& runs,
 
     train::seedEverything(config.train.seed);
     model::Ccdit net(config.model);
+    if (runs.init) startFromModel(*net, *runs.init);
     train::Trainer trainer(config.train, *net, options.out);
     nlohmann::json stage = config.toJson();
     stage["mocmae_run"] = fs::absolute(runs.mocmae).string();
     stage["text_run"] = fs::absolute(runs.text).string();
+    if (runs.init) stage["init_model"] = fs::absolute(*runs.init).string();
     stage["latent_stats"] = {{"mean", stats.mean}, {"std", stats.std}};
     trainer.setStageConfig(stage);
     trainer.setDatasetSize(data.size(), sampleWeightsFor(config.balance, data, options.data));

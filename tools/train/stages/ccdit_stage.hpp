@@ -38,6 +38,9 @@ struct CcditStageConfig {
 struct CcditRuns {
     std::filesystem::path mocmae;
     std::filesystem::path text;  // what loadTextSource reads (train/stages/text_source)
+    // Optional: a packaged model whose ccDIT the new one starts from (same configuration, text
+    // inputs possibly widened: the new features' weights start at zero).
+    std::optional<std::filesystem::path> init;
 };
 
 // Trains, then (unless stopped early) writes RUN/weights.safetensors and the complete model
