@@ -136,7 +136,7 @@ std::string CaptionAugmenter::variant(const std::string& caption, int k) const {
         i = j;
     }
     const uint64_t base = hashOf(caption, seed_ ^ mix(uint64_t(k) + 1));
-    // Which words are swapped; if the draw swaps none, the first candidate is.
+    // Which words are swapped; if the draw swaps none, one candidate drawn from the hash is.
     std::vector<size_t> swapped, candidates;
     for (size_t i = 0; i < pieces.size(); ++i) {
         if (!pieces[i].synonyms) continue;

@@ -32,6 +32,7 @@ class DefaultTextEncoder : public TextEncoder {
 
     const WordVocabulary& vocabulary() const { return vocabulary_; }
     DefaultTextModel& model() { return model_; }
+    const DefaultTextModel& model() const { return model_; }
 
   private:
     WordVocabulary vocabulary_;

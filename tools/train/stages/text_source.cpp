@@ -80,9 +80,7 @@ TextSource loadModelWordSource(const fs::path& path) {
     out.spec.kind = "default";
     out.spec.config = spec.kind == "hybrid" ? spec.config.at("words") : spec.config;
     out.vocabulary = words->vocabulary();
-    text::DefaultTextModel net = const_cast<text::DefaultTextEncoder*>(words)->model();
-    for (auto& p : net->parameters()) p.set_requires_grad(false);
-    out.weights = moduleState(*net);
+    out.weights = moduleState(*words->model());
     out.encoder = std::make_shared<text::CachingTextEncoder>(
         std::shared_ptr<const text::TextEncoder>(model.textEncoder, words));
     return out;
