@@ -65,18 +65,19 @@ with open(os.path.join(takes, "captions.csv"), "w", newline="") as f:
         for c in captions:
             w.writerow([name, c, content, style, "test" if split == "test" else ""])
 EOF
-    n=$(wc -l < "$takes/plan.tsv")
-    i=0
-    while IFS=$'\t' read -r src dst character fps; do
-        i=$((i + 1))
-        mkdir -p "$(dirname "$dst")"
-        [ -f "$dst" ] || "$come" export --in "$src" --character "$character" --fps "$fps" \
-            --out "$dst" > /dev/null
-        if [ $((i % 20)) -eq 0 ] || [ "$i" -eq "$n" ]; then
-            echo "finetune-example: exported $i/$n takes" >&2
-        fi
-    done < "$takes/plan.tsv"
 fi
+# Every take of the plan exported (an interrupted run exports the rest).
+n=$(wc -l < "$takes/plan.tsv")
+i=0
+while IFS=$'\t' read -r src dst character fps; do
+    i=$((i + 1))
+    mkdir -p "$(dirname "$dst")"
+    [ -f "$dst" ] || "$come" export --in "$src" --character "$character" --fps "$fps" \
+        --out "$dst" > /dev/null
+    if [ $((i % 20)) -eq 0 ] || [ "$i" -eq "$n" ]; then
+        echo "finetune-example: exported $i/$n takes" >&2
+    fi
+done < "$takes/plan.tsv"
 
 # 2. Import: each rig mapped by its names or shape, units and up axis from the skeleton.
 dataset="$out/dataset"

@@ -272,6 +272,21 @@ TEST(MocmaeStage, ResumeContinuesIdentically) {
     }
 }
 
+namespace {
+
+// The pipeline's ccDIT stage: tiny, 400 steps, no dropout, one thread (ctest runs two test
+// processes at once on 2 cores).
+stages::CcditStageConfig tinyCcditConfig() {
+    auto c = stages::CcditStageConfig::byName("tiny");
+    c.model.dropout = 0.0;
+    c.train.steps = 400;
+    c.train.progress = false;
+    c.train.threads = 1;
+    return c;
+}
+
+}  // namespace
+
 class Pipeline : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
@@ -300,11 +315,7 @@ class Pipeline : public ::testing::Test {
         t.train.threads = 1;  // ctest runs two test processes at once on 2 cores
         o.out = *dir_ / "text";
         stages::trainTextEncoder(t, *dir_ / "mocmae", o);
-        auto c = stages::CcditStageConfig::byName("tiny");
-        c.model.dropout = 0.0;
-        c.train.steps = 400;
-        c.train.progress = false;
-        c.train.threads = 1;  // ctest runs two test processes at once on 2 cores
+        auto c = tinyCcditConfig();
         o.out = *dir_ / "ccdit";
         stages::trainCcdit(c, {*dir_ / "mocmae", *dir_ / "text", std::nullopt}, o);
     }
@@ -529,11 +540,7 @@ TEST_F(Pipeline, SentenceEncoderCcditGeneratesEachCaptionsOwnClip) {
     stages::StageOptions o;
     o.data = *dir_ / "data";
     o.out = *dir_ / "ccdit-sentence";
-    auto c = stages::CcditStageConfig::byName("tiny");
-    c.model.dropout = 0.0;
-    c.train.steps = 400;
-    c.train.progress = false;
-    c.train.threads = 1;
+    auto c = tinyCcditConfig();
     stages::trainCcdit(c, {*dir_ / "mocmae", encoder, std::nullopt}, o);
     const fs::path copied = *dir_ / "sentence-model-copy";
     fs::remove_all(copied);
@@ -569,11 +576,7 @@ TEST_F(Pipeline, HybridEncoderCcditLearnsTheAugmentedWordings) {
     stages::StageOptions o;
     o.data = *dir_ / "data";
     o.out = *dir_ / "ccdit-hybrid";
-    auto c = stages::CcditStageConfig::byName("tiny");
-    c.model.dropout = 0.0;
-    c.train.steps = 400;
-    c.train.progress = false;
-    c.train.threads = 1;
+    auto c = tinyCcditConfig();
     c.augmentation.probability = 0.5;
     c.augmentation.synonyms = {{"original", {"unaltered"}}, {"mirrored", {"reflected"}}};
     stages::trainCcdit(c, {*dir_ / "mocmae", hybrid, std::nullopt}, o);
