@@ -19,16 +19,17 @@ source tools/train/pipeline.sh  # the dataset import and stage()
 stage mocmae "$work/mocmae" --config $configs/default_mocmae.json
 case "${TEXT_ENCODER:-word}" in
     word)
-        text="$work/text" recipe=default
+        text="$work/text" recipe=default ccdit_config=default_ccdit.json
         stage text "$text" --mocmae "$work/mocmae" --config $configs/default_text.json
         ;;
     sentence)
-        text=assets/models/sentence-encoder recipe=sentence
+        text=assets/models/sentence-encoder recipe=sentence ccdit_config=sentence_ccdit.json
         [ -f "$text/model.safetensors" ] || python3 tools/text/fetch_sentence_encoder.py "$text"
         ;;
     hybrid)
         # The word encoder trained here beside the sentence encoder (text/hybrid_text_encoder).
-        sentence=assets/models/sentence-encoder recipe=hybrid
+        # From scratch (hybrid_ccdit.json is the fine-tune of tools/train_open_vocabulary.sh).
+        sentence=assets/models/sentence-encoder recipe=hybrid ccdit_config=hybrid_scratch_ccdit.json
         [ -f "$sentence/model.safetensors" ] ||
             python3 tools/text/fetch_sentence_encoder.py "$sentence"
         stage text "$work/text" --mocmae "$work/mocmae" --config $configs/default_text.json
@@ -39,7 +40,7 @@ case "${TEXT_ENCODER:-word}" in
     *) echo "train-default: TEXT_ENCODER must be word, sentence or hybrid" >&2; exit 2 ;;
 esac
 stage ccdit "$work/ccdit" --mocmae "$work/mocmae" --text "$text" \
-    --config $configs/${recipe}_ccdit.json
+    --config $configs/$ccdit_config
 # The stages without the ControlNet, stored as shipped (float16): Tables 1, 2 and 7 use it.
 [ -f "$work/model-noctl/model.json" ] ||
     "$come" package --mocmae "$work/mocmae" --text "$text" --ccdit "$work/ccdit" \
