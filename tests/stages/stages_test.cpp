@@ -145,6 +145,26 @@ float maxDifference(const std::vector<float>& a, const std::vector<float>& b) {
 
 }  // namespace
 
+// Every shipped ccDIT stage file parses; the hybrid recipes rewrite captions with the shipped
+// synonym table (read relative to the stage file), and the round trip keeps the table itself.
+TEST(StageConfig, ShippedCcditFilesParse) {
+    const fs::path configs = test::sourceDir() / "tools/train/configs";
+    int checked = 0;
+    for (const auto& entry : fs::directory_iterator(configs)) {
+        const std::string name = entry.path().filename().string();
+        if (name.size() < 11 || name.substr(name.size() - 11) != "_ccdit.json") continue;
+        const auto c = stages::CcditStageConfig::fromJson(
+            nlohmann::json::parse(readFileLimited(entry.path(), 1 << 20)), entry.path().string());
+        const bool hybrid = name.rfind("hybrid", 0) == 0;
+        EXPECT_EQ(c.augmentation.enabled(), hybrid) << name;
+        if (hybrid) EXPECT_GE(c.augmentation.synonyms.size(), 60u) << name;
+        const auto back = stages::CcditStageConfig::fromJson(c.toJson(), "round trip");
+        EXPECT_EQ(back.toJson(), c.toJson()) << name;
+        ++checked;
+    }
+    EXPECT_GE(checked, 4);  // default, sentence, hybrid, hybrid_scratch
+}
+
 TEST(StageConfig, JsonOverridesAndErrors) {
     const auto c = stages::MocmaeStageConfig::fromJson(
         nlohmann::json::parse(R"({"base":"tiny","model":{"maskRatio":0.3},"train":{"steps":7}})"),
