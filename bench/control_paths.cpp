@@ -5,12 +5,14 @@
 //   pinning (what generation does by default), and the ControlNet + fit without guidance or
 //   pinning (the previous default).
 // Per row: the mean horizontal pelvis distance to the path, foot skating (GMD's measure,
-// eval/foot_skating) and seconds per clip.
-//   bench_control_paths [--model DIR] [--seeds 4] [--threads 2]
+// eval/foot_skating) and seconds per clip. With --data, first the skating of the real walks
+// of that dataset's test split (captions that say "walk"): the reference for walking paths.
+//   bench_control_paths [--model DIR] [--data DIR] [--seeds 4] [--threads 2]
 #include <cmath>
 #include <filesystem>
 
 #include "bench_common.hpp"
+#include "come/skeleton/dataset.hpp"
 #include "come/skeleton/features.hpp"
 #include "eval/foot_skating.hpp"
 #include "runtime/generator.hpp"
@@ -40,6 +42,28 @@ PelvisTrajectory path(float length, At at) {
     return keyedEveryFrame(ground);
 }
 
+bool saysWalk(const DatasetItem& item) {
+    for (const DatasetText& text : item.texts)
+        for (const std::string& token : text.tokens)
+            if (token.rfind("walk", 0) == 0) return true;
+    return false;
+}
+
+void printRealWalks(const fs::path& data) {
+    const MotionDataset test = loadMotionDataset(data, "test");
+    eval::SkateCount skate;
+    int clips = 0;
+    for (const DatasetItem& item : test.items) {
+        if (!saysWalk(item)) continue;
+        const eval::SkateCount c = eval::footSkating(jointsFromFeatures(item.features));
+        skate.skating += c.skating;
+        skate.pairs += c.pairs;
+        ++clips;
+    }
+    std::printf("Real walks (%s, test split, %d clips): foot skate %.3f\n\n",
+                datasetName(data).c_str(), clips, skate.ratio());
+}
+
 struct Row {
     const char* name;
     float guidance;
@@ -52,6 +76,8 @@ int main(int argc, char** argv) {
     const fs::path modelDir = bench::option(argc, argv, "model", COME_DEFAULT_MODEL_DIR);
     const int seeds = bench::intListOption(argc, argv, "seeds", "4", 1, 100).front();
     torch::set_num_threads(bench::intListOption(argc, argv, "threads", "2", 1, 256).front());
+    const std::string data = bench::option(argc, argv, "data", "");
+    if (!data.empty()) printRealWalks(data);
     const auto generator = Generator::load(modelDir);
 
     const float pi = 3.14159265f;
@@ -64,6 +90,8 @@ int main(int argc, char** argv) {
                                          })},
         {"diagonal line, 5 m",
          path(5.0f, [](float s) { return glm::vec2(s * std::sqrt(0.5f), s * std::sqrt(0.5f)); })},
+        {"straight line along +Z, 5 m (the data's own heading)",
+         path(5.0f, [](float s) { return glm::vec2(0.0f, s); })},
         {"zig-zag, 1 m legs",
          path(5.0f,
               [](float s) {

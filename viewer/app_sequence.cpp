@@ -67,9 +67,14 @@ void App::startComposition(const CompositionRequest& base, const std::string& wh
 
 void App::composeSequence() {
     CompositionRequest request = timelineRequest(sequence_.timeline());
-    // The drawn path, met by the root path fit over the whole clip.
+    // The drawn path and the constraints panel's targets, as for a single clip: guided towards,
+    // the path then met by the root path fit over the whole clip, planted feet held.
     if (useTrajectory_ && !trajectory_.empty())
         request.trajectory = trajectory_.constraint(request.frames);
+    for (const JointTarget& t : targets_)
+        if (t.frame < request.frames) request.targets.push_back(t);
+    request.guidance = guidance_;
+    request.pinFeet = pinFeet_;
     startComposition(request, "composing");
 }
 

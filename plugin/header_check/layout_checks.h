@@ -74,7 +74,7 @@ COME_LAYOUT_CHECK(load_threads, offsetof(come_model_load_params, threads) == 40)
 COME_LAYOUT_CHECK(load_v1_user_data, offsetof(come_model_load_params_v1, user_data) ==
                                          offsetof(come_model_load_params, user_data));
 
-COME_LAYOUT_CHECK(compose_size, sizeof(come_compose_params) == COME_COMPOSE_PARAMS_V1_SIZE);
+COME_LAYOUT_CHECK(compose_size, sizeof(come_compose_params) == COME_COMPOSE_PARAMS_V2_SIZE);
 COME_LAYOUT_CHECK(compose_prompt, offsetof(come_compose_params, prompt) == 8);
 COME_LAYOUT_CHECK(compose_seconds, offsetof(come_compose_params, seconds) == 16);
 COME_LAYOUT_CHECK(compose_cfg_scale, offsetof(come_compose_params, cfg_scale) == 20);
@@ -89,6 +89,10 @@ COME_LAYOUT_CHECK(compose_trajectory_xyz, offsetof(come_compose_params, trajecto
 COME_LAYOUT_CHECK(compose_trajectory_mask, offsetof(come_compose_params, trajectory_mask) == 80);
 COME_LAYOUT_CHECK(compose_trajectory_frames,
                   offsetof(come_compose_params, trajectory_frames) == 88);
+COME_LAYOUT_CHECK(compose_targets, offsetof(come_compose_params, targets) == 96);
+COME_LAYOUT_CHECK(compose_target_count, offsetof(come_compose_params, target_count) == 104);
+COME_LAYOUT_CHECK(compose_guidance, offsetof(come_compose_params, guidance) == 108);
+COME_LAYOUT_CHECK(compose_pin_feet, offsetof(come_compose_params, pin_feet) == 112);
 COME_LAYOUT_CHECK(segment_size, sizeof(come_timeline_segment) == COME_TIMELINE_SEGMENT_SIZE);
 COME_LAYOUT_CHECK(segment_start, offsetof(come_timeline_segment, start_seconds) == 8);
 COME_LAYOUT_CHECK(segment_end, offsetof(come_timeline_segment, end_seconds) == 12);

@@ -961,7 +961,8 @@ come_compose_params composeDefaults() {
     come_compose_params p;
     CHECK(come_compose_params_init(&p, sizeof p) == COME_OK, "compose init: %s", come_last_error());
     CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.sampler == COME_SAMPLER_DPMPP_ODE &&
-              !p.segments && p.segment_count == 0,
+              !p.segments && p.segment_count == 0 && p.guidance == 1.0f && p.pin_feet == 1 &&
+              !p.targets && p.target_count == 0,
           "compose defaults");
     p.steps = 3;
     return p;
@@ -1072,6 +1073,55 @@ void composition(come_model* model) {
               "pelvis at the last keyframe: %f, %f", joints[239 * 66], joints[239 * 66 + 2]);
     come_clip_free(onPath);
 
+    // 1.7: a timeline's targets, guidance and pinning. A version-1 caller gets the defaults
+    // (guidance on, feet pinned) whatever follows its struct; pin_feet 0 changes the clip; a
+    // target changes it with guidance on and not with guidance 0 (that guidance reaches it is
+    // the runtime's composition test, on the shipped model); a kept-frame request refuses
+    // targets.
+    come_compose_params v1 = p;
+    v1.struct_size = COME_COMPOSE_PARAMS_V1_SIZE;
+    v1.pin_feet = 0;  // past the caller's struct: never read
+    v1.guidance = 0.0f;
+    CHECK(come_timeline_start(model, &v1, &job) == COME_OK, "v1 timeline: %s", come_last_error());
+    come_clip* old = takeOne(job, "v1 timeline");
+    CHECK(sameBytes(featuresOf(old), featuresOf(timeline)),
+          "a version-1 compose struct does not get the 1.7 defaults");
+    come_clip_free(old);
+    q = p;
+    q.pin_feet = 0;
+    CHECK(come_timeline_start(model, &q, &job) == COME_OK, "unpinned timeline: %s",
+          come_last_error());
+    come_clip* unpinned = takeOne(job, "unpinned timeline");
+    const std::vector<float> unpinnedFeatures = featuresOf(unpinned);
+    CHECK(!sameBytes(unpinnedFeatures, featuresOf(timeline)), "pin_feet 0 changed nothing");
+    std::vector<float> free(
+        size_t(std::max<int64_t>(0, come_clip_copy_joints(unpinned, nullptr, 0))));
+    CHECK(free.size() == 240u * 22u * 3u &&
+              come_clip_copy_joints(unpinned, free.data(), int64_t(free.size())) ==
+                  int64_t(free.size()),
+          "joints of the unpinned timeline");
+    come_clip_free(unpinned);
+    free.resize(240u * 22u * 3u);                            // zeros if the copy failed
+    const float* before = &free[size_t(100) * 66 + 21 * 3];  // the right wrist at frame 100
+    const come_joint_target raise{100,       21,   before[0],        before[1] + 0.4f,
+                                  before[2], 1.0f, COME_SPACE_WORLD, 0};
+    const auto targeted = [&](float guidance) {
+        come_compose_params g = p;
+        g.pin_feet = 0;
+        g.targets = &raise;
+        g.target_count = 1;
+        g.guidance = guidance;
+        come_job* gj = nullptr;
+        CHECK(come_timeline_start(model, &g, &gj) == COME_OK, "targeted timeline: %s",
+              come_last_error());
+        come_clip* c = takeOne(gj, "targeted timeline");
+        const std::vector<float> f = featuresOf(c);
+        come_clip_free(c);
+        return f;
+    };
+    CHECK(!sameBytes(targeted(1.0f), unpinnedFeatures), "a target changed nothing with guidance");
+    CHECK(sameBytes(targeted(0.0f), unpinnedFeatures), "guidance 0 still followed the target");
+
     // Continuation from a handle freed right after the start: the given frames come back exactly.
     const std::vector<float> given = featuresOf(timeline);
     come_compose_params e = composeDefaults();
@@ -1122,6 +1172,12 @@ void composition(come_model* model) {
     e.trajectory_frames = 0;
     e.trajectory_xyz = nullptr;
     e.trajectory_mask = nullptr;
+    e.targets = &raise;
+    e.target_count = 1;
+    expectError(come_extend_start(model, redone, &e, &none), COME_ERR_ARG, "extend + targets");
+    CHECK(std::strstr(come_last_error(), "params.targets"), "message: %s", come_last_error());
+    e.targets = nullptr;
+    e.target_count = 0;
     e.seconds = -1.0f;
     expectError(come_extend_start(model, redone, &e, &none), COME_ERR_ARG, "negative seconds");
     CHECK(none == nullptr, "a job from a refused composition");

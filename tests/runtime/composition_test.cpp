@@ -3,13 +3,17 @@
 // redone, each keeping the given frames bit for bit and joining them smoothly: no seam's joint
 // acceleration exceeds what the clip's own motion reaches elsewhere or real motion's 99th
 // percentile (a HumanML3D take); naive concatenation of two clips fails the first bound.
+// A timeline's trajectory and targets steer it by guidance (guide-only waypoints are approached
+// that the unguided timeline misses), and its planted feet are pinned as a single clip's are.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/foot_pinning.hpp"
 #include "come/skeleton/npy.hpp"
 #include "runtime/composition_request.hpp"
 #include "runtime/generator.hpp"
@@ -247,4 +251,79 @@ TEST_F(Composition, ATimelineMeetsItsTrajectoryOverTheWholeClip) {
         EXPECT_NEAR(pelvis.z, p.z, 1e-3) << "frame " << frame;
     }
     expectSmoothSeams(clip.joints, clip.transitions);
+}
+
+// Guide-only waypoints (no root path fit): guidance brings the pelvis near them over a timeline
+// longer than one clip; without guidance the same timeline passes far from them.
+TEST_F(Composition, GuidanceSteersATimelineTowardsItsWaypoints) {
+    CompositionRequest r;
+    r.frames = 240;  // 12 s
+    r.segments = {
+        {kWalk, 0, 120, std::nullopt},
+        {"A person walks forward and turns left in a normal way.", 120, 240, std::nullopt}};
+    r.seed = 9;
+    r.pinFeet = false;
+    PelvisTrajectory path;
+    path.positions.assign(240, glm::vec3(0.0f));
+    path.mask.assign(240, 0);
+    const std::pair<int, glm::vec3> keys[] = {
+        {80, {1.0f, 0.9f, 3.0f}}, {160, {2.5f, 0.9f, 5.0f}}, {239, {1.0f, 0.9f, 7.0f}}};
+    for (const auto& [frame, p] : keys) {
+        path.positions[size_t(frame)] = p;
+        path.mask[size_t(frame)] = kTrajectoryGuide;
+    }
+    r.trajectory = path;
+    const auto miss = [&](float guidance) {
+        CompositionRequest q = r;
+        q.guidance = guidance;
+        const GeneratedClip clip = generator_->compose(q);
+        double worst = 0.0;
+        for (const auto& [frame, p] : keys) {
+            const glm::vec3 pelvis = clip.joints.at(frame, kPelvis);
+            worst = std::max(worst, double(std::hypot(pelvis.x - p.x, pelvis.z - p.z)));
+        }
+        return worst;
+    };
+    const double guided = miss(1.0f), unguided = miss(0.0f);
+    std::printf("[composition] waypoints: %.3f m off at worst with guidance, %.3f m without\n",
+                guided, unguided);
+    EXPECT_LT(guided, 0.10);
+    EXPECT_GT(unguided, 0.5);
+}
+
+// A world-space end-effector target in a timeline: the right wrist 0.4 m above where the
+// unguided timeline has it at frame 100, reached with guidance.
+TEST_F(Composition, GuidanceBringsAWristOntoItsTarget) {
+    CompositionRequest r;
+    r.frames = 240;
+    r.segments = {
+        {kWalk, 0, 40, std::nullopt}, {kRaise, 40, 70, 4.0f}, {kWalk, 70, 240, std::nullopt}};
+    r.pinFeet = false;
+    r.guidance = 0.0f;
+    const glm::vec3 free = generator_->compose(r).joints.at(100, kRightWrist);
+    const JointTarget raise{100, kRightWrist, free + glm::vec3(0.0f, 0.4f, 0.0f), 1.0f};
+    r.targets = {raise};
+    r.guidance = 1.0f;
+    const glm::vec3 guided = generator_->compose(r).joints.at(100, kRightWrist);
+    std::printf("[composition] wrist target: %.3f m off with guidance, 0.400 m without\n",
+                glm::distance(guided, raise.position));
+    EXPECT_LT(glm::distance(guided, raise.position), 0.08f);
+}
+
+// Pinning a timeline is the skeleton library's pinning of the unpinned timeline; kept frames
+// (a continuation) are never pinned, so they stay exact (ContinuationKeepsTheClip checks that
+// with pinning on, the default).
+TEST_F(Composition, ATimelineIsPinnedAsASingleClipIs) {
+    CompositionRequest r;
+    r.frames = 160;
+    r.segments = {{kWalk, 0, 160, std::nullopt}};
+    r.seed = 4;
+    r.pinFeet = false;
+    const GeneratedClip loose = generator_->compose(r);
+    r.pinFeet = true;
+    const GeneratedClip pinned = generator_->compose(r);
+    const FeatureClip expected = pinPlantedFeet(loose.features);
+    ASSERT_EQ(pinned.features.frames, expected.frames);
+    EXPECT_EQ(pinned.features.values, expected.values);
+    EXPECT_NE(pinned.features.values, loose.features.values) << "the walk has no planted foot";
 }

@@ -1,4 +1,4 @@
-# The generic training infrastructure (tools/train): all unit tests, no ../shared needed.
+# The generic training infrastructure (tools/train): unit tests, and path warping on real takes.
 add_executable(come_train_test_worker train_worker.cpp)
 target_link_libraries(come_train_test_worker PRIVATE come_train)
 target_include_directories(come_train_test_worker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -11,6 +11,9 @@ foreach(name lr_schedule ema optimizer checkpoint resume crash distributed train
         TIMEOUT 300)
     target_include_directories(test_train_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
+# Path warping on real Bandai takes (skips without ../shared).
+come_add_test(NAME test_train_path_warp LABEL data
+    SOURCES path_warp_test.cpp ../bvh/bandai_files.cpp LIBS come_train come_skeleton TIMEOUT 300)
 foreach(name crash distributed)
     add_dependencies(test_train_${name} come_train_test_worker)
     target_compile_definitions(test_train_${name} PRIVATE

@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 6
+#define COME_VERSION_MINOR 7
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -129,6 +129,7 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
 #define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
 #define COME_COMPOSE_PARAMS_V1_SIZE 96u    /* since 1.4 */
+#define COME_COMPOSE_PARAMS_V2_SIZE 120u   /* + targets, target_count, guidance, pin_feet (1.7) */
 #define COME_TIMELINE_SEGMENT_SIZE 24u     /* since 1.4; arrays of it are not versioned */
 #define COME_JOINT_TARGET_SIZE 32u         /* since 1.5; arrays of it are not versioned */
 
@@ -281,12 +282,25 @@ typedef struct come_compose_params {
     void* user_data;
     /* come_timeline_start only (optional): a pelvis path over the clip, as in
      * come_generate_params (1 .. the clip's frames at 20 fps; mask != 0 constrains a frame, and
-     * every value but COME_TRAJECTORY_GUIDE is met exactly in x and z by the root path fit; the
-     * ControlNet does not steer a composition). NULL / 0 frames: none. */
+     * every value but COME_TRAJECTORY_GUIDE is met exactly in x and z by the root path fit;
+     * since 1.7 guidance steers the motion towards it first; the ControlNet does not steer a
+     * composition). NULL / 0 frames: none. */
     const float* trajectory_xyz;
     const uint8_t* trajectory_mask;
     int32_t trajectory_frames;
     uint32_t reserved2; /* padding: ignored */
+    /* ---- version 1 ends here (COME_COMPOSE_PARAMS_V1_SIZE) ---- */
+    /* come_timeline_start only (since 1.7), as in come_generate_params: joint targets (frames
+     * of the composed clip; 0 .. 8192, copied at the call), sampling-time guidance towards them
+     * and the trajectory (0 .. 2, default 1; 0: off), and planted feet held after the fit
+     * (non-zero, the default). Kept-frame requests (extend, in-between, span) take no targets
+     * and are not pinned: their kept frames come out exactly. A version-1 caller gets the
+     * defaults: guidance 1, feet pinned. */
+    const come_joint_target* targets;
+    int32_t target_count;
+    float guidance;
+    int32_t pin_feet;
+    uint32_t reserved3; /* padding: ignored */
 } come_compose_params;
 
 /* Library */

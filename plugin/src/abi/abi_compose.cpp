@@ -2,6 +2,7 @@
 // clip. The runtime checks the request (come::validateComposition); here only what is needed to
 // read the caller's memory safely (NULLs, string lengths, the segment array's size).
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 
@@ -17,9 +18,11 @@ using namespace come::abi;
 
 namespace {
 
-static_assert(sizeof(come_compose_params) == COME_COMPOSE_PARAMS_V1_SIZE);
+static_assert(sizeof(come_compose_params) == COME_COMPOSE_PARAMS_V2_SIZE);
+static_assert(offsetof(come_compose_params, targets) == COME_COMPOSE_PARAMS_V1_SIZE);
 static_assert(sizeof(come_timeline_segment) == COME_TIMELINE_SEGMENT_SIZE);
-constexpr std::initializer_list<uint32_t> kComposeParamsSizes = {COME_COMPOSE_PARAMS_V1_SIZE};
+constexpr std::initializer_list<uint32_t> kComposeParamsSizes = {COME_COMPOSE_PARAMS_V1_SIZE,
+                                                                 COME_COMPOSE_PARAMS_V2_SIZE};
 
 come_compose_params composeDefaults() {
     come_compose_params p;
@@ -30,6 +33,8 @@ come_compose_params composeDefaults() {
     p.cfg_scale = 2.5f;
     p.steps = 10;
     p.sampler = COME_SAMPLER_DPMPP_ODE;
+    p.guidance = 1.0f;
+    p.pin_feet = 1;
     return p;
 }
 
@@ -63,14 +68,19 @@ come::CompositionRequest timelineFrom(const come_compose_params& p,
     r.frames = r.segments.back().endFrame;
     r.trajectory = trajectoryFromParams(p.trajectory_xyz, p.trajectory_mask, p.trajectory_frames,
                                         come::kMaxCompositionFrames);
+    r.targets = targetsFromParams(p.targets, p.target_count);
     return r;
 }
 
-// Kept-frame requests take no trajectory (the runtime refuses one; here the fields are named).
+// Kept-frame requests take no trajectory or targets (the runtime refuses them; here the fields
+// are named).
 void requireNoTrajectory(const come_compose_params& p) {
     if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask)
         throw AbiError(COME_ERR_ARG,
                        "params.trajectory_*: a trajectory applies to come_timeline_start only");
+    if (p.target_count != 0 || p.targets)
+        throw AbiError(COME_ERR_ARG,
+                       "params.targets: joint targets apply to come_timeline_start only");
 }
 
 std::string promptOf(const come_compose_params& p, const come::Generator& generator) {
@@ -95,6 +105,8 @@ come_status startComposition(come_model* model, const come_compose_params* param
         request.steps = p.steps;
         request.sampler = come::samplerChoiceAt(p.sampler);
         request.seed = p.seed;
+        request.guidance = p.guidance;
+        request.pinFeet = p.pin_feet != 0;
         come::validateComposition(request, job->generator->limits());
         come::validateSampler(request.sampler, request.steps, *job->generator);
         startWorker(job.get(), p.progress, p.user_data,

@@ -47,28 +47,6 @@ come_generate_params generateDefaults() {
     return p;
 }
 
-// The caller's target array (ranges are come::validateTargets', with the clip's length).
-std::vector<come::JointTarget> targetsFromParams(const come_generate_params& p) {
-    if (p.target_count == 0) return {};
-    if (p.target_count < 0 || static_cast<size_t>(p.target_count) > come::kMaxJointTargets)
-        throw AbiError(COME_ERR_ARG, "params.target_count " + std::to_string(p.target_count) +
-                                         " is not in 0.." + std::to_string(come::kMaxJointTargets));
-    require(p.targets != nullptr,
-            "params.targets is NULL with target_count " + std::to_string(p.target_count));
-    std::vector<come::JointTarget> out;
-    for (int32_t i = 0; i < p.target_count; ++i) {
-        const come_joint_target& t = p.targets[i];
-        if (t.space != COME_SPACE_WORLD && t.space != COME_SPACE_BODY)
-            throw AbiError(COME_ERR_ARG, "params.targets[" + std::to_string(i) + "].space " +
-                                             std::to_string(t.space) +
-                                             " is not COME_SPACE_WORLD or COME_SPACE_BODY");
-        out.push_back(
-            {t.frame, t.joint, glm::vec3(t.x, t.y, t.z), t.weight, t.horizontal != 0,
-             t.space == COME_SPACE_BODY ? come::TargetSpace::kBody : come::TargetSpace::kWorld});
-    }
-    return out;
-}
-
 // The caller's struct as a request; the ranges are come::validateRequest's, checked once there.
 // Only what is needed to read the caller's memory safely is checked here (NULLs, string
 // lengths, array sizes).
@@ -98,7 +76,7 @@ come::GenerationRequest requestFromParams(const come_generate_params& p,
     r.controlScale = p.control_scale;
     r.trajectory = trajectoryFromParams(p.trajectory_xyz, p.trajectory_mask, p.trajectory_frames,
                                         come::kMaxFrames);
-    r.targets = targetsFromParams(p);
+    r.targets = targetsFromParams(p.targets, p.target_count);
     r.guidance = p.guidance;
     r.pinFeet = p.pin_feet != 0;
     come::validateRequest(r, generator);

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "abi/abi_guard.hpp"
+
 namespace come::abi {
 
 std::optional<PelvisTrajectory> trajectoryFromParams(const float* xyz, const uint8_t* mask,
@@ -22,6 +24,26 @@ std::optional<PelvisTrajectory> trajectoryFromParams(const float* xyz, const uin
                                                     : 0);
     }
     return t;
+}
+
+std::vector<JointTarget> targetsFromParams(const come_joint_target* targets, int32_t count) {
+    if (count == 0) return {};
+    if (count < 0 || static_cast<size_t>(count) > kMaxJointTargets)
+        throw AbiError(COME_ERR_ARG, "params.target_count " + std::to_string(count) +
+                                         " is not in 0.." + std::to_string(kMaxJointTargets));
+    require(targets != nullptr,
+            "params.targets is NULL with target_count " + std::to_string(count));
+    std::vector<JointTarget> out;
+    for (int32_t i = 0; i < count; ++i) {
+        const come_joint_target& t = targets[i];
+        if (t.space != COME_SPACE_WORLD && t.space != COME_SPACE_BODY)
+            throw AbiError(COME_ERR_ARG, "params.targets[" + std::to_string(i) + "].space " +
+                                             std::to_string(t.space) +
+                                             " is not COME_SPACE_WORLD or COME_SPACE_BODY");
+        out.push_back({t.frame, t.joint, glm::vec3(t.x, t.y, t.z), t.weight, t.horizontal != 0,
+                       t.space == COME_SPACE_BODY ? TargetSpace::kBody : TargetSpace::kWorld});
+    }
+    return out;
 }
 
 void startWorker(come_job* job, come_progress_fn progress, void* userData, JobWork work) {

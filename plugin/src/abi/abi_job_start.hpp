@@ -1,7 +1,7 @@
 #pragma once
 // What the ABI functions that start jobs share: the caller's trajectory arrays read into the
-// runtime's PelvisTrajectory, and the worker that runs a job's work with the caller's progress
-// callback.
+// runtime's PelvisTrajectory, its joint targets into JointTargets, and the worker that runs a job's
+// work with the caller's progress callback.
 #include <functional>
 #include <optional>
 #include <vector>
@@ -14,6 +14,10 @@ namespace come::abi {
 // z and a mask value (COME_TRAJECTORY_*); throws AbiError naming the params.trajectory_* field.
 std::optional<PelvisTrajectory> trajectoryFromParams(const float* xyz, const uint8_t* mask,
                                                      int32_t frames, int32_t maxFrames);
+
+// The caller's joint target array (0 entries: none); throws AbiError naming the params.targets
+// field. Ranges are come::validateTargets', checked with the clip's length by the runtime.
+std::vector<JointTarget> targetsFromParams(const come_joint_target* targets, int32_t count);
 
 using JobWork =
     std::function<std::vector<GeneratedClip>(const Generator& generator, const StepCallback&)>;

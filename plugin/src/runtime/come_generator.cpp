@@ -95,6 +95,8 @@ class ComeGenerator final : public Generator {
         for (const TimelineSegment& segment : request.segments)
             clip.prompt += (clip.prompt.empty() ? "" : " | ") + segment.prompt;
         clip.features = std::move(composed.features);
+        // Kept frames come out exactly: only timelines are pinned.
+        if (request.pinFeet && request.keep.empty()) clip.features = pinPlantedFeet(clip.features);
         clip.joints = jointsFromFeatures(clip.features);
         for (auto& words : composed.unknownWords)
             for (auto& word : words)

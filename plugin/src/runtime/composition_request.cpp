@@ -109,6 +109,11 @@ void validateComposition(const CompositionRequest& r, const GeneratorLimits& lim
                 "trajectory: applies to a timeline, not to a request with kept frames");
         validateTrajectory(*r.trajectory, static_cast<size_t>(r.frames));
     }
+    if (!r.targets.empty() && !r.keep.empty())
+        throw std::invalid_argument(
+            "targets: apply to a timeline, not to a request with kept frames");
+    validateTargets(r.targets, r.frames);
+    requireFiniteIn(r.guidance, 0.0f, kMaxGuidance, "guidance");
     requireFiniteIn(r.cfgScale, 0.0f, kMaxCfgScale, "cfg scale");
     if (r.steps < 1 || r.steps > kMaxSteps)
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) + "]");

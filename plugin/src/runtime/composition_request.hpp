@@ -33,10 +33,18 @@ struct CompositionRequest {
     std::vector<uint8_t> keep;
     FeatureClip kept;
     // Optional, for a request without kept frames: a pelvis path over the composed clip (20
-    // fps, up to `frames` entries). Its kTrajectoryExact frames are met exactly in x and z by the
-    // root path fit (model/root_path_fit) over the whole clip; the ControlNet does not steer a
-    // composition (its windows start away from the origin it was trained at).
+    // fps, up to `frames` entries). Guidance steers the motion towards its constrained frames;
+    // its kTrajectoryExact frames are then met exactly in x and z by the root path fit
+    // (model/root_path_fit) over the whole clip; the ControlNet does not steer a composition
+    // (its windows start away from the origin it was trained at).
     std::optional<PelvisTrajectory> trajectory;
+    // Optional, for a request without kept frames, as for single clips: joint targets (frames
+    // of the composed clip), sampling-time guidance towards them and the trajectory (0 .. 2;
+    // 0: off), and planted feet held after the fit (skeleton/foot_pinning). Kept frames must
+    // come out exactly: requests with them take no targets, and are not pinned.
+    std::vector<JointTarget> targets;
+    float guidance = 1.0f;
+    bool pinFeet = true;
     float cfgScale = 2.5f;
     int steps = 10;
     SamplerChoice sampler = kDefaultSampler;

@@ -78,17 +78,14 @@ torch::Tensor targetError(const torch::Tensor& features, const JointTargets& tar
     return total / weight.clamp_min(1e-12);
 }
 
-torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z0,
-                                const JointTargets& targets, const torch::Tensor& latentMask,
-                                const torch::Tensor& frameMask, const GuidanceSettings& settings,
+torch::Tensor moveTowardTargets(const LatentDecoder& decode, const torch::Tensor& z0,
+                                const JointTargets& targets, const GuidanceSettings& settings,
                                 int iterations) {
     if (settings.strength <= 0.0f || iterations < 1 || targets.empty()) return z0;
-    checkTargets(targets, z0.size(0), frameMask.size(1));
     c10::InferenceMode off(false);
     torch::AutoGradMode gradients(true);
     const JointTargets t{autogradCopy(targets.positions), autogradCopy(targets.weights),
                          autogradCopy(targets.bodyPositions), autogradCopy(targets.bodyWeights)};
-    const torch::Tensor lm = autogradCopy(latentMask), fm = autogradCopy(frameMask);
     torch::Tensor active = torch::zeros({z0.size(0)}, torch::kBool).to(z0.device());
     for (const auto* w : {&t.weights, &t.bodyWeights})
         if (w->defined()) active = active | (*w > 0).flatten(1).any(1).to(z0.device());
@@ -96,7 +93,13 @@ torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z
     torch::Tensor z = autogradCopy(z0).detach();
     for (int k = 0; k < iterations; ++k) {
         z.set_requires_grad(true);
-        const torch::Tensor error = targetError(decodeLatents(model, z, lm, fm), t);  // (B)
+        const torch::Tensor features = decode(z);
+        if (k == 0) checkTargets(t, z0.size(0), features.size(1));
+        const torch::Tensor error = targetError(features, t);  // (B)
+        if (settings.tolerance > 0.0f) {
+            active = active & (error.detach() > settings.tolerance * settings.tolerance);
+            if (!active.any().item<bool>()) break;
+        }
         const torch::Tensor g = torch::autograd::grad({error.sum()}, {z})[0];
         torch::NoGradGuard noGrad;
         // Polyak: error / |g|^2 along -g reaches zero error to first order.
@@ -110,14 +113,34 @@ torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z
     return z;
 }
 
+LatentDecoder maskedDecoder(const LoadedModel& model, const torch::Tensor& latentMask,
+                            const torch::Tensor& frameMask) {
+    torch::Tensor lm, fm;
+    {
+        c10::InferenceMode off(false);
+        lm = autogradCopy(latentMask);
+        fm = autogradCopy(frameMask);
+    }
+    return [&model, lm, fm](const torch::Tensor& z) { return decodeLatents(model, z, lm, fm); };
+}
+
+torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z0,
+                                const JointTargets& targets, const torch::Tensor& latentMask,
+                                const torch::Tensor& frameMask, const GuidanceSettings& settings,
+                                int iterations) {
+    if (settings.strength <= 0.0f || iterations < 1 || targets.empty()) return z0;
+    checkTargets(targets, z0.size(0), frameMask.size(1));
+    return moveTowardTargets(maskedDecoder(model, latentMask, frameMask), z0, targets, settings,
+                             iterations);
+}
+
 diffusion::Denoiser guideTowardTargets(diffusion::Denoiser denoiser, const LoadedModel& model,
-                                       const JointTargets& targets, const torch::Tensor& latentMask,
-                                       const torch::Tensor& frameMask,
+                                       LatentDecoder decode, const JointTargets& targets,
                                        diffusion::PredictionType prediction,
                                        const GuidanceSettings& settings) {
     if (settings.strength <= 0.0f || settings.iterations < 1 || targets.empty()) return denoiser;
     auto schedule = std::make_shared<diffusion::NoiseSchedule>(model.manifest.schedule);
-    return [=, &model](const torch::Tensor& x, const torch::Tensor& t) {
+    return [=](const torch::Tensor& x, const torch::Tensor& t) {
         const torch::Tensor out = denoiser(x, t);
         // Euler's timesteps are fractional; the nearest one's coefficients convert both ways,
         // so an unmoved prediction comes back unchanged.
@@ -128,11 +151,23 @@ diffusion::Denoiser guideTowardTargets(diffusion::Denoiser denoiser, const Loade
             return out;
         const torch::Tensor x0 =
             diffusion::convertPrediction(prediction, diffusion::PredictionType::Sample, out, x, c);
-        const torch::Tensor moved = moveTowardTargets(model, x0, targets, latentMask, frameMask,
-                                                      settings, settings.iterations);
+        const torch::Tensor moved =
+            moveTowardTargets(decode, x0, targets, settings, settings.iterations);
         return diffusion::convertPrediction(diffusion::PredictionType::Sample, prediction,
                                             moved.to(out.scalar_type()), x, c);
     };
+}
+
+diffusion::Denoiser guideTowardTargets(diffusion::Denoiser denoiser, const LoadedModel& model,
+                                       const JointTargets& targets, const torch::Tensor& latentMask,
+                                       const torch::Tensor& frameMask,
+                                       diffusion::PredictionType prediction,
+                                       const GuidanceSettings& settings) {
+    if (settings.strength <= 0.0f || settings.iterations < 1 || targets.empty()) return denoiser;
+    checkTargets(targets, latentMask.size(0), frameMask.size(1));
+    return guideTowardTargets(std::move(denoiser), model,
+                              maskedDecoder(model, latentMask, frameMask), targets, prediction,
+                              settings);
 }
 
 }  // namespace come

@@ -10,6 +10,8 @@
 // constraint type, clip length or latent scale. Rows without targets are left as predicted.
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "diffusion/forward_process.hpp"
 #include "diffusion/sampler.hpp"
 #include "runtime/model_directory.hpp"
@@ -34,16 +36,29 @@ struct GuidanceSettings {
     float strength = 1.0f;  // fraction of the Polyak step; 0 turns guidance off
     int iterations = 4;     // gradient steps per guided denoising step
     // Gradient steps on the sampled latent before it is decoded: the sampler's last update
-    // mixes the last predictions, so the guided one is not exactly what comes out.
-    int finalIterations = 16;
+    // mixes the last predictions, so the guided one is not exactly what comes out. At most this
+    // many: they stop at `tolerance` (16 left the pelvis 12 cm off paths unlike the data).
+    int finalIterations = 128;
     // Largest change per step, as the root mean square over a clip's latent (which is
     // standardised to unit variance): a far target is approached over several steps.
     float maxStep = 1.0f;
+    // A clip is not moved further once its targets' root mean square error per constrained
+    // coordinate (metres; targetError's square root) is below this: guidance stops dragging a
+    // motion that already reaches where it was asked. 0: every iteration runs.
+    float tolerance = 0.03f;
 };
 
 // Per clip (B): the weighted mean squared distance (m^2) of the joints of `features`
 // (B, T, 263, real units) to the targets, both spaces together.
 torch::Tensor targetError(const torch::Tensor& features, const JointTargets& targets);
+
+// Standardised latents (B, N, C) -> real features (B, T, 263), differentiably (a clip batch's
+// masked decoder, or a composition's windowed canvas decoder).
+using LatentDecoder = std::function<torch::Tensor(const torch::Tensor& z)>;
+
+// The model's decoder over batches with these masks (copied so that autograd may use them).
+LatentDecoder maskedDecoder(const LoadedModel& model, const torch::Tensor& latentMask,
+                            const torch::Tensor& frameMask);
 
 // `denoiser` guided towards `targets`. `latentMask` (B, N) and `frameMask` (B, T) as
 // decodeLatents takes them; `prediction` is the network's prediction type. Runs under
@@ -55,12 +70,22 @@ diffusion::Denoiser guideTowardTargets(diffusion::Denoiser denoiser, const Loade
                                        diffusion::PredictionType prediction,
                                        const GuidanceSettings& settings = {});
 
+// `denoiser` guided towards `targets` (B, T = the frames `decode` gives) through `decode`.
+diffusion::Denoiser guideTowardTargets(diffusion::Denoiser denoiser, const LoadedModel& model,
+                                       LatentDecoder decode, const JointTargets& targets,
+                                       diffusion::PredictionType prediction,
+                                       const GuidanceSettings& settings = {});
+
 // `iterations` capped Polyak steps of clean standardised latents `z0` (B, N, C) towards the
 // targets: what the guided denoiser applies to each prediction (settings.iterations) and
 // generation to the sampled latent (settings.finalIterations).
 torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z0,
                                 const JointTargets& targets, const torch::Tensor& latentMask,
                                 const torch::Tensor& frameMask, const GuidanceSettings& settings,
+                                int iterations);
+// The same through any decoder.
+torch::Tensor moveTowardTargets(const LatentDecoder& decode, const torch::Tensor& z0,
+                                const JointTargets& targets, const GuidanceSettings& settings,
                                 int iterations);
 
 }  // namespace come

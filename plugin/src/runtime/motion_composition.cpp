@@ -7,6 +7,7 @@
 #include "diffusion/scheduler.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/conditioned_network.hpp"
+#include "runtime/constraint_guidance.hpp"
 #include "runtime/latent_codec.hpp"
 #include "runtime/latent_generation.hpp"
 
@@ -261,6 +262,29 @@ FeatureClip fitToTrajectory(const FeatureClip& clip, const PelvisTrajectory& tra
     return out;
 }
 
+// A timeline's trajectory (every constrained frame, x and z) and joint targets over the
+// canvas's `frames` (the canvas starts at frame 0 when nothing is kept).
+JointTargets compositionTargets(const CompositionRequest& r, int frames) {
+    JointTargets path;
+    if (r.trajectory) {
+        auto positions = torch::zeros({1, frames, 3});
+        auto constrained = torch::zeros({1, frames}, torch::kBool);
+        auto p = positions.accessor<float, 3>();
+        auto c = constrained.accessor<bool, 2>();
+        const size_t given = std::min(size_t(frames), r.trajectory->positions.size());
+        for (size_t f = 0; f < given; ++f) {
+            if (!r.trajectory->mask[f]) continue;
+            const glm::vec3& at = r.trajectory->positions[f];
+            p[0][int64_t(f)][0] = at.x;
+            p[0][int64_t(f)][1] = at.y;
+            p[0][int64_t(f)][2] = at.z;
+            c[0][int64_t(f)] = true;
+        }
+        path = pelvisTargets(positions, constrained);
+    }
+    return mergeTargets(path, jointTargets(r.targets, 1, frames));
+}
+
 }  // namespace
 
 ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest& r,
@@ -308,7 +332,7 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
     }
     const int64_t count = static_cast<int64_t>(windows.size());
     // Every window denoised in one guided batch, the canvas taking their weighted mean.
-    const diffusion::Denoiser denoiser = [&](const torch::Tensor& x, const torch::Tensor& t) {
+    diffusion::Denoiser denoiser = [&](const torch::Tensor& x, const torch::Tensor& t) {
         const torch::Tensor guided =
             network.forward(gatherWindows(x, windows, rows), t.expand({count}));
         auto canvas = torch::zeros_like(x);
@@ -322,14 +346,30 @@ ComposedMotion composeMotion(const LoadedModel& model, const CompositionRequest&
         return canvas / weightSum.view({1, tokens, 1});
     };
 
+    // Guidance decodes the whole canvas, as the result is decoded (timelines only: with
+    // kept frames there are no targets).
+    const JointTargets targets =
+        r.keep.empty() ? compositionTargets(r, tokens * factor) : JointTargets{};
+    GuidanceSettings guidance;
+    guidance.strength = r.guidance;
+    const LatentDecoder decodeAll = [&model, factor](const torch::Tensor& z) {
+        return decodeCanvas(model, z, factor).unsqueeze(0);
+    };
+    if (!targets.empty())
+        denoiser =
+            guideTowardTargets(std::move(denoiser), model, decodeAll, targets,
+                               diffusion::parsePredictionType(config.ccdit.target), guidance);
+
     auto [clean, held] = heldTokens(model, r, canvasStart, tokens, factor);
     auto generator = at::make_generator<at::CPUGeneratorImpl>(r.seed);
     const torch::Tensor noise =
         torch::randn({1, tokens, config.ccdit.latentDim}, generator).to(device);
     const diffusion::KnownSample known{clean, held, {}};
-    const torch::Tensor z = diffusion::sample(
+    torch::Tensor z = diffusion::sample(
         samplerConfig, denoiser, noise, diffusion::generatorNoise(r.seed ^ 0x9E3779B97F4A7C15ull),
         onStep, nullptr, held.any().item<bool>() ? &known : nullptr);
+    if (!targets.empty())
+        z = moveTowardTargets(decodeAll, z, targets, guidance, guidance.finalIterations);
 
     ComposedMotion result;
     result.features = pasteKept(r, decodeCanvas(model, z, factor), canvasStart);

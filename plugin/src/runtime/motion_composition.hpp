@@ -11,7 +11,9 @@
 //  - the canvas is decoded in overlapping windows and cross-faded; the kept frames are then
 //    pasted back exactly, and the made frames next to them shifted by the decoder's error on
 //    the kept neighbour, fading out, so position and velocity stay continuous at the seam.
-// A trajectory is met by the root path fit over the whole composed clip.
+// A timeline's trajectory and joint targets steer it by sampling-time guidance through the
+// canvas decoder (runtime/constraint_guidance); the trajectory's exact frames are then met by
+// the root path fit over the whole composed clip.
 // Only the unknown frames and a few seconds of kept context around them are sampled. The
 // features are heading-relative per frame (root velocities in the root's own frame), so a window
 // needs no re-canonicalisation and long clips do not drift from composing windows.

@@ -41,6 +41,10 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
         static_cast<float>(args.number("pin-leash", options.pinning.leashFraction));
     options.guidance.maxStep =
         static_cast<float>(args.number("guidance-max-step", options.guidance.maxStep));
+    options.guidance.tolerance =
+        static_cast<float>(args.number("guidance-tolerance", options.guidance.tolerance));
+    options.pinning.maxPlantedSpeed =
+        static_cast<float>(args.number("pin-speed", options.pinning.maxPlantedSpeed));
     const auto start = std::chrono::steady_clock::now();
     come::ProgressBar bar("generate", 3 * static_cast<int64_t>(items.size()));
     int64_t generated = 0;
@@ -105,7 +109,9 @@ int runEval(const std::vector<std::string>& argv) {
                                 "guidance-iterations",
                                 "guidance-max-step",
                                 "guidance-final-iterations",
-                                "pin-leash"},
+                                "guidance-tolerance",
+                                "pin-leash",
+                                "pin-speed"},
                                {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");

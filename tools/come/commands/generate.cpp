@@ -135,11 +135,13 @@ int runGenerate(const std::vector<std::string>& argv) {
     const int64_t pin = args.integer("pin-feet", 1);
     if (pin != 0 && pin != 1) throw come::cli::UsageError("--pin-feet must be 0 or 1");
     request.pinFeet = pin == 1;
-    if (composition &&
-        (args.optional("targets") || args.optional("guidance") || args.optional("pin-feet")))
-        throw come::cli::UsageError(
-            "--targets, --guidance and --pin-feet apply to single clips, not to a composition");
     if (composition) {
+        // Targets, guidance and pinning as for single clips (validateComposition refuses
+        // targets beside kept frames).
+        if (auto file = args.optional("targets"))
+            composition->targets = come::readJointTargets(*file, composition->frames);
+        composition->guidance = request.guidance;
+        composition->pinFeet = request.pinFeet;
         composition->cfgScale = request.cfgScale;
         composition->steps = request.steps;
         composition->sampler = request.sampler;
@@ -238,7 +240,7 @@ COME_COMMAND(
     "[--control-scale 1] [--fit-trajectory 1|0]] [--targets TARGETS.json] [--guidance 1] "
     "[--pin-feet 1|0] [--threads N] [--device auto|cpu|cuda|cuda:N] "
     "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json [--trajectory "
-    "PATH.json] | --extend CLIP.npy "
+    "PATH.json] [--targets TARGETS.json] [--guidance 1] [--pin-feet 1|0] | --extend CLIP.npy "
     "--prompt TEXT --seconds N | --from A.npy --to B.npy --prompt TEXT --seconds N | --redo "
     "CLIP.npy --span START:END --prompt TEXT",
     "generate motion clips from text prompts, or compose one over a timeline", runGenerate);

@@ -93,7 +93,8 @@ nlohmann::json ControlNetStageConfig::toJson() const {
             {"control_target", controlTarget},
             {"dense_fraction", denseFraction},
             {"sparse_fraction", sparseFraction},
-            {"init", init}};
+            {"init", init},
+            {"path_warp", pathWarp.toJson()}};
 }
 
 ControlNetStageConfig ControlNetStageConfig::byName(const std::string& name) {
@@ -108,7 +109,7 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
                                                       const std::string& source) {
     requireKnownKeys(json,
                      {"stage", "base", "model", "train", "control_loss_weight", "control_target",
-                      "dense_fraction", "sparse_fraction", "balance", "init"},
+                      "dense_fraction", "sparse_fraction", "balance", "init", "path_warp"},
                      source);
     ControlNetStageConfig c = byName(stageBase(json, "controlnet", source));
     c.model = model::controlNetConfigFromJson(
@@ -142,6 +143,8 @@ ControlNetStageConfig ControlNetStageConfig::fromJson(const nlohmann::json& json
             throw std::runtime_error(source + ": init: must be \"trunk\" or \"model\"");
         c.init = v.get<std::string>();
     }
+    if (json.contains("path_warp"))
+        c.pathWarp = train::PathWarpConfig::fromJson(json["path_warp"], source);
     c.denseFraction = number("dense_fraction", c.denseFraction, 0.0, 1.0);
     c.sparseFraction = number("sparse_fraction", c.sparseFraction, 0.0, 1.0);
     if (c.denseFraction + c.sparseFraction > 1.0 + 1e-9)
@@ -204,15 +207,31 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
                            const std::function<torch::Generator(int64_t)>& generatorOf,
                            double dropProbability,
                            const std::function<MaskKind(torch::Generator&)>& kindOf,
-                           torch::Device device) {
+                           torch::Device device, bool warpPaths) {
         const int64_t batch = b.x.size(0), frames = b.x.size(1);
         torch::Tensor z, latentMask, pelvis, pelvisTarget;
+        torch::Tensor x = b.x;
         {
             torch::NoGradGuard noGrad;
-            const auto enc = frozen.mocmae->encode(b.x, b.frameMask);
+            if (warpPaths && config.pathWarp.enabled()) {
+                std::vector<torch::Tensor> rates;
+                for (int64_t i = 0; i < batch; ++i) {
+                    // A stream of its own, so the clip's diffusion draws stay as they were.
+                    torch::Generator g =
+                        train::makeCpuGenerator(generatorOf(i).current_seed() ^ 0x70617468ull);
+                    rates.push_back(train::drawYawRates(config.pathWarp, b.lengths[size_t(i)],
+                                                        frames, kFps, g));
+                }
+                const auto warped =
+                    (train::warpRootYaw(x * featureStd + featureMean, torch::stack(rates)) -
+                     featureMean) /
+                    featureStd;
+                x = torch::where(b.frameMask.unsqueeze(-1), warped, x);  // padding as it was
+            }
+            const auto enc = frozen.mocmae->encode(x, b.frameMask);
             latentMask = enc.latentMask;
             z = (enc.mean - latentMean) / latentStd * latentMask.unsqueeze(-1).to(torch::kFloat);
-            pelvis = model::rootPositionsFromFeatures(b.x * featureStd + featureMean);
+            pelvis = model::rootPositionsFromFeatures(x * featureStd + featureMean);
             pelvisTarget = pelvis;
             if (config.controlTarget == "decoded")
                 pelvisTarget = model::rootPositionsFromFeatures(
@@ -271,7 +290,7 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
         const Losses l = controlLoss(
             b, [&](int64_t i) { return ctx.sampleGenerator(i); },
             ccditConfig.conditionDropProbability,
-            [&](torch::Generator& g) { return drawMaskKind(config, g); }, ctx.device);
+            [&](torch::Generator& g) { return drawMaskKind(config, g); }, ctx.device, true);
         return train::Losses{{"loss", l.total},
                              {"diffusion", l.diffusion.detach()},
                              {"control", l.control.detach()},
@@ -289,7 +308,7 @@ StageResult trainControlNet(const ControlNetStageConfig& configIn, const fs::pat
                 evaluationBatch(valData, idx, maxFrames, static_cast<int>(factor));
             const Losses l = controlLoss(
                 b, [&](int64_t i) { return train::makeCpuGenerator(991 + begin + i); }, 0.0,
-                [](torch::Generator&) { return MaskKind::Dense; }, ctx.device);
+                [](torch::Generator&) { return MaskKind::Dense; }, ctx.device, false);
             loss += l.total.item<double>();
             err += l.pelvisError.item<double>();
             ++batches;

@@ -17,10 +17,13 @@
 // "sparse_fraction": 0.33, "balance": {...}, "init": "trunk"} (train/class_balance.hpp; off by
 // default). init "model" continues the model's own ControlNet (its configuration kept) instead
 // of a fresh copy of the trunk: a fine-tuned ccDIT's ControlNet refreshed on the new data.
+// "path_warp" (train/path_warp.hpp) bends training clips' paths into turns the data lacks
+// before they are encoded; validation stays on the clips' own paths.
 #include <filesystem>
 
 #include "model/config.hpp"
 #include "train/class_balance.hpp"
+#include "train/path_warp.hpp"
 #include "train/stages/mocmae_stage.hpp"
 
 namespace come::stages {
@@ -34,7 +37,8 @@ struct ControlNetStageConfig {
     std::string controlTarget = "path";  // "path" | "decoded"
     double denseFraction = 0.34;         // the rest after sparse is end-point only
     double sparseFraction = 0.33;
-    std::string init = "trunk";  // "trunk" | "model"
+    std::string init = "trunk";      // "trunk" | "model"
+    train::PathWarpConfig pathWarp;  // training clips' paths bent where users draw (off by default)
 
     nlohmann::json toJson() const;
     static ControlNetStageConfig fromJson(const nlohmann::json& json, const std::string& source);

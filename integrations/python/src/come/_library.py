@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 6  # needs the distilled student (since 1.6)
+MIN_MINOR = 7  # needs the composition's targets, guidance and pinning (since 1.7)
 
 OK = 0
 PENDING = 1
@@ -104,6 +104,11 @@ class ComposeParams(ctypes.Structure):
         ("trajectory_mask", ctypes.POINTER(ctypes.c_uint8)),
         ("trajectory_frames", ctypes.c_int32),
         ("reserved2", ctypes.c_uint32),
+        ("targets", ctypes.c_void_p),  # since 1.7
+        ("target_count", ctypes.c_int32),
+        ("guidance", ctypes.c_float),
+        ("pin_feet", ctypes.c_int32),
+        ("reserved3", ctypes.c_uint32),
     ]
 
 
@@ -131,7 +136,7 @@ class ModelLoadParams(ctypes.Structure):
 
 assert ctypes.sizeof(GenerateParams) == 120, "come_generate_params is 120 bytes (64-bit)"
 assert ctypes.sizeof(TimelineSegment) == 24, "come_timeline_segment is 24 bytes (64-bit)"
-assert ctypes.sizeof(ComposeParams) == 96, "come_compose_params is 96 bytes (64-bit)"
+assert ctypes.sizeof(ComposeParams) == 120, "come_compose_params is 120 bytes (64-bit)"
 assert ctypes.sizeof(RetargetParams) == 16
 assert ctypes.sizeof(ModelLoadParams) == 48
 

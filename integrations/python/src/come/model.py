@@ -101,7 +101,7 @@ class _Composition:
 
     def __init__(self, lib, prompt="", seconds=3.0, segments=None, cfg_scale=2.5, steps=10,
                  sampler="dpmpp-ode", seed=0, trajectory=None, trajectory_mask=None,
-                 progress=None):
+                 progress=None, targets=None, guidance=1.0, pin_feet=True):
         p = L.ComposeParams()
         check(lib.come_compose_params_init(ctypes.byref(p), ctypes.sizeof(p)),
               "come_compose_params_init")
@@ -124,6 +124,12 @@ class _Composition:
             p.segment_count = len(segments)
         if trajectory is not None:
             _fill_trajectory(self, p, trajectory, trajectory_mask)
+        if targets:  # timelines only (since 1.7), as for single clips
+            self._targets = to_structs(list(targets))
+            p.targets = ctypes.cast(self._targets, ctypes.c_void_p)
+            p.target_count = len(self._targets)
+        p.guidance = float(guidance)
+        p.pin_feet = 1 if pin_feet else 0
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
@@ -308,8 +314,8 @@ class Model(Handle):
         """Starts a job of one clip made from prompts over time: segments is a list of
         (prompt, start, end[, cfg_scale]) in seconds, each starting where the previous ends (the
         first at 0), at least 1 s long, up to 60 s in all. Options: cfg_scale, steps, sampler,
-        seed, trajectory and trajectory_mask over the whole clip (met by the root path fit),
-        progress."""
+        seed, trajectory and trajectory_mask over the whole clip (guided towards, then met by
+        the root path fit), targets, guidance and pin_feet as for generate, progress."""
         request = _Composition(self._lib, segments=segments, **options)
         return self._composition("come_timeline_start", request)
 

@@ -14,14 +14,15 @@ namespace come {
 struct FootPinOptions {
     float contactThreshold = 0.5f;  // a joint is planted when its channel exceeds it
     // ... and it moves less than this over the ground to and from its neighbours (m per
-    // frame; HumanML3D labels a contact below about 4.5 cm per frame).
-    float maxPlantedSpeed = 0.05f;
+    // frame; HumanML3D labels a contact below about 4.5 cm per frame, but a walk guided onto a
+    // path it did not take drags its planted feet faster: 5 cm held too few of them).
+    float maxPlantedSpeed = 0.10f;
     int blendFrames = 4;
     int minContactFrames = 2;
     // A held joint is never moved further than this fraction of the leg's length: a generated
-    // foot that drifts by a decimetre or two over a contact is held, one that wanders further
-    // slides by the excess.
-    float leashFraction = 0.15f;
+    // foot that drifts by up to about 25 cm over a contact is held, one that wanders further
+    // slides by the excess (0.15 let dragged walks slide).
+    float leashFraction = 0.30f;
 };
 
 struct FootPinReport {
