@@ -29,6 +29,15 @@ double finiteNumber(const nlohmann::json& value, const std::string& name,
     return v;
 }
 
+double optionalNumberIn(const nlohmann::json& object, const std::string& key, double fallback,
+                        double lo, double hi, const std::string& name) {
+    if (!object.contains(key)) return fallback;
+    const double v = finiteNumber(object.at(key), name, key);
+    if (v < lo || v > hi)
+        fail(name, key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+}
+
 std::string secondsText(double seconds) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.6g s", seconds);

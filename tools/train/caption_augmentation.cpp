@@ -81,12 +81,7 @@ CaptionAugmentationConfig CaptionAugmentationConfig::fromJson(const json& j,
                            "");
     CaptionAugmentationConfig c;
     const auto number = [&](const char* key, double fallback, double lo, double hi) {
-        if (!j.contains(key)) return fallback;
-        const double v = json_fields::finiteNumber(j.at(key), where, key);
-        if (v < lo || v > hi)
-            json_fields::fail(
-                where, key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-        return v;
+        return json_fields::optionalNumberIn(j, key, fallback, lo, hi, where);
     };
     c.probability = number("probability", c.probability, 0.0, 1.0);
     c.swapProbability = number("swap_probability", c.swapProbability, 0.0, 1.0);

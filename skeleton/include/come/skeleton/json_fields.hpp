@@ -21,6 +21,9 @@ std::string optionalString(const nlohmann::json& object, const std::string& key,
                            const std::string& name);
 // A number that is finite (JSON has no NaN, but 1e400 parses to infinity), else fail().
 double finiteNumber(const nlohmann::json& value, const std::string& name, const std::string& field);
+// The optional number field `key` of `object` in [lo, hi] (`fallback` when absent), else fail().
+double optionalNumberIn(const nlohmann::json& object, const std::string& key, double fallback,
+                        double lo, double hi, const std::string& name);
 // "2.5 s": a time for error messages.
 std::string secondsText(double seconds);
 // The frame (at 20 fps, rounded) of a time `t` >= 0 inside a clip of `frames` frames, else fail()
