@@ -136,8 +136,12 @@ int runGenerate(const std::vector<std::string>& argv) {
     if (pin != 0 && pin != 1) throw come::cli::UsageError("--pin-feet must be 0 or 1");
     request.pinFeet = pin == 1;
     if (composition) {
-        // Targets, guidance and pinning as for single clips (validateComposition refuses
-        // targets beside kept frames).
+        // Targets, guidance and pinning as for single clips, on timelines only: kept frames
+        // come out exactly (validateComposition refuses targets beside them).
+        if (!composition->keep.empty() && (args.optional("guidance") || args.optional("pin-feet")))
+            throw come::cli::UsageError(
+                "--guidance and --pin-feet apply to a timeline, not to --extend, --from/--to or "
+                "--redo (their kept frames come out exactly)");
         if (auto file = args.optional("targets"))
             composition->targets = come::readJointTargets(*file, composition->frames);
         composition->guidance = request.guidance;
