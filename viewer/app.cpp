@@ -167,11 +167,17 @@ GenerationRequest App::buildRequest() const {
     // Targets past the clip's length (keyed for a longer one) wait for a longer clip.
     const int frames = generation_.hasModel() ? generation_.generator()->framesFor(seconds_)
                                               : int(std::lround(seconds_ * kFps));
-    for (const JointTarget& t : targets_)
-        if (t.frame < frames) request.targets.push_back(t);
+    request.targets = targetsWithin(frames);
     request.guidance = guidance_;
     request.pinFeet = pinFeet_;
     return request;
+}
+
+std::vector<JointTarget> App::targetsWithin(int frames) const {
+    std::vector<JointTarget> within;
+    for (const JointTarget& t : targets_)
+        if (t.frame < frames) within.push_back(t);
+    return within;
 }
 
 void App::keyCurrentPose(float atSeconds) {

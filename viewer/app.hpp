@@ -152,6 +152,8 @@ class App {
     void takeGeneratedClips(std::vector<GeneratedClip> clips, bool preview = false);
     glm::vec3 takeOffset(size_t index) const;
     GenerationRequest buildRequest() const;
+    // The keyed targets inside a clip of `frames` frames (targets keyed for a longer clip wait).
+    std::vector<JointTarget> targetsWithin(int frames) const;
 
     GLFWwindow* window_;
     Renderer renderer_;

@@ -71,8 +71,7 @@ void App::composeSequence() {
     // the path then met by the root path fit over the whole clip, planted feet held.
     if (useTrajectory_ && !trajectory_.empty())
         request.trajectory = trajectory_.constraint(request.frames);
-    for (const JointTarget& t : targets_)
-        if (t.frame < request.frames) request.targets.push_back(t);
+    request.targets = targetsWithin(request.frames);
     request.guidance = guidance_;
     request.pinFeet = pinFeet_;
     startComposition(request, "composing");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <string>
 
 #include "come/skeleton/humanml3d.hpp"
@@ -14,6 +15,15 @@ inline torch::Tensor featuresAsTensor(const FeatureClip& clip) {
     return torch::from_blob(const_cast<float*>(clip.values.data()), {1, clip.frames, kFeatureDim},
                             torch::kFloat)
         .clone();
+}
+
+// The first clip of a (B, T, 263) tensor as a feature clip (a copy).
+inline FeatureClip clipFromTensor(const torch::Tensor& t) {
+    const auto rows = t[0].contiguous();
+    FeatureClip clip(static_cast<int>(rows.size(0)));
+    std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
+              clip.values.begin());
+    return clip;
 }
 
 // Gives every all-zero parameter (AdaLN-Zero, zero-init heads, ControlNet zero linears) small

@@ -24,14 +24,6 @@ using namespace come;
 
 namespace {
 
-FeatureClip asClip(const torch::Tensor& t) {
-    const auto rows = t[0].contiguous();
-    FeatureClip clip(static_cast<int>(rows.size(0)));
-    std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
-              clip.values.begin());
-    return clip;
-}
-
 // A smooth horizontal detour that starts at zero (frame 0 stays at the origin).
 glm::vec3 detour(int frame, int frames) {
     const float u = float(frame) / float(frames - 1);
@@ -56,7 +48,8 @@ void checkDenseFit(const std::string& name, const FeatureClip& clip) {
     const auto pelvis = model::rootPositionsFromFeatures(features);
     const auto target = pathPlusDetour(pelvis, frames, 0.3f);
     const auto all = torch::ones({1, frames}, torch::kBool);
-    const FeatureClip fitted = asClip(model::fitRootPath(features, all, target, all));
+    const FeatureClip fitted =
+        model::test::clipFromTensor(model::fitRootPath(features, all, target, all));
 
     const JointClip before = jointsFromFeatures(clip), after = jointsFromFeatures(fitted);
     for (int f = 0; f < frames; ++f)

@@ -13,6 +13,7 @@
 
 #include "bvh/bandai_files.hpp"
 #include "come/skeleton/features.hpp"
+#include "model/model_test_util.hpp"
 #include "support/shared_dir.hpp"
 #include "train/path_warp.hpp"
 #include "train/rng_state.hpp"
@@ -22,20 +23,6 @@ using namespace come;
 namespace {
 
 constexpr int kTakeFrames = 160;
-
-torch::Tensor asTensor(const FeatureClip& clip) {
-    return torch::from_blob(const_cast<float*>(clip.values.data()), {1, clip.frames, kFeatureDim},
-                            torch::kFloat)
-        .clone();
-}
-
-FeatureClip asClip(const torch::Tensor& t) {
-    const auto rows = t[0].contiguous();
-    FeatureClip clip(static_cast<int>(rows.size(0)));
-    std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
-              clip.values.begin());
-    return clip;
-}
 
 glm::vec2 turned(glm::vec2 v, float angle) {  // the rotation the features' yaw applies
     return {v.x * std::cos(angle) - v.y * std::sin(angle),
@@ -59,7 +46,8 @@ void checkWarp(const std::string& name, const FeatureClip& clip) {
     const int frames = clip.frames;
     ASSERT_GT(frames, 60);
     const torch::Tensor rates = testRates(frames);
-    const FeatureClip warped = asClip(train::warpRootYaw(asTensor(clip), rates));
+    const FeatureClip warped =
+        model::test::clipFromTensor(train::warpRootYaw(model::test::featuresAsTensor(clip), rates));
     const JointClip before = jointsFromFeatures(clip), after = jointsFromFeatures(warped);
 
     float turn = 0.0f;  // what frame f faces beyond the original

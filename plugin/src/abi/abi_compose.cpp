@@ -74,7 +74,7 @@ come::CompositionRequest timelineFrom(const come_compose_params& p,
 
 // Kept-frame requests take no trajectory or targets (the runtime refuses them; here the fields
 // are named).
-void requireNoTrajectory(const come_compose_params& p) {
+void requireNoTimelineConstraints(const come_compose_params& p) {
     if (p.trajectory_frames != 0 || p.trajectory_xyz || p.trajectory_mask)
         throw AbiError(COME_ERR_ARG,
                        "params.trajectory_*: a trajectory applies to come_timeline_start only");
@@ -140,7 +140,7 @@ COME_API come_status come_extend_start(come_model* model, const come_clip* clip,
                                        const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_extend_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
-                                requireNoTrajectory(p);
+                                requireNoTimelineConstraints(p);
                                 return come::continuationRequest(live(clip, "clip")->features,
                                                                  promptOf(p, generator), p.seconds);
                             });
@@ -151,7 +151,7 @@ COME_API come_status come_inbetween_start(come_model* model, const come_clip* fi
                                           const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_inbetween_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
-                                requireNoTrajectory(p);
+                                requireNoTimelineConstraints(p);
                                 return come::inbetweenRequest(live(first, "first")->features,
                                                               live(second, "second")->features,
                                                               promptOf(p, generator), p.seconds);
@@ -163,7 +163,7 @@ COME_API come_status come_redo_span_start(come_model* model, const come_clip* cl
                                           const come_compose_params* params, come_job** out) {
     return startComposition(model, params, out, "come_redo_span_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
-                                requireNoTrajectory(p);
+                                requireNoTimelineConstraints(p);
                                 return come::spanRequest(live(clip, "clip")->features,
                                                          framesOf(start_seconds, "start_seconds"),
                                                          framesOf(end_seconds, "end_seconds"),

@@ -39,23 +39,12 @@ class ComeGenerator final : public Generator {
         batch.seed = request.seed;
         batch.controlScale = request.controlScale;
         if (request.trajectory) {
-            const auto& t = *request.trajectory;
             const int64_t n = static_cast<int64_t>(batch.prompts.size());
-            auto positions = torch::zeros({1, frames, 3});
-            auto mask = torch::zeros({1, frames}, torch::kBool);
-            auto exact = torch::zeros({1, frames}, torch::kBool);
-            const int usable = std::min<int>(frames, static_cast<int>(t.positions.size()));
-            for (int f = 0; f < usable; ++f) {
-                if (!t.mask[f]) continue;
-                positions[0][f][0] = t.positions[f].x;
-                positions[0][f][1] = t.positions[f].y;
-                positions[0][f][2] = t.positions[f].z;
-                mask[0][f] = true;
-                exact[0][f] = request.fitTrajectory && t.mask[f] != kTrajectoryGuide;
-            }
-            batch.controlPositions = positions.expand({n, -1, -1}).contiguous();
-            batch.controlMask = mask.expand({n, -1}).contiguous();
-            batch.fitMask = exact.expand({n, -1}).contiguous();
+            const TrajectoryTensors t = trajectoryTensors(*request.trajectory, frames);
+            batch.controlPositions = t.positions.expand({n, -1, -1}).contiguous();
+            batch.controlMask = t.constrained.expand({n, -1}).contiguous();
+            const torch::Tensor fit = request.fitTrajectory ? t.exact : torch::zeros_like(t.exact);
+            batch.fitMask = fit.expand({n, -1}).contiguous();
             batch.targets = pelvisTargets(batch.controlPositions, batch.controlMask);
         }
         batch.targets = mergeTargets(

@@ -129,7 +129,6 @@ torch::Tensor moveTowardTargets(const LoadedModel& model, const torch::Tensor& z
                                 const torch::Tensor& frameMask, const GuidanceSettings& settings,
                                 int iterations) {
     if (settings.strength <= 0.0f || iterations < 1 || targets.empty()) return z0;
-    checkTargets(targets, z0.size(0), frameMask.size(1));
     return moveTowardTargets(maskedDecoder(model, latentMask, frameMask), z0, targets, settings,
                              iterations);
 }

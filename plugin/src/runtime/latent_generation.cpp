@@ -97,6 +97,26 @@ JointTargets mergeTargets(const JointTargets& a, const JointTargets& b) {
     return out;
 }
 
+TrajectoryTensors trajectoryTensors(const PelvisTrajectory& trajectory, int64_t frames) {
+    TrajectoryTensors t{torch::zeros({1, frames, 3}), torch::zeros({1, frames}, torch::kBool),
+                        torch::zeros({1, frames}, torch::kBool)};
+    auto p = t.positions.accessor<float, 3>();
+    auto c = t.constrained.accessor<bool, 2>();
+    auto e = t.exact.accessor<bool, 2>();
+    const int64_t given = std::min<int64_t>(frames, int64_t(trajectory.positions.size()));
+    for (int64_t f = 0; f < given; ++f) {
+        const uint8_t m = trajectory.mask[size_t(f)];
+        if (!m) continue;
+        const glm::vec3& at = trajectory.positions[size_t(f)];
+        p[0][f][0] = at.x;
+        p[0][f][1] = at.y;
+        p[0][f][2] = at.z;
+        c[0][f] = true;
+        e[0][f] = m != kTrajectoryGuide;
+    }
+    return t;
+}
+
 int framesForSeconds(float seconds, int64_t framesPerLatent) {
     if (!std::isfinite(seconds)) throw std::invalid_argument("seconds must be finite");
     const double step = static_cast<double>(framesPerLatent);

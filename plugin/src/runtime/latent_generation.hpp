@@ -49,6 +49,14 @@ JointTargets jointTargets(const std::vector<JointTarget>& targets, int64_t rows,
 // a with b's non-zero weights laid over it (either may be empty; same shapes otherwise).
 JointTargets mergeTargets(const JointTargets& a, const JointTargets& b);
 
+// A trajectory over `frames` frames as tensors: (1, T, 3) positions, (1, T) bool constrained
+// (any non-zero mask) and exact (kTrajectoryExact: met by the root path fit); entries past the
+// trajectory's end are unconstrained.
+struct TrajectoryTensors {
+    torch::Tensor positions, constrained, exact;
+};
+TrajectoryTensors trajectoryTensors(const PelvisTrajectory& trajectory, int64_t frames);
+
 struct LatentBatchResult {
     // On the CPU whatever the model's device (every tensor of the steps stays on the model's).
     torch::Tensor features;   // (B, Tmax, 263) real (denormalised) features; padded rows are 0

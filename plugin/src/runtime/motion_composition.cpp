@@ -239,22 +239,9 @@ FeatureClip fitToTrajectory(const FeatureClip& clip, const PelvisTrajectory& tra
     const int64_t frames = clip.frames;
     auto features =
         torch::from_blob(const_cast<float*>(clip.values.data()), {1, frames, kFeatureDim}).clone();
-    auto target = torch::zeros({1, frames, 3});
-    auto exact = torch::zeros({1, frames}, torch::kBool);
-    auto t = target.accessor<float, 3>();
-    auto e = exact.accessor<bool, 2>();
-    const int64_t given = std::min<int64_t>(frames, int64_t(trajectory.positions.size()));
-    for (int64_t f = 0; f < given; ++f) {
-        const uint8_t m = trajectory.mask[size_t(f)];
-        if (m == 0 || m == kTrajectoryGuide) continue;
-        const glm::vec3& p = trajectory.positions[size_t(f)];
-        t[0][f][0] = p.x;
-        t[0][f][1] = p.y;
-        t[0][f][2] = p.z;
-        e[0][f] = true;
-    }
+    const TrajectoryTensors t = trajectoryTensors(trajectory, frames);
     const torch::Tensor fitted =
-        model::fitRootPath(features, torch::ones({1, frames}, torch::kBool), target, exact)
+        model::fitRootPath(features, torch::ones({1, frames}, torch::kBool), t.positions, t.exact)
             .contiguous();
     FeatureClip out(clip.frames);
     std::copy(fitted.data_ptr<float>(), fitted.data_ptr<float>() + fitted.numel(),
@@ -267,20 +254,8 @@ FeatureClip fitToTrajectory(const FeatureClip& clip, const PelvisTrajectory& tra
 JointTargets compositionTargets(const CompositionRequest& r, int frames) {
     JointTargets path;
     if (r.trajectory) {
-        auto positions = torch::zeros({1, frames, 3});
-        auto constrained = torch::zeros({1, frames}, torch::kBool);
-        auto p = positions.accessor<float, 3>();
-        auto c = constrained.accessor<bool, 2>();
-        const size_t given = std::min(size_t(frames), r.trajectory->positions.size());
-        for (size_t f = 0; f < given; ++f) {
-            if (!r.trajectory->mask[f]) continue;
-            const glm::vec3& at = r.trajectory->positions[f];
-            p[0][int64_t(f)][0] = at.x;
-            p[0][int64_t(f)][1] = at.y;
-            p[0][int64_t(f)][2] = at.z;
-            c[0][int64_t(f)] = true;
-        }
-        path = pelvisTargets(positions, constrained);
+        const TrajectoryTensors t = trajectoryTensors(*r.trajectory, frames);
+        path = pelvisTargets(t.positions, t.constrained);
     }
     return mergeTargets(path, jointTargets(r.targets, 1, frames));
 }

@@ -59,6 +59,16 @@ def _fill_trajectory(holder, p, trajectory, mask):
     p.trajectory_frames = frames
 
 
+def _fill_constraints(holder, p, targets, guidance, pin_feet):
+    """p's targets (over an array `holder` keeps alive), guidance and pin_feet fields."""
+    if targets:
+        holder._targets = to_structs(list(targets))
+        p.targets = ctypes.cast(holder._targets, ctypes.c_void_p)
+        p.target_count = len(holder._targets)
+    p.guidance = float(guidance)
+    p.pin_feet = 1 if pin_feet else 0
+
+
 class _Request:
     """come_generate_params filled from keyword arguments, with the memory it points to."""
 
@@ -85,12 +95,7 @@ class _Request:
         p.samples_per_prompt = int(samples_per_prompt)
         if trajectory is not None:
             _fill_trajectory(self, p, trajectory, trajectory_mask)
-        if targets:
-            self._targets = to_structs(list(targets))
-            p.targets = ctypes.cast(self._targets, ctypes.c_void_p)
-            p.target_count = len(self._targets)
-        p.guidance = float(guidance)
-        p.pin_feet = 1 if pin_feet else 0
+        _fill_constraints(self, p, targets, guidance, pin_feet)
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
@@ -124,12 +129,7 @@ class _Composition:
             p.segment_count = len(segments)
         if trajectory is not None:
             _fill_trajectory(self, p, trajectory, trajectory_mask)
-        if targets:  # timelines only (since 1.7), as for single clips
-            self._targets = to_structs(list(targets))
-            p.targets = ctypes.cast(self._targets, ctypes.c_void_p)
-            p.target_count = len(self._targets)
-        p.guidance = float(guidance)
-        p.pin_feet = 1 if pin_feet else 0
+        _fill_constraints(self, p, targets, guidance, pin_feet)  # timelines only (1.7)
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
