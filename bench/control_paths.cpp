@@ -1,9 +1,11 @@
-// Trajectory control on paths the data lacks (a quarter arc of 2 m radius, a diagonal line,
-// a zig-zag; every frame keyed at a walk's pelvis height, covered at walking pace), prompt "A
-// person walks forward in a normal way.", through come::Generator as every front end calls it:
+// Trajectory control on paths the data lacks (a quarter arc of 2 m radius, a diagonal line, a
+// line to the side, a zig-zag; every frame keyed at a walk's pelvis height, covered at walking
+// pace), prompt "A person walks forward in a normal way.", through come::Generator as every front
+// end calls it:
 //   ControlNet alone (no guidance, no fit), + guidance, + guidance + root path fit + foot
 //   pinning (what generation does by default), and the ControlNet + fit without guidance or
-//   pinning (the previous default).
+//   pinning, and the default starting towards +Z whatever the path (without the start heading,
+//   runtime/start_heading).
 // Per row: the mean horizontal pelvis distance to the path, foot skating (GMD's measure,
 // eval/foot_skating) and seconds per clip. With --data, first the skating of the real walks
 // of that dataset's test split (captions that say "walk"): the reference for walking paths.
@@ -68,6 +70,7 @@ struct Row {
     const char* name;
     float guidance;
     bool fit, pin;
+    bool forward = false;  // start facing +Z whatever the path (the heading before kAuto)
 };
 
 }  // namespace
@@ -92,6 +95,8 @@ int main(int argc, char** argv) {
          path(5.0f, [](float s) { return glm::vec2(s * std::sqrt(0.5f), s * std::sqrt(0.5f)); })},
         {"straight line along +Z, 5 m (the data's own heading)",
          path(5.0f, [](float s) { return glm::vec2(0.0f, s); })},
+        {"straight line to the side (+X), 5 m",
+         path(5.0f, [](float s) { return glm::vec2(s, 0.0f); })},
         {"zig-zag, 1 m legs",
          path(5.0f,
               [](float s) {
@@ -106,6 +111,7 @@ int main(int argc, char** argv) {
         {"ControlNet + root path fit (no guidance, no pinning)", 0.0f, true, false},
         {"ControlNet + guidance", 1.0f, false, false},
         {"ControlNet + guidance + fit + foot pinning (default)", 1.0f, true, true},
+        {"the default, starting towards +Z (no start heading)", 1.0f, true, true, true},
     };
     std::printf("| path | steering | pelvis error (m) | foot skate | s / clip |\n");
     std::printf("|---|---|---|---|---|\n");
@@ -118,6 +124,7 @@ int main(int argc, char** argv) {
             r.guidance = row.guidance;
             r.fitTrajectory = row.fit;
             r.pinFeet = row.pin;
+            r.headingChoice = row.forward ? HeadingChoice::kFixed : HeadingChoice::kAuto;
             double error = 0.0, time = 0.0;
             eval::SkateCount skate;
             for (int s = 0; s < seeds; ++s) {

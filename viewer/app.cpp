@@ -170,6 +170,8 @@ GenerationRequest App::buildRequest() const {
     request.targets = targetsWithin(frames);
     request.guidance = guidance_;
     request.pinFeet = pinFeet_;
+    request.headingChoice = startAlongPath_ ? HeadingChoice::kAuto : HeadingChoice::kFixed;
+    request.heading = 0.0f;
     return request;
 }
 
@@ -307,6 +309,7 @@ void App::takeGeneratedClips(std::vector<GeneratedClip> clips, bool preview) {
         takes.push_back(makeTake(clip.prompt + " #" + std::to_string(clip.sample),
                                  std::move(clip.features), std::move(clip.joints), rig_));
         takes.back().transitions = std::move(clip.transitions);
+        takes.back().heading = clip.heading;
     }
     takes_ = std::move(takes);
     current_ = 0;

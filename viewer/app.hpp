@@ -193,7 +193,8 @@ class App {
     std::vector<JointTarget> targets_;
     float guidance_ = 1.0f;
     bool pinFeet_ = true;
-    int targetJoint_ = kRightWrist;             // the panel's joint for "reach here"
+    bool startAlongPath_ = true;     // HeadingChoice::kAuto; off: every clip starts facing +Z
+    int targetJoint_ = kRightWrist;  // the panel's joint for "reach here"
     glm::vec3 targetOffset_{0.0f, 0.3f, 0.0f};  // added to the joint's current position
 
     std::string exportPath_ = "motion.glb";

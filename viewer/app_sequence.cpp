@@ -89,11 +89,14 @@ void App::regenerateSegment(size_t index) {
     const TimelineSegment& s = timeline.segments[index];
     CompositionRequest request = spanRequest(clip, s.startFrame, s.endFrame, s.prompt);
     request.segments[0].cfgScale = s.cfgScale;
+    request.heading = currentTake()->heading;
     startComposition(request, "regenerating segment " + std::to_string(index + 1));
 }
 
 void App::extendCurrent(float seconds) {
-    startComposition(continuationRequest(currentFeatures("extend"), prompt_, seconds), "extending");
+    CompositionRequest request = continuationRequest(currentFeatures("extend"), prompt_, seconds);
+    request.heading = currentTake()->heading;
+    startComposition(request, "extending");
 }
 
 void App::inbetweenTakes(size_t first, size_t second, float seconds) {
@@ -102,18 +105,20 @@ void App::inbetweenTakes(size_t first, size_t second, float seconds) {
                                  std::to_string(takes_.size()) + " shown");
     if (!takes_[first].features || !takes_[second].features)
         throw std::runtime_error("in-between: both samples need features");
-    startComposition(
-        inbetweenRequest(*takes_[first].features, *takes_[second].features, prompt_, seconds),
-        "in-betweening");
+    CompositionRequest request =
+        inbetweenRequest(*takes_[first].features, *takes_[second].features, prompt_, seconds);
+    request.heading = takes_[first].heading;
+    startComposition(request, "in-betweening");
 }
 
 void App::redoSpan(float startSeconds, float endSeconds) {
     if (!std::isfinite(startSeconds) || !std::isfinite(endSeconds))
         throw std::runtime_error("redo span: the times must be finite");
-    startComposition(
+    CompositionRequest request =
         spanRequest(currentFeatures("redo span"), int(std::lround(startSeconds * kFps)),
-                    int(std::lround(endSeconds * kFps)), prompt_),
-        "redoing the span");
+                    int(std::lround(endSeconds * kFps)), prompt_);
+    request.heading = currentTake()->heading;
+    startComposition(request, "redoing the span");
 }
 
 }  // namespace come::viewer

@@ -49,7 +49,8 @@ std::string requestKey(const GenerationRequest& r) {
     for (const std::string& p : r.prompts) key << p.size() << ':' << p << '|';
     key << r.seconds << '|' << r.cfgScale << '|' << r.steps << '|' << int(r.sampler) << '|'
         << r.seed << '|' << r.samplesPerPrompt << '|' << r.controlScale << '|' << r.fitTrajectory
-        << '|' << r.guidance << '|' << r.pinFeet << '|';
+        << '|' << r.guidance << '|' << r.pinFeet << '|' << int(r.headingChoice) << '|' << r.heading
+        << '|';
     if (r.trajectory) {
         key << "path" << r.trajectory->positions.size() << ':';
         for (size_t i = 0; i < r.trajectory->positions.size(); ++i) {

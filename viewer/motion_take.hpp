@@ -31,6 +31,8 @@ struct MotionTake {
     Animation animation;                  // on the current character
     float scale = 1.0f;                   // character units per metre
     std::vector<int> transitions;         // a composed clip's segment starts (frames)
+    float heading =
+        0.0f;  // radians: `joints` are the features' turned by it (runtime/start_heading)
 
     int frames() const { return joints.frames; }
     // Foot contact of the 4 channels (left ankle, left toe, right ankle, right toe) at a frame.

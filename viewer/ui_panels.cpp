@@ -169,6 +169,11 @@ void App::promptPanel(int, int height) {
             ImGui::SetTooltip(
                 "move the generated root onto the path over the ground after decoding;\n"
                 "off: the ControlNet's own path (drifts by decimetres)");
+        ImGui::Checkbox("start along the path", &startAlongPath_);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip(
+                "the clip starts facing where the path leaves (a backwards walk with its back\n"
+                "to it); off: every clip starts facing +Z and turns onto the path");
     }
     if (!control)
         reasonText(generation_.hasModel() ? "the loaded model has no ControlNet"

@@ -7,7 +7,10 @@
 
 COME_LAYOUT_CHECK(pointers_are_64_bit, sizeof(void*) == 8);
 
-COME_LAYOUT_CHECK(generate_size, sizeof(come_generate_params) == COME_GENERATE_PARAMS_V3_SIZE);
+COME_LAYOUT_CHECK(generate_size, sizeof(come_generate_params) == COME_GENERATE_PARAMS_V4_SIZE);
+COME_LAYOUT_CHECK(generate_heading_mode,
+                  offsetof(come_generate_params, heading_mode) == COME_GENERATE_PARAMS_V3_SIZE);
+COME_LAYOUT_CHECK(generate_heading, offsetof(come_generate_params, heading) == 124);
 COME_LAYOUT_CHECK(generate_targets,
                   offsetof(come_generate_params, targets) == COME_GENERATE_PARAMS_V2_SIZE);
 COME_LAYOUT_CHECK(generate_target_count, offsetof(come_generate_params, target_count) == 104);

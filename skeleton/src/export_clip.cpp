@@ -8,6 +8,7 @@
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/foot_lock.hpp"
 #include "come/skeleton/glb_export.hpp"
+#include "come/skeleton/heading.hpp"
 #include "come/skeleton/joint_map.hpp"
 #include "come/skeleton/mannequin.hpp"
 #include "come/skeleton/motion_file.hpp"
@@ -52,7 +53,7 @@ RetargetResult retargetForExport(const Skeleton& skeleton, const JointMap& map,
                                  const JointClip& joints, const FeatureClip* features,
                                  const ExportRequest& request) {
     RetargetInput input;
-    input.joints = joints;
+    input.joints = turnedBy(joints, request.heading);
     input.fps = kFps;
     RetargetOptions options;
     options.inPlace = request.inPlace;

@@ -59,6 +59,31 @@ bool sameBytes(const std::vector<float>& a, const std::vector<float>& b) {
            std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
+std::vector<float> jointsOf(const come_clip* clip) {
+    const int64_t n = come_clip_copy_joints(clip, nullptr, 0);
+    std::vector<float> out(static_cast<size_t>(std::max<int64_t>(n, 0)));
+    CHECK(n > 0 && come_clip_copy_joints(clip, out.data(), n) == n, "copy_joints: %s",
+          come_last_error());
+    return out;
+}
+
+come_clip* generateOne(come_model* model, const come_generate_params& p) {
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+    if (!job) return nullptr;
+    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+    come_clip* clip = nullptr;
+    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
+    come_job_free(job);
+    return clip;
+}
+
+float headingOf(const come_clip* clip) {
+    float radians = -100.0f;
+    CHECK(come_clip_heading(clip, &radians) == COME_OK, "come_clip_heading: %s", come_last_error());
+    return radians;
+}
+
 // Every clip of an asynchronous job, as features.
 std::vector<std::vector<float>> runAsync(come_model* model, const come_generate_params& p) {
     come_job* job = nullptr;
@@ -104,11 +129,12 @@ void versions() {
 
 void paramsSizes(come_model* model) {
     come_generate_params p = defaults();
-    CHECK(p.struct_size == sizeof p && sizeof p == COME_GENERATE_PARAMS_V3_SIZE, "size %u",
+    CHECK(p.struct_size == sizeof p && sizeof p == COME_GENERATE_PARAMS_V4_SIZE, "size %u",
           p.struct_size);
     CHECK(p.steps == 10 && p.cfg_scale == 2.5f && p.samples_per_prompt == 1 && !p.prompts &&
               p.prompt_count == 0 && p.control_scale == 1.0f && !p.targets && p.target_count == 0 &&
-              p.guidance == 1.0f && p.pin_feet == 1,
+              p.guidance == 1.0f && p.pin_feet == 1 && p.heading_mode == COME_HEADING_AUTO &&
+              p.heading == 0.0f,
           "init defaults");
     // A version-1 caller's init writes its 80 bytes and not one more.
     unsigned char buffer[sizeof(come_generate_params)];
@@ -126,13 +152,13 @@ void paramsSizes(come_model* model) {
     // Other sizes are refused and nothing is written.
     for (uint32_t size :
          {0u, 8u, COME_GENERATE_PARAMS_V1_SIZE - 1, 88u, COME_GENERATE_PARAMS_V2_SIZE + 8,
-          COME_GENERATE_PARAMS_V3_SIZE + 8, 4096u}) {
+          COME_GENERATE_PARAMS_V3_SIZE + 4, COME_GENERATE_PARAMS_V4_SIZE + 8, 4096u}) {
         std::memset(buffer, 0xCD, sizeof buffer);
         expectError(
             come_generate_params_init(reinterpret_cast<come_generate_params*>(buffer), size),
             COME_ERR_ARG, "init: unpublished size");
         CHECK(std::strstr(come_last_error(), "80") && std::strstr(come_last_error(), "96") &&
-                  std::strstr(come_last_error(), "120"),
+                  std::strstr(come_last_error(), "120") && std::strstr(come_last_error(), "128"),
               "init message names the sizes: %s", come_last_error());
         CHECK(buffer[0] == 0xCD && buffer[sizeof buffer - 1] == 0xCD, "a refused init wrote");
     }
@@ -161,7 +187,7 @@ void paramsSizes(come_model* model) {
               "message: %s", come_last_error());
     }
     come_generate_params large = quick("a person walks forward", 1);
-    large.struct_size = COME_GENERATE_PARAMS_V3_SIZE + 16;
+    large.struct_size = COME_GENERATE_PARAMS_V4_SIZE + 16;
     expectError(come_job_start(model, &large, &job), COME_ERR_ARG, "start: newer header");
     CHECK(std::strstr(come_last_error(), "newer"), "message: %s", come_last_error());
     CHECK(job == nullptr, "a job from a refused size");
@@ -1211,6 +1237,92 @@ void compositionCpp(const std::string& modelDir) {
           "come.hpp extend changed the given frames");
 }
 
+// 1.8: the start heading. A version-3 caller gets clips facing +Z whatever follows its struct;
+// COME_HEADING_FIXED keeps the features and turns the joints; a trajectory is met where it was
+// asked whatever the heading; a continuation keeps its clip's heading; bad modes, headings and
+// handles are refused.
+void startHeading(come_model* model) {
+    const float quarter = 1.57079633f;
+    come_generate_params p = quick("a person walks forward", 51);
+    come_generate_params v3 = p;
+    v3.struct_size = COME_GENERATE_PARAMS_V3_SIZE;
+    v3.heading_mode = COME_HEADING_FIXED;  // past the caller's struct: never read
+    v3.heading = 1.0f;
+    come_clip* facing = generateOne(model, v3);
+    p.heading_mode = COME_HEADING_FIXED;
+    p.heading = quarter;
+    come_clip* turned = generateOne(model, p);
+    if (!facing || !turned) return;
+    CHECK(headingOf(facing) == 0.0f, "a version-3 clip's heading is %g", headingOf(facing));
+    CHECK(std::abs(headingOf(turned) - quarter) < 1e-6f, "heading %g, asked %g", headingOf(turned),
+          quarter);
+    CHECK(sameBytes(featuresOf(facing), featuresOf(turned)),
+          "a fixed heading without a trajectory changed the features");
+    const std::vector<float> a = jointsOf(facing), b = jointsOf(turned);
+    float worst = a.size() == b.size() ? 0.0f : 1e9f;
+    for (size_t i = 0; i + 2 < a.size() && a.size() == b.size(); i += 3)  // +Z -> +X
+        worst = std::max({worst, std::abs(b[i] - a[i + 2]), std::abs(b[i + 1] - a[i + 1]),
+                          std::abs(b[i + 2] + a[i])});
+    CHECK(worst < 1e-5f, "the joints are not the features' turned a quarter (off by %g)", worst);
+
+    // A continuation keeps the clip's heading: its kept frames' joints are the clip's own.
+    come_compose_params c;
+    CHECK(come_compose_params_init(&c, sizeof c) == COME_OK, "compose init: %s", come_last_error());
+    c.prompt = "a person walks forward";
+    c.seconds = 2.0f;
+    c.steps = 3;
+    come_job* job = nullptr;
+    CHECK(come_extend_start(model, turned, &c, &job) == COME_OK, "extend: %s", come_last_error());
+    come_clip* extended = takeOne(job, "extend");
+    if (extended) {
+        CHECK(std::abs(headingOf(extended) - quarter) < 1e-6f, "continuation heading %g",
+              headingOf(extended));
+        const std::vector<float> e = jointsOf(extended);
+        float keptOff = e.size() > b.size() ? 0.0f : 1e9f;
+        for (size_t i = 0; i < b.size() && e.size() > b.size(); ++i)
+            keptOff = std::max(keptOff, std::abs(e[i] - b[i]));
+        CHECK(keptOff < 1e-5f, "the continuation's kept joints moved by %g", keptOff);
+        come_clip_free(extended);
+    }
+    come_clip_free(facing);
+    come_clip_free(turned);
+
+    // A path along +X, every frame exact: met where it was asked, turned or not.
+    const int frames = 40;
+    std::vector<float> xyz;
+    for (int f = 0; f < frames; ++f) xyz.insert(xyz.end(), {0.04f * f, 0.9f, 0.0f});
+    std::vector<uint8_t> mask(frames, COME_TRAJECTORY_EXACT);
+    p.trajectory_xyz = xyz.data();
+    p.trajectory_mask = mask.data();
+    p.trajectory_frames = frames;
+    for (int32_t mode : {COME_HEADING_AUTO, COME_HEADING_FIXED}) {
+        p.heading_mode = mode;
+        come_clip* clip = generateOne(model, p);
+        if (!clip) continue;
+        const float h = headingOf(clip);
+        CHECK(h > -3.1416f && h <= 3.1416f, "heading %g outside (-pi, pi]", h);
+        const std::vector<float> j = jointsOf(clip);
+        float off = j.size() == size_t(frames) * 22 * 3 ? 0.0f : 1e9f;
+        for (int f = 0; f < frames && off < 1e9f; ++f)
+            off = std::max({off, std::abs(j[size_t(f) * 66] - xyz[size_t(f) * 3]),
+                            std::abs(j[size_t(f) * 66 + 2] - xyz[size_t(f) * 3 + 2])});
+        CHECK(off < 1e-3f, "heading mode %d: the pelvis is %g m off the path", mode, off);
+        come_clip_free(clip);
+    }
+
+    p.heading_mode = 2;
+    expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "heading_mode 2");
+    CHECK(std::strstr(come_last_error(), "heading_mode"), "message: %s", come_last_error());
+    p.heading_mode = COME_HEADING_FIXED;
+    for (float bad : {std::numeric_limits<float>::quiet_NaN(), 7.0f, -7.0f}) {
+        p.heading = bad;
+        expectError(come_job_start(model, &p, &job), COME_ERR_ARG, "heading out of range");
+        CHECK(std::strstr(come_last_error(), "heading"), "message: %s", come_last_error());
+    }
+    float radians = 0.0f;
+    expectError(come_clip_heading(nullptr, &radians), COME_ERR_ARG, "come_clip_heading(NULL)");
+}
+
 int main(int argc, char** argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: abi_features MODEL_DIR\n");
@@ -1238,6 +1350,7 @@ int main(int argc, char** argv) {
     composition(model);
     compositionCpp(modelDir);
     jointTargets(model);
+    startHeading(model);
     come_model_free(model);
     if (failures)
         std::fprintf(stderr, "%d check(s) failed\n", failures.load());

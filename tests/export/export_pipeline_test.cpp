@@ -60,6 +60,32 @@ TEST(ExportPipeline, ExportMotionIsRetargetThenWrite) {
     }
 }
 
+// ExportRequest::heading turns the clip about +Y before retargeting: the walk along +Z comes
+// out as the same walk along +X, bone for bone (a feature file holds a clip facing +Z).
+TEST(ExportPipeline, HeadingTurnsTheClipBeforeRetargeting) {
+    const JointClip clip = walkingRestPose();
+    const Character character = resolveCharacter("builtin:smpl");
+    const JointMap map = autoJointMap(character.skeleton, "builtin:smpl");
+    ExportRequest request;
+    const RetargetResult facing =
+        retargetForExport(character.skeleton, map, clip, nullptr, request);
+    request.heading = 1.57079633f;
+    const RetargetResult turned =
+        retargetForExport(character.skeleton, map, clip, nullptr, request);
+    const JointClip facingJoints =
+        characterJointPositions(character.skeleton, map, facing.animation, facing.scale);
+    const JointClip turnedJoints =
+        characterJointPositions(character.skeleton, map, turned.animation, turned.scale);
+    ASSERT_EQ(turnedJoints.positions.size(), facingJoints.positions.size());
+    for (size_t i = 0; i < facingJoints.positions.size(); ++i) {
+        const glm::vec3 a = facingJoints.positions[i], b = turnedJoints.positions[i];
+        ASSERT_NEAR(b.x, a.z, 1e-4f) << i;
+        ASSERT_NEAR(b.y, a.y, 1e-4f) << i;
+        ASSERT_NEAR(b.z, -a.x, 1e-4f) << i;
+    }
+    EXPECT_NEAR(turnedJoints.at(29, kPelvis).x - turnedJoints.at(0, kPelvis).x, 0.87f, 1e-3f);
+}
+
 // A third-party figure whose bone names no naming rule knows ("torso_joint_1", "arm_joint_L_2",
 // "leg_joint_R_3"): `come export` maps it from the skeleton's shape, retargets it exactly as it
 // retargets the same figure under the mannequin's own names, and saves the map it used, which

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/heading.hpp"
 #include "eval/foot_skating.hpp"
 #include "runtime/generator.hpp"
 #include "support/shared_dir.hpp"
@@ -181,4 +182,79 @@ TEST_F(ConstraintGuidance, OffIsExactlyTheUnguidedClip) {
     request.targets = {target};
     request.guidance = 0.0f;
     EXPECT_EQ(one(request).features.values, plain.features.values);
+}
+
+namespace {
+
+// A straight path from the origin at `heading` (come/skeleton/heading), 5 m over the clip.
+PelvisTrajectory straightPath(int frames, float heading) {
+    PelvisTrajectory t;
+    for (int f = 0; f < frames; ++f) {
+        const float s = 5.0f * float(f) / float(frames - 1);
+        t.positions.emplace_back(s * std::sin(heading), 0.93f, s * std::cos(heading));
+        t.mask.push_back(kTrajectoryExact);
+    }
+    return t;
+}
+
+// Where the body faces over the ground at frame f: +Z rotated by the result, from the hips
+// (HumanML3D's +X is the body's left).
+float bodyHeading(const JointClip& j, int f) {
+    const glm::vec3 across = j.at(f, kLeftHip) - j.at(f, kRightHip);
+    return headingOf(-across.z, across.x);
+}
+
+// The body's mean facing over frames [0, 20), as a heading.
+float firstSecondHeading(const JointClip& j) {
+    float x = 0.0f, z = 0.0f;
+    for (int f = 0; f < 20; ++f) {
+        x += std::sin(bodyHeading(j, f));
+        z += std::cos(bodyHeading(j, f));
+    }
+    return headingOf(x, z);
+}
+
+}  // namespace
+
+// The start heading (runtime/start_heading): a walk asked along a diagonal starts facing it,
+// its joints the features' turned by the reported heading, the path still met exactly; a
+// backwards walk turns its back to its path; a fixed heading of 0 starts facing +Z as clips did
+// before; starting along the path, the feet slide less than starting towards +Z.
+TEST_F(ConstraintGuidance, WalksStartAlongTheirPath) {
+    const float pi = 3.14159265f;
+    GenerationRequest request;
+    request.prompts = {kWalk};
+    request.seconds = 6.0f;
+    const int frames = generator_->framesFor(request.seconds);
+    request.trajectory = straightPath(frames, 0.25f * pi);
+    const GeneratedClip along = one(request);
+    EXPECT_NEAR(along.heading, 0.25f * pi, 1e-5f);
+    EXPECT_EQ(along.joints.positions,
+              turnedBy(jointsFromFeatures(along.features), along.heading).positions);
+    EXPECT_LT(groundError(along.joints, *request.trajectory), 0.01);
+    const float facing = firstSecondHeading(along.joints);
+    std::printf("[heading] diagonal: start heading %.1f deg, body over the first second %.1f deg\n",
+                along.heading * 180.0f / pi, facing * 180.0f / pi);
+    EXPECT_LT(std::abs(wrapHeading(facing - 0.25f * pi)), 25.0f * pi / 180.0f);
+
+    request.headingChoice = HeadingChoice::kFixed;
+    request.heading = 0.0f;
+    const GeneratedClip forward = one(request);
+    EXPECT_EQ(forward.heading, 0.0f);
+    EXPECT_EQ(forward.joints.positions, jointsFromFeatures(forward.features).positions);
+    EXPECT_LT(std::abs(bodyHeading(forward.joints, 0)), 25.0f * pi / 180.0f);
+    const int slidAlong = skatingPairs(along.joints), slidForward = skatingPairs(forward.joints);
+    std::printf("[heading] diagonal: skating frame pairs %d starting along it, %d towards +Z\n",
+                slidAlong, slidForward);
+    EXPECT_LT(slidAlong, slidForward);
+
+    GenerationRequest back;
+    back.prompts = {"A person walks backwards."};
+    back.seconds = 6.0f;
+    back.trajectory = straightPath(frames, 0.0f);  // +Z: behind a body facing -Z
+    const GeneratedClip backwards = one(back);
+    std::printf("[heading] backwards walk along +Z: start heading %.1f deg\n",
+                backwards.heading * 180.0f / pi);
+    EXPECT_NEAR(std::abs(backwards.heading), pi, 1e-5f);
+    EXPECT_LT(groundError(backwards.joints, *back.trajectory), 0.01);
 }

@@ -890,6 +890,49 @@ TEST_F(Pipeline, ControlNetStartsAsCcditAndLearnsThePath) {
     EXPECT_NE(readFileLimited(out / "late.txt", 1 << 20).find("targets[0].t"), std::string::npos)
         << readFileLimited(out / "late.txt", 1 << 20);
     EXPECT_FALSE(fs::exists(out / "late.npy"));
+
+    // `come generate --heading 90`: the features are those of --heading 0 (without a path or
+    // targets nothing is turned into the clip's frame), the --joints turned a quarter (+Z to
+    // +X), and the log says how to turn the features on export; anything but auto or degrees
+    // within one turn is refused, nothing written.
+    const auto headed = [&](const char* degrees, const std::string& name) {
+        const std::string run = come + " generate --model " + (o.out / "model").string() +
+                                " --prompt \"the original clip\" --seconds 3.2 --steps 8 " +
+                                "--seed 9 --heading " + degrees + " --out " +
+                                (out / (name + ".npy")).string() + " --joints " +
+                                (out / (name + "_joints.npy")).string() + " > " +
+                                (out / (name + ".txt")).string() + " 2>&1";
+        EXPECT_EQ(std::system(run.c_str()), 0) << readFileLimited(out / (name + ".txt"), 1 << 20);
+    };
+    headed("0", "facing");
+    headed("90", "turned");
+    EXPECT_EQ(readFeatureClip(out / "turned.npy").values,
+              readFeatureClip(out / "facing.npy").values);
+    const JointClip facingJoints = readJointClip(out / "facing_joints.npy");
+    const JointClip turnedJoints = readJointClip(out / "turned_joints.npy");
+    ASSERT_EQ(turnedJoints.positions.size(), facingJoints.positions.size());
+    float off = 0.0f;
+    for (size_t i = 0; i < turnedJoints.positions.size(); ++i) {
+        const glm::vec3 a = facingJoints.positions[i], b = turnedJoints.positions[i];
+        off = std::max({off, std::abs(b.x - a.z), std::abs(b.y - a.y), std::abs(b.z + a.x)});
+    }
+    EXPECT_LT(off, 1e-4f);
+    EXPECT_NE(readFileLimited(out / "turned.txt", 1 << 20).find("come export --heading 90.0"),
+              std::string::npos)
+        << readFileLimited(out / "turned.txt", 1 << 20);
+    EXPECT_EQ(readFileLimited(out / "facing.txt", 1 << 20).find("start heading"),
+              std::string::npos);
+    for (const char* bad : {"sideways", "400"}) {
+        const std::string refused = come + " generate --model " + (o.out / "model").string() +
+                                    " --prompt \"the original clip\" --seconds 3.2 --heading " +
+                                    bad + " --out " + (out / "refused.npy").string() + " > " +
+                                    (out / "refused.txt").string() + " 2>&1";
+        EXPECT_NE(std::system(refused.c_str()), 0) << bad;
+        EXPECT_NE(readFileLimited(out / "refused.txt", 1 << 20).find("--heading"),
+                  std::string::npos)
+            << readFileLimited(out / "refused.txt", 1 << 20);
+        EXPECT_FALSE(fs::exists(out / "refused.npy"));
+    }
 }
 
 namespace {

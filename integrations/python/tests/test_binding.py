@@ -151,6 +151,23 @@ def test_an_exact_trajectory_is_met(model):
     assert worst < 1e-3, f"the pelvis leaves the exact path by {worst:.4f} m"
 
 
+def test_a_walk_starts_along_its_path_and_a_fixed_heading_turns_the_joints(come, model):
+    walk = "A person walks forward in a normal way."
+    diagonal = [(0.03 * f, 0.93, 0.03 * f) for f in range(60)]
+    (along,) = model.generate(walk, seconds=3.0, steps=5, seed=2, trajectory=diagonal)
+    assert abs(along.heading - math.pi / 4) < 1e-5  # a walk faces where the path leaves
+    pelvis = [frame[0] for frame in along.joints()]
+    assert max(math.hypot(p[0] - q[0], p[2] - q[2]) for p, q in zip(pelvis, diagonal)) < 1e-3
+    (facing,) = model.generate(walk, seconds=3.0, steps=5, seed=2, heading=0.0)
+    (turned,) = model.generate(walk, seconds=3.0, steps=5, seed=2, heading=math.pi / 2)
+    assert facing.heading == 0.0 and abs(turned.heading - math.pi / 2) < 1e-6
+    assert turned.features() == facing.features()  # no path: only the joints turn
+    for a, b in zip(facing.joints()[20], turned.joints()[20]):
+        assert abs(b[0] - a[2]) < 1e-5 and abs(b[2] + a[0]) < 1e-5  # +Z goes to +X
+    with pytest.raises(come.InvalidArgument, match="heading"):
+        model.generate(walk, seconds=3.0, heading=10.0)
+
+
 def test_features_give_humanml3d_joints(come, shared_dir):
     features = shared_file(shared_dir, "data/humanml3d-reference/new_joint_vecs/012314.npy")
     joints = shared_file(shared_dir, "data/humanml3d-reference/new_joints/012314.npy")

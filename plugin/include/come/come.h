@@ -69,7 +69,7 @@ extern "C" {
  * SOVERSION; the minor number grows with every appended function or field. */
 #define COME_ABI_VERSION 1 /* bumped only on an incompatible change */
 #define COME_VERSION_MAJOR COME_ABI_VERSION
-#define COME_VERSION_MINOR 7
+#define COME_VERSION_MINOR 8
 #define COME_VERSION_PATCH 0
 
 typedef struct come_model come_model; /* loaded weights: read-only, shareable across threads */
@@ -92,6 +92,10 @@ typedef int32_t come_status;
 #define COME_TRAJECTORY_FREE 0
 #define COME_TRAJECTORY_EXACT 1
 #define COME_TRAJECTORY_GUIDE 2
+
+/* Start headings (come_generate_params.heading_mode, since 1.8). */
+#define COME_HEADING_AUTO 0  /* along the trajectory's start (see come_generate_params) */
+#define COME_HEADING_FIXED 1 /* come_generate_params.heading */
 
 /* Samplers (come_generate_params.sampler). */
 #define COME_SAMPLER_DPMPP_SDE 0 /* DPM-Solver++ 2nd order SDE, Karras sigmas (the paper's) */
@@ -125,6 +129,7 @@ typedef void (*come_log_fn)(int32_t level, const char* message, void* user_data)
 #define COME_GENERATE_PARAMS_V1_SIZE 80u
 #define COME_GENERATE_PARAMS_V2_SIZE 96u  /* + prompts, prompt_count, samples_per_prompt */
 #define COME_GENERATE_PARAMS_V3_SIZE 120u /* + targets, target_count, guidance, pin_feet (1.5) */
+#define COME_GENERATE_PARAMS_V4_SIZE 128u /* + heading_mode, heading (1.8) */
 #define COME_RETARGET_PARAMS_V1_SIZE 16u
 #define COME_MODEL_LOAD_PARAMS_V1_SIZE 32u
 #define COME_MODEL_LOAD_PARAMS_V2_SIZE 48u /* + precision, threads */
@@ -195,6 +200,18 @@ typedef struct come_generate_params {
      * two-bone IK, blended in and out, after guidance and the fit; 0: left as generated. */
     int32_t pin_feet;
     uint32_t reserved1; /* padding: ignored */
+    /* ---- version 3 ends here (COME_GENERATE_PARAMS_V3_SIZE) ---- */
+    /* The start heading (since 1.8): which way the clip faces at frame 0. COME_HEADING_AUTO (the
+     * default): along the trajectory's start (or the first world-space pelvis target 0.5 m or
+     * more from the origin), lined up with the way the prompt moves, so a walk starts facing
+     * along the path and a backwards walk with its back to it; +Z without either.
+     * COME_HEADING_FIXED: `heading`, radians about +Y (0 faces +Z, pi/2 faces +X), within one
+     * turn either way. The request is met as given; the clip's joints (come_clip_copy_joints,
+     * retargeting, export) are turned by the heading, its features stay in the clip's own frame
+     * (facing +Z at frame 0): come_clip_heading says by how much. A version-3 or older struct
+     * gets COME_HEADING_FIXED with heading 0 (every clip starts facing +Z, as before 1.8). */
+    int32_t heading_mode;
+    float heading;
 } come_generate_params;
 
 /* The version-1 layout of come_generate_params, which come_generate_default_params returns by
@@ -541,6 +558,15 @@ COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, in
  * one (nothing written), or a negative come_status. */
 COME_API int32_t come_model_student(const come_model* model, int32_t* default_steps,
                                     int32_t* max_steps, float* guidance_min, float* guidance_max);
+
+/* ---- Since 1.8 ---- */
+
+/* The clip's start heading (radians about +Y through the origin, in (-pi, pi]): its joints are
+ * its features' joints turned by it (come_generate_params.heading_mode). 0 for clips loaded from
+ * files and clips generated before 1.8's heading; a composed clip has the heading of the clip
+ * it continues, redoes or starts from (0 for timelines). Returns COME_OK, or COME_ERR_ARG for a
+ * bad handle or a NULL radians. */
+COME_API come_status come_clip_heading(const come_clip* clip, float* radians);
 
 #ifdef __cplusplus
 }

@@ -7,6 +7,7 @@
 #include "abi/abi_handles.hpp"
 #include "abi/abi_strings.hpp"
 #include "come/skeleton/features.hpp"
+#include "come/skeleton/heading.hpp"
 #include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/motion_file.hpp"
 #include "come/skeleton/npy.hpp"
@@ -118,9 +119,12 @@ COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, in
                                              " is not COME_SPACE_WORLD or COME_SPACE_BODY");
         // The frame and the weight are checked with the request that uses them (its clip's
         // length is known there).
-        const auto targets = come::poseTargets(
+        std::vector<come::JointTarget> targets = come::poseTargets(
             c->features, clip_frame, frame, weight,
             space == COME_SPACE_BODY ? come::TargetSpace::kBody : come::TargetSpace::kWorld);
+        if (space == COME_SPACE_WORLD)  // where the clip's joints are, not its features
+            for (come::JointTarget& t : targets)
+                t.position = come::turnedBy(t.position, c->heading);
         const int64_t needed = static_cast<int64_t>(targets.size());
         if (!dst) return needed;
         if (capacity < needed)
@@ -132,6 +136,14 @@ COME_API int64_t come_pose_targets(const come_clip* clip, int32_t clip_frame, in
                                        t.position.z, t.weight, space,        t.horizontal ? 1 : 0};
         }
         return needed;
+    });
+}
+
+COME_API come_status come_clip_heading(const come_clip* clip, float* radians) {
+    return abiCall([&]() -> come_status {
+        require(radians != nullptr, "come_clip_heading: radians is NULL");
+        *radians = live(clip, "clip")->heading;
+        return COME_OK;
     });
 }
 

@@ -141,8 +141,11 @@ COME_API come_status come_extend_start(come_model* model, const come_clip* clip,
     return startComposition(model, params, out, "come_extend_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
                                 requireNoTimelineConstraints(p);
-                                return come::continuationRequest(live(clip, "clip")->features,
-                                                                 promptOf(p, generator), p.seconds);
+                                const auto kept = live(clip, "clip");
+                                auto r = come::continuationRequest(
+                                    kept->features, promptOf(p, generator), p.seconds);
+                                r.heading = kept->heading;
+                                return r;
                             });
 }
 
@@ -152,9 +155,12 @@ COME_API come_status come_inbetween_start(come_model* model, const come_clip* fi
     return startComposition(model, params, out, "come_inbetween_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
                                 requireNoTimelineConstraints(p);
-                                return come::inbetweenRequest(live(first, "first")->features,
-                                                              live(second, "second")->features,
-                                                              promptOf(p, generator), p.seconds);
+                                const auto before = live(first, "first");
+                                auto r = come::inbetweenRequest(before->features,
+                                                                live(second, "second")->features,
+                                                                promptOf(p, generator), p.seconds);
+                                r.heading = before->heading;
+                                return r;
                             });
 }
 
@@ -164,10 +170,12 @@ COME_API come_status come_redo_span_start(come_model* model, const come_clip* cl
     return startComposition(model, params, out, "come_redo_span_start",
                             [&](const come_compose_params& p, const come::Generator& generator) {
                                 requireNoTimelineConstraints(p);
-                                return come::spanRequest(live(clip, "clip")->features,
-                                                         framesOf(start_seconds, "start_seconds"),
-                                                         framesOf(end_seconds, "end_seconds"),
-                                                         promptOf(p, generator));
+                                const auto kept = live(clip, "clip");
+                                auto r = come::spanRequest(
+                                    kept->features, framesOf(start_seconds, "start_seconds"),
+                                    framesOf(end_seconds, "end_seconds"), promptOf(p, generator));
+                                r.heading = kept->heading;
+                                return r;
                             });
 }
 

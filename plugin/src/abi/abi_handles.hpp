@@ -18,7 +18,8 @@ struct come_model {
 
 struct come_clip {
     come::FeatureClip features;
-    come::JointClip joints;
+    come::JointClip joints;  // jointsFromFeatures(features) turned by heading
+    float heading = 0.0f;    // radians (come/skeleton/heading)
     float fps = come::kFps;
     std::vector<int> transitions;  // a composed clip's segment starts
 };

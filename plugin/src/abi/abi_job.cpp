@@ -15,7 +15,8 @@ using namespace come::abi;
 
 namespace {
 
-static_assert(sizeof(come_generate_params) == COME_GENERATE_PARAMS_V3_SIZE);
+static_assert(sizeof(come_generate_params) == COME_GENERATE_PARAMS_V4_SIZE);
+static_assert(offsetof(come_generate_params, heading_mode) == COME_GENERATE_PARAMS_V3_SIZE);
 static_assert(offsetof(come_generate_params, targets) == COME_GENERATE_PARAMS_V2_SIZE);
 static_assert(sizeof(come_joint_target) == COME_JOINT_TARGET_SIZE);
 static_assert(sizeof(come_generate_params_v1) == COME_GENERATE_PARAMS_V1_SIZE);
@@ -28,7 +29,8 @@ static_assert(come::kSamplerChoices[COME_SAMPLER_DPMPP_SDE] == come::SamplerChoi
               come::kSamplerChoices[COME_SAMPLER_LCM] == come::SamplerChoice::kLcm);
 
 constexpr std::initializer_list<uint32_t> kGenerateParamsSizes = {
-    COME_GENERATE_PARAMS_V1_SIZE, COME_GENERATE_PARAMS_V2_SIZE, COME_GENERATE_PARAMS_V3_SIZE};
+    COME_GENERATE_PARAMS_V1_SIZE, COME_GENERATE_PARAMS_V2_SIZE, COME_GENERATE_PARAMS_V3_SIZE,
+    COME_GENERATE_PARAMS_V4_SIZE};
 
 come_generate_params generateDefaults() {
     come_generate_params p;
@@ -44,6 +46,8 @@ come_generate_params generateDefaults() {
     p.samples_per_prompt = 1;
     p.guidance = 1.0f;
     p.pin_feet = 1;
+    p.heading_mode = COME_HEADING_AUTO;
+    p.heading = 0.0f;
     return p;
 }
 
@@ -79,6 +83,12 @@ come::GenerationRequest requestFromParams(const come_generate_params& p,
     r.targets = targetsFromParams(p.targets, p.target_count);
     r.guidance = p.guidance;
     r.pinFeet = p.pin_feet != 0;
+    if (p.heading_mode != COME_HEADING_AUTO && p.heading_mode != COME_HEADING_FIXED)
+        throw AbiError(COME_ERR_ARG, "params.heading_mode " + std::to_string(p.heading_mode) +
+                                         " is not COME_HEADING_AUTO or COME_HEADING_FIXED");
+    r.headingChoice = p.heading_mode == COME_HEADING_AUTO ? come::HeadingChoice::kAuto
+                                                          : come::HeadingChoice::kFixed;
+    r.heading = p.heading;
     come::validateRequest(r, generator);
     return r;
 }
@@ -87,8 +97,12 @@ come::GenerationRequest requestFor(const come_model* model, const come_generate_
                                    std::shared_ptr<const come::Generator>& generator) {
     generator = live(model, "model")->generator;
     require(params != nullptr, "params is NULL");
-    const come_generate_params p =
-        readParams(params, generateDefaults(), kGenerateParamsSizes, "params");
+    come_generate_params p = readParams(params, generateDefaults(), kGenerateParamsSizes, "params");
+    if (params->struct_size < COME_GENERATE_PARAMS_V4_SIZE) {
+        // Hosts built before 1.8 read joints that start facing +Z, as their features do.
+        p.heading_mode = COME_HEADING_FIXED;
+        p.heading = 0.0f;
+    }
     return requestFromParams(p, *generator);
 }
 
@@ -129,6 +143,7 @@ std::unique_ptr<come_clip> clipOf(come::GeneratedClip&& generated) {
     auto clip = std::make_unique<come_clip>();
     clip->features = std::move(generated.features);
     clip->joints = std::move(generated.joints);
+    clip->heading = generated.heading;
     clip->transitions = std::move(generated.transitions);
     return clip;
 }

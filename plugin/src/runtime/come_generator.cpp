@@ -12,10 +12,23 @@
 #include "runtime/model_directory.hpp"
 #include "runtime/motion_composition.hpp"
 #include "runtime/request_validation.hpp"
+#include "runtime/start_heading.hpp"
 
 namespace come {
 
 namespace {
+
+// Row blocks of targets stacked into one batch (every block has the same fields).
+JointTargets concatenateRows(const std::vector<JointTargets>& blocks) {
+    const auto stack = [&](torch::Tensor JointTargets::*field) {
+        std::vector<torch::Tensor> rows;
+        for (const JointTargets& b : blocks)
+            if ((b.*field).defined()) rows.push_back(b.*field);
+        return rows.empty() ? torch::Tensor() : torch::cat(rows).contiguous();
+    };
+    return {stack(&JointTargets::positions), stack(&JointTargets::weights),
+            stack(&JointTargets::bodyPositions), stack(&JointTargets::bodyWeights)};
+}
 
 class ComeGenerator final : public Generator {
   public:
@@ -38,18 +51,30 @@ class ComeGenerator final : public Generator {
         batch.sampler = request.sampler;
         batch.seed = request.seed;
         batch.controlScale = request.controlScale;
+        // Each prompt is generated in its clip's own frame, the request turned into it.
+        const std::vector<float> headings = startHeadings(model_, request, frames);
+        const int64_t n = static_cast<int64_t>(batch.prompts.size());
+        const int64_t samples = request.samplesPerPrompt;
         if (request.trajectory) {
-            const int64_t n = static_cast<int64_t>(batch.prompts.size());
+            std::vector<torch::Tensor> positions;
+            for (float heading : headings)
+                positions.push_back(
+                    trajectoryTensors(turnedBy(*request.trajectory, -heading), frames)
+                        .positions.expand({samples, -1, -1}));
             const TrajectoryTensors t = trajectoryTensors(*request.trajectory, frames);
-            batch.controlPositions = t.positions.expand({n, -1, -1}).contiguous();
+            batch.controlPositions = torch::cat(positions).contiguous();
             batch.controlMask = t.constrained.expand({n, -1}).contiguous();
             const torch::Tensor fit = request.fitTrajectory ? t.exact : torch::zeros_like(t.exact);
             batch.fitMask = fit.expand({n, -1}).contiguous();
             batch.targets = pelvisTargets(batch.controlPositions, batch.controlMask);
         }
-        batch.targets = mergeTargets(
-            batch.targets,
-            jointTargets(request.targets, static_cast<int64_t>(batch.prompts.size()), frames));
+        if (!request.targets.empty()) {
+            std::vector<JointTargets> perPrompt;
+            for (float heading : headings)
+                perPrompt.push_back(
+                    jointTargets(turnedBy(request.targets, -heading), samples, frames));
+            batch.targets = mergeTargets(batch.targets, concatenateRows(perPrompt));
+        }
         batch.guidance.strength = request.guidance;
 
         const LatentBatchResult result = generateBatch(
@@ -66,7 +91,8 @@ class ComeGenerator final : public Generator {
             std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + rows.numel(),
                       clip.features.values.begin());
             if (request.pinFeet) clip.features = pinPlantedFeet(clip.features);
-            clip.joints = jointsFromFeatures(clip.features);
+            clip.heading = headings[static_cast<size_t>(i / samples)];
+            clip.joints = turnedBy(jointsFromFeatures(clip.features), clip.heading);
             clip.unknownWords = result.unknownWords[static_cast<size_t>(i)];
             clips.push_back(std::move(clip));
         }
@@ -78,15 +104,19 @@ class ComeGenerator final : public Generator {
         validateComposition(request, limits_);
         validateSampler(request.sampler, request.steps, *this);
         c10::InferenceMode inference;
+        CompositionRequest own = request;  // in the clip's own frame
+        if (own.trajectory) own.trajectory = turnedBy(*own.trajectory, -request.heading);
+        own.targets = turnedBy(own.targets, -request.heading);
         ComposedMotion composed = composeMotion(
-            model_, request, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
+            model_, own, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
         GeneratedClip clip;
         for (const TimelineSegment& segment : request.segments)
             clip.prompt += (clip.prompt.empty() ? "" : " | ") + segment.prompt;
         clip.features = std::move(composed.features);
         // Kept frames come out exactly: only timelines are pinned.
         if (request.pinFeet && request.keep.empty()) clip.features = pinPlantedFeet(clip.features);
-        clip.joints = jointsFromFeatures(clip.features);
+        clip.heading = wrapHeading(request.heading);
+        clip.joints = turnedBy(jointsFromFeatures(clip.features), clip.heading);
         for (auto& words : composed.unknownWords)
             for (auto& word : words)
                 if (std::find(clip.unknownWords.begin(), clip.unknownWords.end(), word) ==

@@ -114,6 +114,7 @@ void validateComposition(const CompositionRequest& r, const GeneratorLimits& lim
             "targets: apply to a timeline, not to a request with kept frames");
     validateTargets(r.targets, r.frames);
     requireFiniteIn(r.guidance, 0.0f, kMaxGuidance, "guidance");
+    requireFiniteIn(r.heading, -kMaxHeading, kMaxHeading, "heading (radians)");
     requireFiniteIn(r.cfgScale, 0.0f, kMaxCfgScale, "cfg scale");
     if (r.steps < 1 || r.steps > kMaxSteps)
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) + "]");

@@ -49,6 +49,10 @@ struct CompositionRequest {
     int steps = 10;
     SamplerChoice sampler = kDefaultSampler;
     uint64_t seed = 0;
+    // The composed clip's start heading (radians about +Y; come/skeleton/heading): its joints
+    // are its features' turned by it, the trajectory and world targets turned into its own
+    // frame first. A continuation, in-between or redone span takes its kept clip's.
+    float heading = 0.0f;
 };
 
 // Throws std::invalid_argument naming the first field out of range (segment i's prompt, start,

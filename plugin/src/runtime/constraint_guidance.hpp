@@ -37,8 +37,9 @@ struct GuidanceSettings {
     int iterations = 4;     // gradient steps per guided denoising step
     // Gradient steps on the sampled latent before it is decoded: the sampler's last update
     // mixes the last predictions, so the guided one is not exactly what comes out. At most this
-    // many: they stop at `tolerance` (16 left the pelvis 12 cm off paths unlike the data).
-    int finalIterations = 128;
+    // many: they stop at `tolerance` (16 left the pelvis 12 cm off paths unlike the data, 128
+    // a zig-zag started along its first leg 5 cm).
+    int finalIterations = 256;
     // Largest change per step, as the root mean square over a clip's latent (which is
     // standardised to unit variance): a far target is approached over several steps.
     float maxStep = 1.0f;

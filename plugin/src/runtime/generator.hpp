@@ -48,6 +48,13 @@ struct PelvisTrajectory {
     std::vector<uint8_t> mask;
 };
 
+// Which way a clip faces at its start (runtime/start_heading).
+enum class HeadingChoice {
+    kAuto,   // along the trajectory's start, lined up with the prompt's own direction of travel
+             // (+Z without a trajectory or pelvis waypoints)
+    kFixed,  // GenerationRequest::heading
+};
+
 struct GenerationRequest {
     std::vector<std::string> prompts;  // one clip per prompt and sample
     float seconds = 6.0f;              // clip length, kMinFrames..kMaxFrames at 20 fps
@@ -71,13 +78,20 @@ struct GenerationRequest {
     // Planted feet (the clip's foot contacts) held in place with two-bone IK, blended in and out,
     // after guidance and the fit (skeleton/foot_pinning).
     bool pinFeet = true;
+    // The start heading: the request is turned into the clip's own frame (features face +Z at
+    // frame 0), generated there and the joints turned back, so the body starts along the path.
+    HeadingChoice headingChoice = HeadingChoice::kAuto;
+    float heading = 0.0f;  // kFixed: radians about +Y, 0 faces +Z, pi/2 faces +X
 };
 
 struct GeneratedClip {
     std::string prompt;    // a composition's: its segments' prompts joined by " | "
     int sample = 0;        // index among the prompt's samples
     FeatureClip features;  // real (denormalised) 263-dim features, 20 fps
-    JointClip joints;      // recovered joint positions, metres
+    JointClip joints;      // recovered joint positions, metres, turned by `heading`
+    // The start heading (radians about +Y through the origin): `features` are in the clip's own
+    // frame (facing +Z at frame 0), `joints` are jointsFromFeatures(features) turned by it.
+    float heading = 0.0f;
     std::vector<std::string> unknownWords;
     std::vector<int> transitions;  // a composition's: the frames where a segment starts
 };

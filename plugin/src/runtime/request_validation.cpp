@@ -79,6 +79,9 @@ void validateRequest(const GenerationRequest& r, const GeneratorLimits& limits) 
         throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxSteps) +
                                     "] (got " + std::to_string(r.steps) + ")");
     requireFiniteIn(r.guidance, 0.0f, kMaxGuidance, "guidance");
+    if (r.headingChoice != HeadingChoice::kAuto && r.headingChoice != HeadingChoice::kFixed)
+        throw std::invalid_argument("heading: unknown choice");
+    requireFiniteIn(r.heading, -kMaxHeading, kMaxHeading, "heading (radians)");
     if (r.trajectory) validateTrajectory(*r.trajectory, static_cast<size_t>(kMaxFrames));
     validateTargets(r.targets, kMaxFrames);
 }

@@ -17,6 +17,7 @@ inline constexpr float kMaxCfgScale = 20.0f;
 inline constexpr float kMaxControlScale = 10.0f;
 inline constexpr int kMaxSteps = 1000;
 inline constexpr float kMaxGuidance = 2.0f;
+inline constexpr float kMaxHeading = 6.2831855f;  // one turn either way (radians)
 
 // A well-formed request that needs something the model lacks (a ControlNet for a trajectory).
 struct UnsupportedRequest : std::invalid_argument {

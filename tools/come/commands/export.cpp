@@ -5,13 +5,14 @@
 
 #include "come/args.hpp"
 #include "come/command.hpp"
+#include "come/heading_option.hpp"
 #include "come/skeleton/export_clip.hpp"
 
 namespace {
 
 int runExport(const std::vector<std::string>& argv) {
     const come::cli::Args args(
-        argv, {"in", "character", "out", "fps", "joint-map", "save-joint-map", "twist"},
+        argv, {"in", "character", "out", "fps", "joint-map", "save-joint-map", "twist", "heading"},
         {"in-place", "foot-lock"});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -26,6 +27,7 @@ int runExport(const std::vector<std::string>& argv) {
         throw come::cli::UsageError("option --fps must be 20, 30 or 60");
     request.inPlace = args.has("in-place");
     request.footLock = args.has("foot-lock");
+    request.heading = come::cli::headingRadians(args);
     const std::string twist = args.str("twist", "minimal");
     if (twist == "minimal")
         request.twist = come::TwistSource::kMinimal;
@@ -61,5 +63,5 @@ COME_COMMAND(
     "CHAR.glb|builtin:mannequin|builtin:smpl|builtin:bandai] "
     "--out OUT.glb|OUT.bvh [--fps 20|30|60] [--in-place] [--foot-lock] [--joint-map MAP.json] "
     "[--save-joint-map MAP.json] "
-    "[--twist minimal|clip]",
+    "[--twist minimal|clip] [--heading DEGREES]",
     "retarget a clip onto a character and write GLB or BVH", runExport);

@@ -13,6 +13,7 @@
 #include "come/command.hpp"
 #include "come/composition_options.hpp"
 #include "come/compute_option.hpp"
+#include "come/heading_option.hpp"
 #include "come/skeleton/joint_targets.hpp"
 #include "come/skeleton/npy.hpp"
 #include "come/skeleton/trajectory.hpp"
@@ -61,6 +62,19 @@ void printFamiliarity(const come::Generator& generator, const std::vector<std::s
     std::fflush(stdout);  // before the progress on stderr
 }
 
+// A clip turned to its path: .npy features cannot hold the turn (HumanML3D starts every clip
+// facing +Z), so say how to get it back.
+void printHeading(float heading, const fs::path& path) {
+    const double degrees = heading * 180.0 / 3.14159265358979;
+    std::printf("start heading %.1f degrees", degrees);
+    if (path.extension() == ".npy")
+        std::printf(
+            ": the features are in the clip's own frame (facing +Z); --joints holds the "
+            "turned joints, `come export --heading %.1f` turns them on export",
+            degrees);
+    std::printf("\n");
+}
+
 bool printProgress(int step, int total) {
     std::fprintf(stderr, "\rdenoising %d/%d", step, total);
     if (step == total) std::fprintf(stderr, "\n");
@@ -94,10 +108,11 @@ int runGenerate(const std::vector<std::string>& argv) {
             rest.push_back(argv[i]);
         }
     }
-    std::set<std::string> valued = {
-        "model",   "seconds", "cfg",       "steps",      "sampler",       "seed",
-        "samples", "out",     "joints",    "trajectory", "control-scale", "fit-trajectory",
-        "threads", "device",  "precision", "targets",    "guidance",      "pin-feet"};
+    std::set<std::string> valued = {"model",    "seconds",    "cfg",           "steps",
+                                    "sampler",  "seed",       "samples",       "out",
+                                    "joints",   "trajectory", "control-scale", "fit-trajectory",
+                                    "threads",  "device",     "precision",     "targets",
+                                    "guidance", "pin-feet",   "heading"};
     for (const auto& name : come::cli::compositionOptionNames()) valued.insert(name);
     const come::cli::Args args(rest, valued);
     if (!args.positional().empty())
@@ -135,6 +150,11 @@ int runGenerate(const std::vector<std::string>& argv) {
     const int64_t pin = args.integer("pin-feet", 1);
     if (pin != 0 && pin != 1) throw come::cli::UsageError("--pin-feet must be 0 or 1");
     request.pinFeet = pin == 1;
+    if (composition && args.has("heading"))
+        throw come::cli::UsageError(
+            "--heading applies to single clips (a timeline starts "
+            "facing +Z)");
+    come::cli::applyHeadingOption(args, request);
     if (composition) {
         // Targets, guidance and pinning as for single clips, on timelines only: kept frames
         // come out exactly (validateComposition refuses targets beside them).
@@ -230,6 +250,7 @@ int runGenerate(const std::vector<std::string>& argv) {
         std::printf("wrote %s: \"%s\" sample %d, %d frames (%.1f s)\n", path.string().c_str(),
                     clip.prompt.c_str(), clip.sample, clip.features.frames,
                     clip.features.frames / 20.0);
+        if (clip.heading != 0.0f) printHeading(clip.heading, path);
     }
     return 0;
 }
@@ -242,7 +263,7 @@ COME_COMMAND(
     "[--sampler dpmpp-ode|dpmpp-sde|ddim|ddpm|lcm] [--seed 1] [--samples N] "
     "--out CLIP.npy|CLIP.bvh [--joints JOINTS.npy] [--trajectory PATH.json "
     "[--control-scale 1] [--fit-trajectory 1|0]] [--targets TARGETS.json] [--guidance 1] "
-    "[--pin-feet 1|0] [--threads N] [--device auto|cpu|cuda|cuda:N] "
+    "[--pin-feet 1|0] [--heading auto|DEGREES] [--threads N] [--device auto|cpu|cuda|cuda:N] "
     "[--precision float32|float16|bfloat16] | compose: --timeline FILE.json [--trajectory "
     "PATH.json] [--targets TARGETS.json] [--guidance 1] [--pin-feet 1|0] | --extend CLIP.npy "
     "--prompt TEXT --seconds N | --from A.npy --to B.npy --prompt TEXT --seconds N | --redo "

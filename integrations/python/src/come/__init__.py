@@ -20,7 +20,7 @@ from .errors import (Cancelled, ComeError, FileError, InvalidArgument, ModelErro
 from .model import Job, Model
 from .targets import Target
 
-__version__ = "1.7.0"
+__version__ = "1.8.0"
 
 LOG_DEBUG, LOG_INFO, LOG_WARNING, LOG_ERROR = 0, 1, 2, 3
 

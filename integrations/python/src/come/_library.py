@@ -11,7 +11,7 @@ import threading
 from pathlib import Path
 
 ABI_VERSION = 1  # COME_ABI_VERSION this binding was written against
-MIN_MINOR = 7  # needs the composition's targets, guidance and pinning (since 1.7)
+MIN_MINOR = 8  # needs the start heading (since 1.8)
 
 OK = 0
 PENDING = 1
@@ -26,6 +26,8 @@ TRAJECTORY_FREE = 0
 TRAJECTORY_EXACT = 1
 TRAJECTORY_GUIDE = 2
 SPACES = {"world": 0, "body": 1}
+HEADING_AUTO = 0
+HEADING_FIXED = 1
 
 SAMPLERS = {"dpmpp-sde": 0, "dpmpp-ode": 1, "ddim": 2, "ddpm": 3, "lcm": 4}
 
@@ -59,6 +61,8 @@ class GenerateParams(ctypes.Structure):
         ("guidance", ctypes.c_float),
         ("pin_feet", ctypes.c_int32),
         ("reserved1", ctypes.c_uint32),
+        ("heading_mode", ctypes.c_int32),
+        ("heading", ctypes.c_float),
     ]
 
 
@@ -134,7 +138,7 @@ class ModelLoadParams(ctypes.Structure):
     ]
 
 
-assert ctypes.sizeof(GenerateParams) == 120, "come_generate_params is 120 bytes (64-bit)"
+assert ctypes.sizeof(GenerateParams) == 128, "come_generate_params is 128 bytes (64-bit)"
 assert ctypes.sizeof(TimelineSegment) == 24, "come_timeline_segment is 24 bytes (64-bit)"
 assert ctypes.sizeof(ComposeParams) == 120, "come_compose_params is 120 bytes (64-bit)"
 assert ctypes.sizeof(RetargetParams) == 16
@@ -199,6 +203,7 @@ _PROTOTYPES = {
     "come_clip_copy_joints": (_i64, [_p, _fp, _i64]),
     "come_clip_copy_features": (_i64, [_p, _fp, _i64]),
     "come_clip_free": (None, [_p]),
+    "come_clip_heading": (_i32, [_p, ctypes.POINTER(ctypes.c_float)]),
     "come_character_load": (_i32, [_char_p, _char_p, _out]),
     "come_character_create": (_i32, [_i32, ctypes.POINTER(_char_p), ctypes.POINTER(_i32), _fp,
                                      _char_p, _out]),

@@ -79,6 +79,14 @@ class Clip(Handle):
         count = check(self._lib.come_clip_transition_count(self._h), "come_clip_transition_count")
         return [self._lib.come_clip_transition_frame(self._h, i) for i in range(count)]
 
+    @property
+    def heading(self):
+        """The start heading in radians about +Y: joints() are features() turned by it (0 for
+        clips from files)."""
+        radians = ctypes.c_float()
+        check(self._lib.come_clip_heading(self._h, ctypes.byref(radians)), "come_clip_heading")
+        return radians.value
+
     def pose_targets(self, clip_frame, frame, weight=1.0, space="body"):
         """The 22 targets of a keyframe pose: this clip's frame `clip_frame` struck at frame
         `frame` of a clip to generate (Model.generate(..., targets=...))."""

@@ -75,7 +75,7 @@ class _Request:
     def __init__(self, lib, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode",
                  seed=0, trajectory=None, trajectory_mask=None, control_scale=1.0,
                  samples_per_prompt=1, progress=None, targets=None, guidance=1.0,
-                 pin_feet=True):
+                 pin_feet=True, heading=None):
         p = L.GenerateParams()
         check(lib.come_generate_params_init(ctypes.byref(p), ctypes.sizeof(p)),
               "come_generate_params_init")
@@ -96,6 +96,11 @@ class _Request:
         if trajectory is not None:
             _fill_trajectory(self, p, trajectory, trajectory_mask)
         _fill_constraints(self, p, targets, guidance, pin_feet)
+        if heading is None:
+            p.heading_mode = L.HEADING_AUTO
+        else:
+            p.heading_mode = L.HEADING_FIXED
+            p.heading = float(heading)
         self._progress = _progress_callback(progress)
         p.progress = self._progress
         self.params = p
@@ -295,16 +300,18 @@ class Model(Handle):
 
     def start(self, prompt, seconds=6.0, cfg_scale=2.5, steps=10, sampler="dpmpp-ode", seed=0,
               trajectory=None, trajectory_mask=None, control_scale=1.0, samples_per_prompt=1,
-              progress=None, targets=None, guidance=1.0, pin_feet=True):
+              progress=None, targets=None, guidance=1.0, pin_feet=True, heading=None):
         """Starts a job. prompt: a string, or a list (a batch). trajectory: per frame at 20 fps,
         the pelvis (x, y, z) in metres (Y up, frame 0 at the origin); trajectory_mask: per frame
         TRAJECTORY_FREE / EXACT / GUIDE (default all EXACT). targets: come.Target list (wrists,
         feet, waypoints, Clip.pose_targets). guidance: 0 .. 2 (0: off) towards the trajectory
-        and the targets; pin_feet: planted feet held in place. progress(step, steps) is called
+        and the targets; pin_feet: planted feet held in place. heading: None starts the clip
+        along the trajectory (as the prompt moves: a backwards walk with its back to it), or
+        radians about +Y (0 faces +Z); Clip.heading says which. progress(step, steps) is called
         on the worker thread; returning False cancels."""
         request = _Request(self._lib, prompt, seconds, cfg_scale, steps, sampler, seed,
                            trajectory, trajectory_mask, control_scale, samples_per_prompt,
-                           progress, targets, guidance, pin_feet)
+                           progress, targets, guidance, pin_feet, heading)
         out = ctypes.c_void_p()
         check(self._lib.come_job_start(self._h, ctypes.byref(request.params), ctypes.byref(out)),
               "job_start")

@@ -24,6 +24,9 @@ struct ExportRequest {
     bool inPlace = false;
     bool footLock = false;  // needs features (their foot-contact columns)
     TwistSource twist = TwistSource::kMinimal;
+    // The clip turned about +Y through the origin first (radians; come/skeleton/heading): a
+    // feature file holds a clip in its own frame, facing +Z, whatever heading it was made with.
+    float heading = 0.0f;
 };
 
 struct ExportSummary {
