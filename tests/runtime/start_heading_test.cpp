@@ -1,6 +1,6 @@
 // Start headings (runtime/start_heading, come/skeleton/heading) without a model: the turn about
 // +Y, where a request's path starts, and the heading that lines a prompt's own motion up with
-// it (forward, sideways or backwards to the nearest quarter turn).
+// it (forward, sideways or backwards).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,45 +61,45 @@ TEST(StartHeading, WorldTargetsTurnBodyTargetsStay) {
     EXPECT_EQ(path.mask, line(0.0f, 0.1f, 10).mask);
 }
 
-TEST(StartHeading, PathStartIsTheFirstConstrainedFrameHalfAMetreOut) {
+TEST(StartHeading, PathStartIsWhereADrawnPathFirstPassesAMetre) {
     const int frames = 120;
-    // 5 cm per frame along +X: 0.5 m at frame 10.
-    auto start = pathStart(line(0.05f, 0.0f, frames), {}, frames);
+    // 5 cm per frame along +X: 1 m at frame 20.
+    auto start = pathStart(line(0.05f, 0.0f, frames), frames);
     ASSERT_TRUE(start);
-    EXPECT_EQ(start->frame, 10);
-    EXPECT_NEAR(start->ground.x, 0.5f, 1e-5f);
-    // Unconstrained frames do not count; guide-only frames do.
-    PelvisTrajectory sparse = line(0.05f, 0.0f, frames, 0);
-    sparse.mask[40] = kTrajectoryGuide;
-    start = pathStart(sparse, {}, frames);
+    EXPECT_EQ(start->frame, 20);
+    EXPECT_NEAR(start->ground.x, 1.0f, 1e-5f);
+    // Guide-only frames count; a path keyed on every other frame is still drawn.
+    PelvisTrajectory everyOther = line(0.05f, 0.0f, frames, kTrajectoryGuide);
+    for (size_t f = 1; f < everyOther.mask.size(); f += 2) everyOther.mask[f] = 0;
+    start = pathStart(everyOther, frames);
     ASSERT_TRUE(start);
-    EXPECT_EQ(start->frame, 40);
-    // A world-space pelvis waypoint counts when it comes first; other joints and body-space
-    // pelvis targets do not.
-    JointTarget waypoint;
-    waypoint.frame = 30;
-    waypoint.position = {0.0f, 0.9f, -2.0f};
-    JointTarget wrist = waypoint, bodyPelvis = waypoint;
-    wrist.joint = kRightWrist;
-    wrist.frame = 5;
-    bodyPelvis.space = TargetSpace::kBody;
-    bodyPelvis.frame = 6;
-    start = pathStart(sparse, {wrist, bodyPelvis, waypoint}, frames);
-    ASSERT_TRUE(start);
-    EXPECT_EQ(start->frame, 30);
-    // A path that stays within 0.5 m, or frames past the clip: no start.
-    EXPECT_FALSE(pathStart(line(0.004f, 0.0f, frames), {}, frames));
-    EXPECT_FALSE(pathStart(sparse, {}, 40));
-    EXPECT_FALSE(pathStart(std::nullopt, {wrist}, frames));
+    EXPECT_EQ(start->frame, 20);
+    // Scattered keyframes, a path that stays within 1 m or reaches it only after 2 s, frames
+    // past the clip, no trajectory: no start (the clip faces +Z).
+    PelvisTrajectory keyframes = line(0.05f, 0.0f, frames, 0);
+    keyframes.mask[0] = keyframes.mask[10] = keyframes.mask[30] = kTrajectoryExact;
+    EXPECT_FALSE(pathStart(keyframes, frames));
+    EXPECT_FALSE(pathStart(line(0.008f, 0.0f, frames), frames));
+    EXPECT_FALSE(pathStart(line(0.02f, 0.0f, frames), frames));  // 1 m at frame 50
+    EXPECT_FALSE(pathStart(line(0.05f, 0.0f, frames), 15));
+    EXPECT_FALSE(pathStart(std::nullopt, frames));
 }
 
-TEST(StartHeading, AlignedHeadingTakesThePromptsWayToTheNearestQuarter) {
-    const PathStart diagonal{12, {0.4f, 0.4f}};
-    // A walk forward (drifting 10 degrees) faces the path: 45 degrees.
-    EXPECT_NEAR(alignedHeading(diagonal, {0.1f, 0.6f}), 0.25f * kPi, 1e-5f);
+TEST(StartHeading, AlignedHeadingPutsThePromptsOwnMotionOnThePath) {
+    const PathStart diagonal{24, {0.8f, 0.8f}};
+    // A walk straight forward faces the path: 45 degrees; one drifting 10 degrees to the right
+    // (-X) starts 10 degrees further left, so that it drifts onto the path.
+    EXPECT_NEAR(alignedHeading(diagonal, {0.0f, 1.2f}), 0.25f * kPi, 1e-5f);
+    const float drift = -10.0f * kPi / 180.0f;
+    EXPECT_NEAR(alignedHeading(diagonal, {1.2f * std::sin(drift), 1.2f * std::cos(drift)}),
+                0.25f * kPi - drift, 1e-5f);
     // A backwards walk turns its back to it; a sidestep to the left (+X) its side.
-    EXPECT_NEAR(alignedHeading(diagonal, {0.05f, -0.6f}), wrapHeading(0.25f * kPi - kPi), 1e-5f);
-    EXPECT_NEAR(alignedHeading(diagonal, {0.6f, 0.05f}), -0.25f * kPi, 1e-5f);
+    EXPECT_NEAR(alignedHeading(diagonal, {0.0f, -1.2f}), wrapHeading(0.25f * kPi - kPi), 1e-5f);
+    EXPECT_NEAR(alignedHeading(diagonal, {1.2f, 0.0f}), -0.25f * kPi, 1e-5f);
+    // Whatever is turned by the heading lands on the path's start direction.
+    const glm::vec3 turned =
+        turnedBy(glm::vec3(0.7f, 0.0f, 0.9f), alignedHeading(diagonal, {0.7f, 0.9f}));
+    EXPECT_NEAR(headingOf(turned.x, turned.z), 0.25f * kPi, 1e-5f);
     // A motion that stays in place faces the path.
     EXPECT_NEAR(alignedHeading(diagonal, {0.1f, -0.1f}), 0.25f * kPi, 1e-5f);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -13,6 +14,7 @@
 #include "eval/matching.hpp"
 #include "model/root_path_fit.hpp"
 #include "runtime/latent_generation.hpp"
+#include "runtime/start_heading.hpp"
 
 namespace come::eval {
 namespace {
@@ -65,9 +67,33 @@ struct Steering {
 };
 
 struct GeneratedCases {
-    std::vector<FeatureClip> clips;
+    std::vector<FeatureClip> clips;  // in each clip's own frame
+    std::vector<float> headings;     // each clip's start heading (runtime/start_heading)
     double secondsPerClip = 0.0;
 };
+
+// The start headings of cases [begin, end) of `request`'s batch: 0 for a path that stays near
+// the origin, else the path's start lined up with the prompt's own way of moving.
+std::vector<float> caseHeadings(const LoadedModel& model, const std::vector<ControlCase>& cases,
+                                size_t begin, const LatentBatchRequest& request) {
+    std::vector<std::optional<PathStart>> starts;
+    std::vector<int> at;
+    for (size_t i = 0; i < request.prompts.size(); ++i) {
+        const ControlCase& c = cases[begin + i];
+        PelvisTrajectory path;
+        path.positions = c.pelvis;
+        path.mask.assign(c.constrained.begin(), c.constrained.end());
+        starts.push_back(pathStart(path, c.real.frames));
+        at.push_back(starts.back() ? starts.back()->frame : 0);
+    }
+    std::vector<float> headings(starts.size(), 0.0f);
+    if (std::none_of(starts.begin(), starts.end(), [](const auto& s) { return s.has_value(); }))
+        return headings;
+    const std::vector<glm::vec2> natural = naturalPelvis(model, request, at);
+    for (size_t i = 0; i < starts.size(); ++i)
+        if (starts[i]) headings[i] = alignedHeading(*starts[i], natural[i]);
+    return headings;
+}
 
 // Generates every case, steered as asked.
 GeneratedCases generateCases(const LoadedModel& model, const std::vector<ControlCase>& cases,
@@ -75,6 +101,7 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
                              const std::function<void(int64_t)>& onGenerated) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<FeatureClip> out;
+    std::vector<float> headings;
     const size_t batch = static_cast<size_t>(options.generation.batch);
     for (size_t begin = 0; begin < cases.size(); begin += batch) {
         const size_t end = std::min(cases.size(), begin + batch);
@@ -85,7 +112,16 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
             request.frames.push_back(cases[i].real.frames);
             maxFrames = std::max(maxFrames, cases[i].real.frames);
         }
-        if (steering.controlNet || steering.guidance) {
+        request.cfgScale = options.generation.cfgScale;
+        request.steps = options.generation.steps;
+        request.sampler = options.generation.sampler;
+        request.seed = options.seed + begin;  // the same noise with and without control
+        std::vector<float> batchHeadings(end - begin, 0.0f);
+        const bool steered = steering.controlNet || steering.guidance;
+        if (steered && options.startHeading)
+            batchHeadings = caseHeadings(model, cases, begin, request);
+        headings.insert(headings.end(), batchHeadings.begin(), batchHeadings.end());
+        if (steered) {
             const int64_t n = static_cast<int64_t>(end - begin);
             auto path = torch::zeros({n, maxFrames, 3});
             auto constrained = torch::zeros({n, maxFrames}, torch::kBool);
@@ -95,9 +131,11 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
                 for (int f = 0; f < cases[i].real.frames; ++f) {
                     if (!cases[i].constrained[size_t(f)]) continue;
                     const int64_t b = static_cast<int64_t>(i - begin);
-                    positions[b][f][0] = cases[i].pelvis[size_t(f)].x;
-                    positions[b][f][1] = cases[i].pelvis[size_t(f)].y;
-                    positions[b][f][2] = cases[i].pelvis[size_t(f)].z;
+                    const glm::vec3 p =
+                        turnedBy(cases[i].pelvis[size_t(f)], -batchHeadings[size_t(b)]);
+                    positions[b][f][0] = p.x;
+                    positions[b][f][1] = p.y;
+                    positions[b][f][2] = p.z;
                     mask[b][f] = true;
                 }
             if (steering.controlNet) {
@@ -109,10 +147,6 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
                 request.guidance = options.guidance;
             }
         }
-        request.cfgScale = options.generation.cfgScale;
-        request.steps = options.generation.steps;
-        request.sampler = options.generation.sampler;
-        request.seed = options.seed + begin;  // the same noise with and without control
         // No fitMask: the ControlNet's own path (fitCases adds the fit afterwards).
         torch::NoGradGuard noGrad;
         const auto result = generateBatch(model, request);
@@ -130,13 +164,15 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return {std::move(out), seconds / double(std::max<size_t>(cases.size(), 1))};
+    return {std::move(out), std::move(headings),
+            seconds / double(std::max<size_t>(cases.size(), 1))};
 }
 
 // The controlled clips with their roots fitted onto the constrained frames (what generation
 // with fitTrajectory returns: the fit is a pure function of the decoded clip).
 std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
-                                  const std::vector<FeatureClip>& motions) {
+                                  const std::vector<FeatureClip>& motions,
+                                  const std::vector<float>& headings) {
     std::vector<FeatureClip> out;
     for (size_t i = 0; i < cases.size(); ++i) {
         const int frames = motions[i].frames;
@@ -148,7 +184,7 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
         auto constrainedAt = constrained.accessor<bool, 2>();
         for (int f = 0; f < frames; ++f) {
             if (!cases[i].constrained[size_t(f)]) continue;
-            const glm::vec3& p = cases[i].pelvis[size_t(f)];
+            const glm::vec3 p = turnedBy(cases[i].pelvis[size_t(f)], -headings[i]);  // own frame
             for (int k = 0; k < 3; ++k) targetAt[0][f][k] = p[k];
             constrainedAt[0][f] = true;
         }
@@ -163,10 +199,12 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
     return out;
 }
 
+// `headings`: each motion's start heading (empty: none turned).
 ControlRow measure(const std::string& name, const std::vector<ControlCase>& cases,
                    const std::vector<FeatureClip>& motions, TrainedEvaluator& evaluator,
                    const torch::Tensor& textEmbeddings, const GaussianStats& reference,
-                   const ControlOptions& options, double secondsPerClip = 0.0) {
+                   const ControlOptions& options, const std::vector<float>& headings = {},
+                   double secondsPerClip = 0.0) {
     ControlRow row;
     row.name = name;
     row.secondsPerClip = secondsPerClip;
@@ -174,7 +212,8 @@ ControlRow measure(const std::string& name, const std::vector<ControlCase>& case
     double distance = 0.0, groundDistance = 0.0;
     SkateCount skate;
     for (size_t i = 0; i < cases.size(); ++i) {
-        const JointClip joints = jointsFromFeatures(motions[i]);
+        const JointClip joints =
+            turnedBy(jointsFromFeatures(motions[i]), headings.empty() ? 0.0f : headings[i]);
         const SkateCount clipSkate = footSkating(joints);
         skate.skating += clipSkate.skating;
         skate.pairs += clipSkate.pairs;
@@ -274,15 +313,17 @@ std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluat
     const auto addRows = [&](const std::string& label, Steering steering) {
         const GeneratedCases made = generateCases(model, cases, steering, options, onGenerated);
         rows.push_back(measure(name + label, cases, made.clips, evaluator, textEmbeddings,
-                               reference, options, made.secondsPerClip));
-        const std::vector<FeatureClip> fitted = fitCases(cases, made.clips);
+                               reference, options, made.headings, made.secondsPerClip));
+        const std::vector<FeatureClip> fitted = fitCases(cases, made.clips, made.headings);
         rows.push_back(measure(name + label + " + root path fit", cases, fitted, evaluator,
-                               textEmbeddings, reference, options, made.secondsPerClip));
+                               textEmbeddings, reference, options, made.headings,
+                               made.secondsPerClip));
         std::vector<FeatureClip> pinned;
         for (const FeatureClip& clip : fitted)
             pinned.push_back(pinPlantedFeet(clip, options.pinning));
         rows.push_back(measure(name + label + " + root path fit + foot pinning", cases, pinned,
-                               evaluator, textEmbeddings, reference, options, made.secondsPerClip));
+                               evaluator, textEmbeddings, reference, options, made.headings,
+                               made.secondsPerClip));
     };
     addRows(" (no control)", {false, false});  // the fit alone: what the steering adds
     addRows(" + ControlNet" + mode, {true, false});

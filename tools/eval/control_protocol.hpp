@@ -49,6 +49,9 @@ struct ControlOptions {
     int64_t diversityPairs = 300;
     GuidanceSettings guidance;  // for the guided rows
     FootPinOptions pinning;     // for the pinned rows
+    // Steered rows start along their paths (runtime/start_heading), as generation does; off:
+    // every clip starts facing +Z.
+    bool startHeading = true;
 };
 
 // Rows: ground truth, then the model without control, with the ControlNet, and with the

@@ -202,9 +202,9 @@ typedef struct come_generate_params {
     uint32_t reserved1; /* padding: ignored */
     /* ---- version 3 ends here (COME_GENERATE_PARAMS_V3_SIZE) ---- */
     /* The start heading (since 1.8): which way the clip faces at frame 0. COME_HEADING_AUTO (the
-     * default): along the trajectory's start (or the first world-space pelvis target 0.5 m or
-     * more from the origin), lined up with the way the prompt moves, so a walk starts facing
-     * along the path and a backwards walk with its back to it; +Z without either.
+     * default): the prompt's own motion lined up with a drawn trajectory where it first passes
+     * 1 m from the origin within 2 s, so a walk starts facing along the path and a backwards walk
+     * with its back to it; +Z for scattered keyframes, end points and no trajectory.
      * COME_HEADING_FIXED: `heading`, radians about +Y (0 faces +Z, pi/2 faces +X), within one
      * turn either way. The request is met as given; the clip's joints (come_clip_copy_joints,
      * retargeting, export) are turned by the heading, its features stay in the clip's own frame

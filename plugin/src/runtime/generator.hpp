@@ -50,8 +50,8 @@ struct PelvisTrajectory {
 
 // Which way a clip faces at its start (runtime/start_heading).
 enum class HeadingChoice {
-    kAuto,   // along the trajectory's start, lined up with the prompt's own direction of travel
-             // (+Z without a trajectory or pelvis waypoints)
+    kAuto,   // along a drawn trajectory's start, lined up with the prompt's own direction of
+             // travel (+Z for scattered keyframes and without a trajectory)
     kFixed,  // GenerationRequest::heading
 };
 

@@ -45,6 +45,10 @@ int runControlEval(const come::cli::Args& args, const come::LoadedModel& model,
         static_cast<float>(args.number("guidance-tolerance", options.guidance.tolerance));
     options.pinning.maxPlantedSpeed =
         static_cast<float>(args.number("pin-speed", options.pinning.maxPlantedSpeed));
+    const std::string heading = args.str("heading", "auto");
+    if (heading != "auto" && heading != "forward")
+        throw come::cli::UsageError("--heading must be auto or forward");
+    options.startHeading = heading == "auto";
     const auto start = std::chrono::steady_clock::now();
     come::ProgressBar bar("generate", 3 * static_cast<int64_t>(items.size()));
     int64_t generated = 0;
@@ -111,7 +115,8 @@ int runEval(const std::vector<std::string>& argv) {
                                 "guidance-final-iterations",
                                 "guidance-tolerance",
                                 "pin-leash",
-                                "pin-speed"},
+                                "pin-speed",
+                                "heading"},
                                {});
     if (!args.positional().empty())
         throw come::cli::UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -235,7 +240,7 @@ COME_COMMAND("eval",
              "[--repeats 20] [--mm-samples 10] [--mm-captions 100] [--split test] [--seed 0] "
              "[--batch 32] [--cfg 2.5] [--steps 10] [--sampler dpmpp-ode] [--threads N] [--device "
              "auto|cpu|cuda:N] [--precision float32|float16|bfloat16] "
-             "[--control dense|sparse|end] [--synonyms TABLE.json]",
+             "[--control dense|sparse|end [--heading auto|forward]] [--synonyms TABLE.json]",
              "T2M metrics (FID, R-precision, MM-Dist, Diversity, MModality) of a model, Table 1; "
              "with --synonyms, SATO's synonym-perturbed captions",
              runEval);
