@@ -28,4 +28,16 @@ inline void expectError(int64_t status, int64_t expected, const char* what) {
     CHECK(come_last_error()[0] != '\0', "%s: come_last_error() is empty", what);
 }
 
+// One job run to its end: its clip (the caller frees it), nullptr after a failed check.
+inline come_clip* runJob(come_model* model, const come_generate_params& p) {
+    come_job* job = nullptr;
+    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
+    if (!job) return nullptr;
+    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
+    come_clip* clip = nullptr;
+    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
+    come_job_free(job);
+    return clip;
+}
+
 }  // namespace come_abi_test

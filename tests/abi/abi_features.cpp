@@ -28,6 +28,7 @@
 
 using come_abi_test::expectError;
 using come_abi_test::failures;
+using come_abi_test::runJob;
 
 namespace {
 
@@ -65,17 +66,6 @@ std::vector<float> jointsOf(const come_clip* clip) {
     CHECK(n > 0 && come_clip_copy_joints(clip, out.data(), n) == n, "copy_joints: %s",
           come_last_error());
     return out;
-}
-
-come_clip* generateOne(come_model* model, const come_generate_params& p) {
-    come_job* job = nullptr;
-    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
-    if (!job) return nullptr;
-    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
-    come_clip* clip = nullptr;
-    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
-    come_job_free(job);
-    return clip;
 }
 
 float headingOf(const come_clip* clip) {
@@ -1248,10 +1238,10 @@ void startHeading(come_model* model) {
     v3.struct_size = COME_GENERATE_PARAMS_V3_SIZE;
     v3.heading_mode = COME_HEADING_FIXED;  // past the caller's struct: never read
     v3.heading = 1.0f;
-    come_clip* facing = generateOne(model, v3);
+    come_clip* facing = runJob(model, v3);
     p.heading_mode = COME_HEADING_FIXED;
     p.heading = quarter;
-    come_clip* turned = generateOne(model, p);
+    come_clip* turned = runJob(model, p);
     if (!facing || !turned) return;
     CHECK(headingOf(facing) == 0.0f, "a version-3 clip's heading is %g", headingOf(facing));
     CHECK(std::abs(headingOf(turned) - quarter) < 1e-6f, "heading %g, asked %g", headingOf(turned),
@@ -1297,7 +1287,7 @@ void startHeading(come_model* model) {
     p.trajectory_frames = frames;
     for (int32_t mode : {COME_HEADING_AUTO, COME_HEADING_FIXED}) {
         p.heading_mode = mode;
-        come_clip* clip = generateOne(model, p);
+        come_clip* clip = runJob(model, p);
         if (!clip) continue;
         const float h = headingOf(clip);
         CHECK(h > -3.1416f && h <= 3.1416f, "heading %g outside (-pi, pi]", h);

@@ -32,6 +32,7 @@
 
 using come_abi_test::expectError;
 using come_abi_test::failures;
+using come_abi_test::runJob;
 
 namespace {
 
@@ -131,18 +132,6 @@ std::vector<float> features(const come_clip* clip) {
     std::vector<float> out(static_cast<size_t>(n));
     CHECK(come_clip_copy_features(clip, out.data(), n) == n, "copy_features");
     return out;
-}
-
-// One job run to its end: its clip (the caller frees it), nullptr after a failed check.
-come_clip* runJob(come_model* model, const come_generate_params& p) {
-    come_job* job = nullptr;
-    CHECK(come_job_start(model, &p, &job) == COME_OK, "start: %s", come_last_error());
-    if (!job) return nullptr;
-    CHECK(come_job_wait(job, -1) == COME_OK, "wait: %s", come_last_error());
-    come_clip* clip = nullptr;
-    CHECK(come_job_take_clip(job, &clip) == COME_OK, "take: %s", come_last_error());
-    come_job_free(job);
-    return clip;
 }
 
 std::vector<float> generateOnce(come_model* model, const Spec& s) {
