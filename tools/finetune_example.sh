@@ -12,7 +12,10 @@
 # neither the shipped model nor the fine-tune trained on.
 # Environment: COME_SHARED_DIR (default ../shared), WORK (default out/train-default: the Bandai
 # import is shared with tools/train_default.sh), OUT (default out/finetune-example), THREADS,
-# STEPS (fine-tune steps, default 600), SEEDS (per-content checks, default 8).
+# STEPS (fine-tune steps, default 600), SEEDS (per-content checks, default 8), CONTENTS (the
+# contents taken whole, space-separated; default the not-yet-known ones above), REPEATS (of the
+# held-out T2M report, default 5), CONFIG (the fine-tune's stage settings, default
+# tools/train/configs/finetune_example.json: contents balanced).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,10 +27,10 @@ start=$(date +%s)
 
 # 1. The takes onto other rigs, and the captions CSV (file, caption, content, style, split).
 if [ ! -f "$takes/captions.csv" ]; then
-    python3 - "$data" "$work/bandai-namco" "$takes" > "$takes/plan.tsv" <<'EOF'
+    python3 - "$data" "$work/bandai-namco" "$takes" "${CONTENTS:-}" > "$takes/plan.tsv" <<'EOF'
 import csv, os, sys
-data, raw, takes = sys.argv[1:4]
-rare = {"bow", "guide", "walk-back", "walk-left", "walk-right",
+data, raw, takes, contents = sys.argv[1:5]
+rare = set(contents.split()) or {"bow", "guide", "walk-back", "walk-left", "walk-right",
         "call", "punch", "kick", "slash", "dance-short", "dance-long", "respond"}
 rigs = [("bvh", "builtin:smpl", "30"), ("glb", "assets/characters/mannequin.glb", "30"),
         ("bvh", "builtin:bandai", "60")]
@@ -90,7 +93,8 @@ imported=$(date +%s)
 [ -n "${IMPORT_ONLY:-}" ] && exit 0
 [ -f "$out/run/model/model.json" ] ||
     "$come" train finetune --data "$dataset" --out "$out/run" --steps "${STEPS:-600}" \
-        --config tools/train/configs/finetune_example.json --threads "$threads" --resume
+        --config "${CONFIG:-tools/train/configs/finetune_example.json}" --threads "$threads" --resume \
+        --repeats "${REPEATS:-5}"
 tuned=$(date +%s)
 
 # 4. What each content's clips show now (the card's per-content checks; the shipped model's

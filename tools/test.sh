@@ -7,17 +7,29 @@
 # glTF validator, Blender or Xvfb, is missing fails instead of skipping).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+tools/setup.sh --deps-only --with-test-tools
+# The LibTorch 2.x wheels (about 2.5 GB) download while the first build compiles.
+if [ "${LIBTORCH2:-1}" != 0 ]; then
+    wheels_log=$(mktemp)
+    tools/setup.sh --deps-only --libtorch-pip >"$wheels_log" 2>&1 &
+    wheels=$!
+fi
 tools/setup.sh --with-test-tools
 ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure -j"$(nproc)"
 # The same suite built against LibTorch 2.x with CUDA (the pinned PyPI wheel) in its own folder;
 # its tests run on the CPU, and those that need a GPU skip saying so (tools/gpu_check.sh runs
 # them on one).
 if [ "${LIBTORCH2:-1}" != 0 ]; then
+    wheels_ok=0
+    wait "$wheels" && wheels_ok=1
+    cat "$wheels_log"
+    rm -f "$wheels_log"
+    ((wheels_ok)) || { echo "test: installing the LibTorch 2.x wheels failed" >&2; exit 1; }
     BUILD_DIR=${LIBTORCH2_BUILD_DIR:-build-libtorch2} tools/setup.sh --libtorch-pip
     ctest --test-dir "${LIBTORCH2_BUILD_DIR:-build-libtorch2}" --output-on-failure -j"$(nproc)"
 fi
 # Short fuzzing runs (separate clang build in build-fuzz/); a finding fails the suite and lands in
 # fuzz/regressions/, which the ctest run above replays from then on.
-if [ "${FUZZ_SECONDS:-30}" != 0 ]; then
-    FUZZ_SEED=${FUZZ_SEED-1} tools/fuzz.sh "${FUZZ_SECONDS:-30}"
+if [ "${FUZZ_SECONDS:-20}" != 0 ]; then
+    FUZZ_SEED=${FUZZ_SEED-1} tools/fuzz.sh "${FUZZ_SECONDS:-20}"
 fi

@@ -9,9 +9,10 @@
 #   hybrid    (default) the base model's word-vocabulary encoder beside the pretrained sentence
 #             encoder all-MiniLM-L6-v2 (fetched by tools/setup.sh): the base model's ccDIT
 #             fine-tuned (`--init`) with the training captions augmented by
-#             tools/train/configs/caption_synonyms.json (hybrid_*.json);
+#             tools/train/configs/caption_synonyms.json and caption_phrases.json
+#             (hybrid_*.json);
 #   sentence  the sentence encoder alone (sentence_*.json).
-# Here (2 cores): the hybrid ccDIT 21 min (the sentence one from scratch 44), the ControlNet
+# Here (2 cores): the hybrid ccDIT 23 min (the sentence one from scratch 44), the ControlNet
 # 10 to 20 min and the student 45 min; the
 # model card's open-vocabulary sections have what it measured. INSTALL=1 installs the result
 # into assets/models/default.

@@ -14,6 +14,7 @@
 #include <imgui.h>
 
 #include "come/skeleton/atomic_file.hpp"
+#include "come/skeleton/clip_window.hpp"
 #include "come/skeleton/export_clip.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/joint_targets.hpp"
@@ -128,8 +129,7 @@ void App::playDatasetItem(size_t index) {
     FeatureClip whole = readFeatureClip(path);
     if (item.endFrame > whole.frames || item.startFrame < 0 || item.startFrame >= item.endFrame)
         throw std::runtime_error(path.string() + ": item " + item.name + " is outside the clip");
-    FeatureClip clip(item.endFrame - item.startFrame);
-    std::copy(whole.frame(item.startFrame), whole.frame(item.endFrame), clip.values.begin());
+    FeatureClip clip = clipWindow(whole, item.startFrame, item.endFrame - item.startFrame);
     JointClip joints = jointsFromFeatures(clip);
     const std::string caption = item.texts.empty() ? item.name : item.texts.front().caption;
     takes_.clear();

@@ -8,5 +8,7 @@ come_add_test(NAME test_model_root_trajectory LABEL data SOURCES root_trajectory
     LIBS come_model come_skeleton)
 come_add_test(NAME test_row_quantization LABEL unit SOURCES row_quantization_test.cpp
     LIBS come_tensor)
+come_add_test(NAME test_feature_tensors LABEL unit SOURCES feature_tensors_test.cpp
+    LIBS come_tensor come_skeleton)
 come_add_test(NAME test_model_root_path_fit LABEL data
     SOURCES root_path_fit_test.cpp ../bvh/bandai_files.cpp LIBS come_model come_skeleton)

@@ -1,9 +1,11 @@
 // Caption augmentation (tools/train/caption_augmentation): variants swap only the table's words,
 // keep the first letter's case and everything else, are fixed per (caption, k) and seed; draws
 // keep the caption about 1 - probability of the time and are the same on every call. The
-// shipped table (tools/train/configs/caption_synonyms.json) swaps words of the training captions
-// for words no training caption, evaluation swap or prompt-suite prompt uses, so evaluations
-// stay unseen. Bad configurations are refused naming the field.
+// shipped tables (tools/train/configs/caption_synonyms.json, words, and caption_phrases.json,
+// phrases of the content templates) swap training captions' words for words no training
+// caption, evaluation swap or prompt-suite prompt uses, keeping every side and body part, so
+// evaluations stay unseen. Phrases swap as a whole, the longest first; several sources merge.
+// Bad configurations are refused naming the field.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -51,6 +53,34 @@ TEST(CaptionAugmentation, VariantsSwapOnlyTheTablesWords) {
               a.variant(caption, 0) + a.variant(caption, 1));  // the seed matters
 }
 
+TEST(CaptionAugmentation, PhrasesSwapAsAWholeTheLongestFirst) {
+    CaptionAugmentationConfig c = smallConfig();
+    c.swapProbability = 1.0;
+    c.synonyms = {{"walks", {"treads"}},
+                  {"walks backwards", {"backpedals"}},
+                  {"raises the right hand", {"shoots the right hand up"}}};
+    const CaptionAugmenter a(c, 3);
+    EXPECT_EQ(a.variant("A person walks backwards, then walks forward.", 0),
+              "A person backpedals, then treads forward.");
+    EXPECT_EQ(a.variant("Walks backwards.", 1), "Backpedals.");
+    // A phrase's words must be joined by single spaces: across a comma each word stands alone.
+    EXPECT_EQ(a.variant("Someone walks, backwards.", 2), "Someone treads, backwards.");
+    EXPECT_EQ(a.variant("Someone raises the right hand calmly.", 0),
+              "Someone shoots the right hand up calmly.");
+    EXPECT_EQ(a.variant("Someone raises the right  hand.", 0), "Someone raises the right  hand.");
+}
+
+TEST(CaptionAugmentation, SourcesMerge) {
+    const auto config = CaptionAugmentationConfig::fromJson(
+        {{"synonyms",
+          nlohmann::json::array(
+              {nlohmann::json{{"walks", {"treads"}}},
+               nlohmann::json{{"walks", {"marches"}}, {"walks backwards", {"backpedals"}}}})}},
+        "test", fs::temp_directory_path());
+    EXPECT_EQ(config.synonyms.at("walks"), (std::vector<std::string>{"treads", "marches"}));
+    EXPECT_EQ(config.synonyms.at("walks backwards"), std::vector<std::string>{"backpedals"});
+}
+
 TEST(CaptionAugmentation, DrawsKeepTheCaptionAsOftenAsAsked) {
     const CaptionAugmenter a(smallConfig(), 11);
     const std::string caption = "A person walks forward.";
@@ -83,33 +113,60 @@ nlohmann::json readJson(const fs::path& p) {
     return nlohmann::json::parse(std::ifstream(p));
 }
 
-TEST(CaptionAugmentation, ShippedTableKeepsTheEvaluationsUnseen) {
+TEST(CaptionAugmentation, ShippedTablesKeepTheEvaluationsUnseen) {
     const fs::path root = come::test::sourceDir();
-    const auto config = CaptionAugmentationConfig::fromJson(
-        {{"probability", 0.5}, {"synonyms", "caption_synonyms.json"}}, "test",
-        root / "tools/train/configs");
-    ASSERT_GE(config.synonyms.size(), 60u);
-    const auto lexicon = readJson(root / "assets/captions/bandai.json").at("lexicon");
+    const auto captions = readJson(root / "assets/captions/bandai.json");
+    const auto& lexicon = captions.at("lexicon");
+    std::string templates;  // every content template, lowercase, placeholders as spaces
+    for (const auto& [content, list] : captions.at("contents").items())
+        for (const auto& t : list)
+            templates +=
+                " " +
+                std::regex_replace(t.get<std::string>(), std::regex("\\{[a-z]+\\}|[.,]"), " ") +
+                " ";
+    // Each document in a local: a range-for over a member of a temporary reads freed memory.
+    const auto swaps = readJson(root / "assets/eval/synonyms.json");
+    const auto suite = readJson(root / "assets/eval/prompt_suite.json");
     std::set<std::string> unseen;  // words the evaluations use
-    for (const auto& [key, replacements] :
-         readJson(root / "assets/eval/synonyms.json").at("synonyms").items())
+    for (const auto& [key, replacements] : swaps.at("synonyms").items())
         for (const auto& r : replacements) unseen.merge(wordsOf(r.get<std::string>()));
-    for (const auto& p : readJson(root / "assets/eval/prompt_suite.json").at("prompts"))
+    for (const auto& p : suite.at("prompts"))
         unseen.merge(wordsOf(p.at("text").get<std::string>()));
+    ASSERT_GE(unseen.size(), 300u);
     const std::set<std::string> exact = {"left", "right", "hand", "hands", "arm", "arms", "leg",
                                          "legs", "foot",  "head", "both",  "one", "two"};
-    for (const auto& [word, replacements] : config.synonyms) {
-        EXPECT_TRUE(lexicon.contains(word)) << word << " is no training caption's word";
-        EXPECT_FALSE(exact.count(word)) << word << " must stay exact";
-        for (const auto& r : replacements) {
-            bool anyNew = false;
-            for (const auto& w : wordsOf(r)) {
-                if (lexicon.contains(w)) continue;
-                anyNew = true;
-                EXPECT_FALSE(unseen.count(w))
-                    << word << " -> " << r << ": '" << w << "' is in an evaluation";
+    const auto exactWords = [&](const std::string& text) {  // as a multiset
+        std::multiset<std::string> out;
+        const std::regex word("[a-z'-]+");
+        for (auto it = std::sregex_iterator(text.begin(), text.end(), word);
+             it != std::sregex_iterator(); ++it)
+            if (exact.count(it->str())) out.insert(it->str());
+        return out;
+    };
+    for (const char* file : {"caption_synonyms.json", "caption_phrases.json"}) {
+        SCOPED_TRACE(file);
+        const auto config = CaptionAugmentationConfig::fromJson(
+            {{"probability", 0.5}, {"synonyms", file}}, "test", root / "tools/train/configs");
+        ASSERT_GE(config.synonyms.size(), 60u);
+        for (const auto& [key, replacements] : config.synonyms) {
+            for (const auto& w : wordsOf(key))
+                EXPECT_TRUE(lexicon.contains(w)) << key << ": " << w << " is no caption's word";
+            if (key.find(' ') != std::string::npos) {
+                EXPECT_NE(templates.find(" " + key + " "), std::string::npos)
+                    << key << " is in no content template";
             }
-            EXPECT_TRUE(anyNew) << word << " -> " << r << " has no new word";
+            for (const auto& r : replacements) {
+                bool anyNew = false;
+                for (const auto& w : wordsOf(r)) {
+                    if (lexicon.contains(w)) continue;
+                    anyNew = true;
+                    EXPECT_FALSE(unseen.count(w))
+                        << key << " -> " << r << ": '" << w << "' is in an evaluation";
+                }
+                EXPECT_TRUE(anyNew) << key << " -> " << r << " has no new word";
+                EXPECT_EQ(exactWords(r), exactWords(key))
+                    << key << " -> " << r << " changes a side or body part";
+            }
         }
     }
 }
@@ -138,6 +195,13 @@ TEST(CaptionAugmentation, BadConfigurationsNameTheField) {
               std::string::npos);
     EXPECT_NE(configError({{"synonyms", {{"walks", {1}}}}}).find("strings"), std::string::npos);
     EXPECT_NE(configError({{"synonyms", "missing-file.json"}}).find("missing-file.json"),
+              std::string::npos);
+    EXPECT_NE(configError({{"synonyms", nlohmann::json::array()}}).find("empty list"),
+              std::string::npos);
+    EXPECT_NE(
+        configError({{"synonyms", {{"walks  back", {"backs"}}}}}).find("synonyms.walks  back"),
+        std::string::npos);
+    EXPECT_NE(configError({{"synonyms", {{"walks", {std::string(129, 'a')}}}}}).find("128 bytes"),
               std::string::npos);
     EXPECT_EQ(configError({{"probability", 0.5}, {"synonyms", table}}), "");
 }

@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "come/skeleton/clip_window.hpp"
 #include "come/skeleton/features.hpp"
 #include "come/skeleton/foot_pinning.hpp"
 #include "eval/diversity.hpp"
@@ -15,6 +16,7 @@
 #include "model/root_path_fit.hpp"
 #include "runtime/latent_generation.hpp"
 #include "runtime/start_heading.hpp"
+#include "tensor/feature_tensors.hpp"
 
 namespace come::eval {
 namespace {
@@ -25,14 +27,6 @@ struct ControlCase {
     std::vector<glm::vec3> pelvis;     // its pelvis path (recovered from the window)
     std::vector<uint8_t> constrained;  // per frame
 };
-
-FeatureClip cutWindow(const FeatureClip& clip, int start, int length) {
-    FeatureClip out(length);
-    std::copy(clip.values.begin() + static_cast<std::ptrdiff_t>(start) * kFeatureDim,
-              clip.values.begin() + static_cast<std::ptrdiff_t>(start + length) * kFeatureDim,
-              out.values.begin());
-    return out;
-}
 
 std::vector<uint8_t> drawMask(ControlMode mode, int frames, std::mt19937_64& rng) {
     std::vector<uint8_t> mask(size_t(frames), 0);
@@ -150,16 +144,9 @@ GeneratedCases generateCases(const LoadedModel& model, const std::vector<Control
         // No fitMask: the ControlNet's own path (fitCases adds the fit afterwards).
         torch::NoGradGuard noGrad;
         const auto result = generateBatch(model, request);
-        const auto features = result.features.to(torch::kCPU, torch::kFloat32).contiguous();
-        for (size_t i = begin; i < end; ++i) {
-            const int f = cases[i].real.frames;
-            FeatureClip clip(f);
-            const auto rows =
-                features[static_cast<int64_t>(i - begin)].narrow(0, 0, f).contiguous();
-            std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
-                      clip.values.begin());
-            out.push_back(std::move(clip));
-        }
+        for (size_t i = begin; i < end; ++i)
+            out.push_back(featureClipOf(result.features, static_cast<int64_t>(i - begin),
+                                        cases[i].real.frames));
         if (onGenerated) onGenerated(static_cast<int64_t>(end - begin));
     }
     const double seconds =
@@ -176,8 +163,7 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
     std::vector<FeatureClip> out;
     for (size_t i = 0; i < cases.size(); ++i) {
         const int frames = motions[i].frames;
-        const auto features = torch::from_blob(const_cast<float*>(motions[i].values.data()),
-                                               {1, frames, kFeatureDim}, torch::kFloat);
+        const torch::Tensor features = featureTensorOf(motions[i]);
         auto target = torch::zeros({1, frames, 3});
         auto constrained = torch::zeros({1, frames}, torch::kBool);
         auto targetAt = target.accessor<float, 3>();
@@ -188,13 +174,10 @@ std::vector<FeatureClip> fitCases(const std::vector<ControlCase>& cases,
             for (int k = 0; k < 3; ++k) targetAt[0][f][k] = p[k];
             constrainedAt[0][f] = true;
         }
-        const auto fitted = model::fitRootPath(features, torch::ones({1, frames}, torch::kBool),
-                                               target, constrained)
-                                .contiguous();
-        FeatureClip clip(frames);
-        std::copy(fitted.data_ptr<float>(), fitted.data_ptr<float>() + clip.values.size(),
-                  clip.values.begin());
-        out.push_back(std::move(clip));
+        out.push_back(
+            featureClipOf(model::fitRootPath(features, torch::ones({1, frames}, torch::kBool),
+                                             target, constrained),
+                          0, frames));
     }
     return out;
 }
@@ -282,7 +265,7 @@ std::vector<ControlRow> evaluateControl(const LoadedModel& model, TrainedEvaluat
         if (length < factor) continue;
         ControlCase c;
         c.item = item;
-        c.real = cutWindow(item->features, w.start, length);
+        c.real = clipWindow(item->features, w.start, length);
         const JointClip joints = jointsFromFeatures(c.real);
         for (int f = 0; f < length; ++f) c.pelvis.push_back(joints.at(f, 0));
         c.constrained = drawMask(options.mode, length, rng);

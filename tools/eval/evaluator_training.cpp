@@ -4,20 +4,13 @@
 #include <random>
 #include <stdexcept>
 
+#include "come/skeleton/clip_window.hpp"
 #include "eval/matching.hpp"
 #include "tensor/module_state.hpp"
 #include "train/trainer.hpp"
 
 namespace come::eval {
 namespace {
-
-FeatureClip window(const FeatureClip& clip, int start, int length) {
-    FeatureClip out(length);
-    std::copy(clip.values.begin() + static_cast<std::ptrdiff_t>(start) * kFeatureDim,
-              clip.values.begin() + static_cast<std::ptrdiff_t>(start + length) * kFeatureDim,
-              out.values.begin());
-    return out;
-}
 
 std::vector<const DatasetItem*> usable(const std::vector<const DatasetItem*>& items) {
     std::vector<const DatasetItem*> out;
@@ -47,7 +40,7 @@ EvaluatorQuality evaluatorQuality(TrainedEvaluator& evaluator,
     std::vector<const DatasetText*> texts;
     for (const DatasetItem* item : items) {
         const FrameWindow w = evaluationWindow(item->features.frames);
-        clips.push_back(window(item->features, w.start, w.length));
+        clips.push_back(clipWindow(item->features, w.start, w.length));
         texts.push_back(&item->texts.front());
     }
     std::vector<const FeatureClip*> ptrs;
@@ -107,7 +100,7 @@ EvaluatorTrainingResult trainEvaluator(const std::vector<const DatasetItem*>& tr
                 torch::randint(0, std::numeric_limits<int64_t>::max(), {1}, g).item<int64_t>()));
             const FrameWindow w = trainingWindow(item->features.frames, rng, kMaxFrames,
                                                  std::min(kMinFrames, item->features.frames));
-            crops.push_back(window(item->features, w.start, w.length));
+            crops.push_back(clipWindow(item->features, w.start, w.length));
             texts.push_back(&item->texts[uniformBelow(rng, item->texts.size())]);
         }
         std::vector<const FeatureClip*> ptrs;

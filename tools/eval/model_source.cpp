@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "tensor/feature_tensors.hpp"
+
 namespace come::eval {
 
 MotionSource modelMotionSource(const LoadedModel& model, ModelSourceOptions options,
@@ -31,17 +33,9 @@ MotionSource modelMotionSource(const LoadedModel& model, ModelSourceOptions opti
             request.seed = seed + begin;  // each batch its own noise
             torch::NoGradGuard noGrad;
             const LatentBatchResult result = generateBatch(*m, request);
-            const torch::Tensor features =
-                result.features.to(torch::kCPU, torch::kFloat32).contiguous();
-            for (size_t i = 0; i < request.frames.size(); ++i) {
-                const int f = request.frames[i];
-                FeatureClip clip(f);
-                const torch::Tensor rows =
-                    features[static_cast<int64_t>(i)].narrow(0, 0, f).contiguous();
-                std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + clip.values.size(),
-                          clip.values.begin());
-                out.push_back(std::move(clip));
-            }
+            for (size_t i = 0; i < request.frames.size(); ++i)
+                out.push_back(
+                    featureClipOf(result.features, static_cast<int64_t>(i), request.frames[i]));
             if (onGenerated) onGenerated(static_cast<int64_t>(request.frames.size()));
         }
         return out;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "come/skeleton/clip_window.hpp"
 #include "come/skeleton/features.hpp"
 #include "eval/content_checks.hpp"
 
@@ -10,10 +11,7 @@ namespace come::eval {
 
 JointClip evaluationJoints(const DatasetItem& item) {
     const FrameWindow w = evaluationWindow(item.features.frames);
-    FeatureClip cut(w.length);
-    std::copy(item.features.frame(w.start), item.features.frame(w.start) + w.length * kFeatureDim,
-              cut.values.begin());
-    return jointsFromFeatures(cut);
+    return jointsFromFeatures(clipWindow(item.features, w.start, w.length));
 }
 
 RealContentRates measureRealContents(const std::vector<DatasetItem>& items) {

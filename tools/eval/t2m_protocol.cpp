@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "come/skeleton/clip_window.hpp"
 #include "eval/diversity.hpp"
 #include "eval/fid.hpp"
 #include "eval/matching.hpp"
@@ -12,14 +13,6 @@
 
 namespace come::eval {
 namespace {
-
-FeatureClip cut(const FeatureClip& clip, const FrameWindow& w) {
-    FeatureClip out(w.length);
-    std::copy(clip.values.begin() + static_cast<std::ptrdiff_t>(w.start) * kFeatureDim,
-              clip.values.begin() + static_cast<std::ptrdiff_t>(w.start + w.length) * kFeatureDim,
-              out.values.begin());
-    return out;
-}
 
 std::vector<const FeatureClip*> pointers(const std::vector<FeatureClip>& clips) {
     std::vector<const FeatureClip*> out;
@@ -55,8 +48,10 @@ T2mProtocol::T2mProtocol(TrainedEvaluator& evaluator, const std::vector<const Da
         throw std::invalid_argument("the evaluation needs at least 32 captioned test clips, got " +
                                     std::to_string(items_.size()));
     std::vector<FeatureClip> reference;
-    for (const DatasetItem* item : items_)
-        reference.push_back(cut(item->features, evaluationWindow(item->features.frames)));
+    for (const DatasetItem* item : items_) {
+        const FrameWindow w = evaluationWindow(item->features.frames);
+        reference.push_back(clipWindow(item->features, w.start, w.length));
+    }
     const GaussianStats stats = gaussianStats(evaluator_.embedMotions(pointers(reference)));
     refMean_ = stats.mean;
     refCov_ = stats.cov;
@@ -130,7 +125,7 @@ T2mRow T2mProtocol::groundTruth(const std::string& name, const RepeatCallback& o
         std::vector<FeatureClip> clips;
         std::vector<const DatasetText*> texts;
         for (const Pair& p : pairs) {
-            clips.push_back(cut(p.item->features, p.window));
+            clips.push_back(clipWindow(p.item->features, p.window.start, p.window.length));
             texts.push_back(p.text);
         }
         addRepeat(values, byContent, evaluator_.embedMotions(pointers(clips)),

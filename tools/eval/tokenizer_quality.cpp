@@ -6,10 +6,12 @@
 #include <map>
 #include <stdexcept>
 
+#include "come/skeleton/clip_window.hpp"
 #include "come/skeleton/features.hpp"
 #include "eval/clustering.hpp"
 #include "eval/fid.hpp"
 #include "eval/mpjpe.hpp"
+#include "tensor/feature_tensors.hpp"
 
 namespace come::eval {
 namespace {
@@ -63,11 +65,7 @@ std::vector<FeatureClip> windows(const LoadedModel& model,
                                                std::min(kMinFrames, c->frames));
         const int length = w.length / factor * factor;
         if (length < factor) throw std::invalid_argument("a clip is shorter than the latent rate");
-        FeatureClip clip(length);
-        std::copy(c->values.begin() + static_cast<std::ptrdiff_t>(w.start) * kFeatureDim,
-                  c->values.begin() + static_cast<std::ptrdiff_t>(w.start + length) * kFeatureDim,
-                  clip.values.begin());
-        out.push_back(std::move(clip));
+        out.push_back(clipWindow(*c, w.start, length));
     }
     return out;
 }
@@ -110,11 +108,8 @@ TokenizerQuality measureTokenizer(const LoadedModel& model, TrainedEvaluator* ev
         const Encoded e = runBatch(model, slice, true);
         pooled.push_back(e.pooled);
         for (size_t i = 0; i < slice.size(); ++i) {
-            FeatureClip r(slice[i]->frames);
-            const torch::Tensor rows =
-                e.reconstruction[static_cast<int64_t>(i)].narrow(0, 0, r.frames).contiguous();
-            std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + r.values.size(),
-                      r.values.begin());
+            const FeatureClip r =
+                featureClipOf(e.reconstruction, static_cast<int64_t>(i), slice[i]->frames);
             mpjpe.add(jointsFromFeatures(*slice[i]), jointsFromFeatures(r));
             recon.push_back(std::move(r));
         }

@@ -1,5 +1,6 @@
 #include "train/caption_augmentation.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <stdexcept>
 
@@ -15,6 +16,8 @@ namespace {
 
 constexpr size_t kMaxSynonymFileBytes = 1 << 20;
 constexpr size_t kMaxSynonymWords = 10000;
+constexpr size_t kMaxEntryBytes = 128;
+constexpr size_t kMaxPhraseWords = 16;
 
 // FNV-1a then splitmix64: a hash that is the same on every platform and library.
 uint64_t mix(uint64_t h) {
@@ -38,27 +41,56 @@ bool isWordChar(char c) {
     return std::isalpha(static_cast<unsigned char>(c)) || c == '\'' || c == '-';
 }
 
-std::map<std::string, std::vector<std::string>> synonymsFromJson(const json& table,
-                                                                 const std::string& source) {
+// Keys are one lowercase word or a phrase of such words separated by single spaces.
+bool isKey(const std::string& key) {
+    if (key.empty() || key.size() > kMaxEntryBytes || key.front() == ' ' || key.back() == ' ' ||
+        size_t(std::count(key.begin(), key.end(), ' ')) >= kMaxPhraseWords)
+        return false;
+    for (size_t i = 0; i < key.size(); ++i) {
+        const char c = key[i];
+        if (c == ' ' ? key[i + 1] == ' '
+                     : (!isWordChar(c) || std::isupper(static_cast<unsigned char>(c))))
+            return false;
+    }
+    return true;
+}
+
+void addSynonyms(const json& table, const std::string& source,
+                 std::map<std::string, std::vector<std::string>>& out) {
     if (!table.is_object()) json_fields::fail(source, "synonyms", "must be a JSON object");
-    if (table.size() > kMaxSynonymWords)
-        json_fields::fail(source, "synonyms", "more than 10000 words");
-    std::map<std::string, std::vector<std::string>> out;
-    for (const auto& [word, replacements] : table.items()) {
-        const std::string field = "synonyms." + word;
-        if (word.empty()) json_fields::fail(source, field, "empty word");
-        for (char c : word)
-            if (!isWordChar(c) || std::isupper(static_cast<unsigned char>(c)))
-                json_fields::fail(source, field, "keys are lowercase words");
+    for (const auto& [key, replacements] : table.items()) {
+        const std::string field = "synonyms." + key;
+        if (!isKey(key))
+            json_fields::fail(source, field,
+                              "keys are lowercase words or phrases of up to 16 of them (single "
+                              "spaces, at most 128 bytes)");
         if (!replacements.is_array() || replacements.empty())
             json_fields::fail(source, field, "must be a non-empty array of strings");
         for (const auto& r : replacements) {
-            if (!r.is_string() || r.get<std::string>().empty() || r.get<std::string>().size() > 64)
-                json_fields::fail(source, field, "replacements are strings of 1 to 64 bytes");
-            out[word].push_back(r.get<std::string>());
+            if (!r.is_string() || r.get<std::string>().empty() ||
+                r.get<std::string>().size() > kMaxEntryBytes)
+                json_fields::fail(source, field, "replacements are strings of 1 to 128 bytes");
+            out[key].push_back(r.get<std::string>());
         }
+        if (out.size() > kMaxSynonymWords)
+            json_fields::fail(source, "synonyms", "more than 10000 words and phrases");
     }
-    return out;
+}
+
+// One source of the "synonyms" field: an inline table or a come-synonyms file.
+void addSynonymSource(const json& source, const std::string& where, const fs::path& baseDir,
+                      std::map<std::string, std::vector<std::string>>& out) {
+    if (!source.is_string()) return addSynonyms(source, where, out);
+    fs::path file = source.get<std::string>();
+    if (file.is_relative()) file = baseDir / file;
+    const json doc =
+        json_fields::parseStrict(readFileLimited(file, kMaxSynonymFileBytes), file.string(), 8);
+    if (!doc.is_object()) json_fields::fail(file.string(), "", "must be a JSON object");
+    json_fields::checkKeys(doc, {"format", "version", "description", "synonyms"}, file.string(),
+                           "");
+    json_fields::checkFormat(doc, "come-synonyms", 1, file.string());
+    if (!doc.contains("synonyms")) json_fields::fail(file.string(), "synonyms", "missing");
+    addSynonyms(doc.at("synonyms"), file.string(), out);
 }
 
 }  // namespace
@@ -90,19 +122,11 @@ CaptionAugmentationConfig CaptionAugmentationConfig::fromJson(const json& j,
     c.variants = int(variants);
     if (!j.contains("synonyms")) json_fields::fail(where, "synonyms", "missing");
     const json& synonyms = j.at("synonyms");
-    if (synonyms.is_string()) {
-        fs::path file = synonyms.get<std::string>();
-        if (file.is_relative()) file = baseDir / file;
-        const json doc =
-            json_fields::parseStrict(readFileLimited(file, kMaxSynonymFileBytes), file.string(), 8);
-        if (!doc.is_object()) json_fields::fail(file.string(), "", "must be a JSON object");
-        json_fields::checkKeys(doc, {"format", "version", "description", "synonyms"}, file.string(),
-                               "");
-        json_fields::checkFormat(doc, "come-synonyms", 1, file.string());
-        if (!doc.contains("synonyms")) json_fields::fail(file.string(), "synonyms", "missing");
-        c.synonyms = synonymsFromJson(doc.at("synonyms"), file.string());
+    if (synonyms.is_array()) {
+        if (synonyms.empty()) json_fields::fail(where, "synonyms", "an empty list");
+        for (const json& source : synonyms) addSynonymSource(source, where, baseDir, c.synonyms);
     } else {
-        c.synonyms = synonymsFromJson(synonyms, where);
+        addSynonymSource(synonyms, where, baseDir, c.synonyms);
     }
     return c;
 }
@@ -111,44 +135,63 @@ CaptionAugmenter::CaptionAugmenter(CaptionAugmentationConfig config, uint64_t se
     : config_(std::move(config)), seed_(seed) {}
 
 std::string CaptionAugmenter::variant(const std::string& caption, int k) const {
-    struct Piece {
-        std::string text;
-        const std::vector<std::string>* synonyms = nullptr;
-    };
-    std::vector<Piece> pieces;
+    // The caption as alternating word and separator pieces.
+    std::vector<std::string> pieces;
     for (size_t i = 0; i < caption.size();) {
         size_t j = i;
         const bool word = isWordChar(caption[i]);
         while (j < caption.size() && isWordChar(caption[j]) == word) ++j;
-        Piece p{caption.substr(i, j - i)};
-        if (word) {
-            std::string lower = p.text;
-            for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
-            const auto it = config_.synonyms.find(lower);
-            if (it != config_.synonyms.end()) p.synonyms = &it->second;
-        }
-        pieces.push_back(std::move(p));
+        pieces.push_back(caption.substr(i, j - i));
         i = j;
     }
-    const uint64_t base = hashOf(caption, seed_ ^ mix(uint64_t(k) + 1));
-    // Which words are swapped; if the draw swaps none, one candidate drawn from the hash is.
-    std::vector<size_t> swapped, candidates;
-    for (size_t i = 0; i < pieces.size(); ++i) {
-        if (!pieces[i].synonyms) continue;
-        candidates.push_back(i);
-        if (unitOf(mix(base ^ (2 * i + 1))) < config_.swapProbability) swapped.push_back(i);
+    const auto lower = [](std::string text) {
+        for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+        return text;
+    };
+    // Spans a key matches, the longest at each word first: words joined by single spaces.
+    struct Span {
+        size_t begin, end;  // pieces [begin, end)
+        const std::vector<std::string>* synonyms;
+    };
+    std::vector<Span> spans;
+    for (size_t i = 0; i < pieces.size();) {
+        if (!isWordChar(pieces[i][0])) {
+            ++i;
+            continue;
+        }
+        std::string phrase = lower(pieces[i]);
+        size_t bestEnd = 0;
+        const std::vector<std::string>* best = nullptr;
+        for (size_t end = i + 1, words = 1;; end += 2, ++words) {
+            const auto it = config_.synonyms.find(phrase);
+            if (it != config_.synonyms.end()) best = &it->second, bestEnd = end;
+            if (words == kMaxPhraseWords || end + 1 >= pieces.size() || pieces[end] != " ") break;
+            phrase += " " + lower(pieces[end + 1]);
+        }
+        if (best) {
+            spans.push_back({i, bestEnd, best});
+            i = bestEnd;
+        } else {
+            ++i;
+        }
     }
-    if (swapped.empty() && !candidates.empty())
-        swapped.push_back(candidates[mix(base) % candidates.size()]);
-    for (size_t i : swapped) {
-        Piece& p = pieces[i];
-        std::string r = (*p.synonyms)[mix(base ^ (2 * i + 2)) % p.synonyms->size()];
-        if (std::isupper(static_cast<unsigned char>(p.text[0])))
+    const uint64_t base = hashOf(caption, seed_ ^ mix(uint64_t(k) + 1));
+    // Which spans are swapped; if the draw swaps none, one drawn from the hash is.
+    std::vector<const Span*> swapped;
+    for (const Span& span : spans)
+        if (unitOf(mix(base ^ (2 * span.begin + 1))) < config_.swapProbability)
+            swapped.push_back(&span);
+    if (swapped.empty() && !spans.empty()) swapped.push_back(&spans[mix(base) % spans.size()]);
+    for (const Span* span : swapped) {
+        const auto& synonyms = *span->synonyms;
+        std::string r = synonyms[mix(base ^ (2 * span->begin + 2)) % synonyms.size()];
+        if (std::isupper(static_cast<unsigned char>(pieces[span->begin][0])))
             r[0] = char(std::toupper(static_cast<unsigned char>(r[0])));
-        p.text = std::move(r);
+        pieces[span->begin] = std::move(r);
+        for (size_t i = span->begin + 1; i < span->end; ++i) pieces[i].clear();
     }
     std::string out;
-    for (const Piece& p : pieces) out += p.text;
+    for (const std::string& piece : pieces) out += piece;
     return out;
 }
 

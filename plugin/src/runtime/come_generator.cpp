@@ -13,6 +13,7 @@
 #include "runtime/motion_composition.hpp"
 #include "runtime/request_validation.hpp"
 #include "runtime/start_heading.hpp"
+#include "tensor/feature_tensors.hpp"
 
 namespace come {
 
@@ -81,15 +82,11 @@ class ComeGenerator final : public Generator {
             model_, batch, onStep ? diffusion::StepCallback(onStep) : diffusion::StepCallback());
 
         std::vector<GeneratedClip> clips;
-        const torch::Tensor features = result.features.to(torch::kFloat32).contiguous();
         for (int64_t i = 0; i < static_cast<int64_t>(batch.prompts.size()); ++i) {
             GeneratedClip clip;
             clip.prompt = batch.prompts[static_cast<size_t>(i)];
             clip.sample = static_cast<int>(i % request.samplesPerPrompt);
-            clip.features = FeatureClip(frames);
-            const torch::Tensor rows = features[i].narrow(0, 0, frames).contiguous();
-            std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + rows.numel(),
-                      clip.features.values.begin());
+            clip.features = featureClipOf(result.features, i, frames);
             if (request.pinFeet) clip.features = pinPlantedFeet(clip.features);
             clip.heading = headings[static_cast<size_t>(i / samples)];
             clip.joints = turnedBy(jointsFromFeatures(clip.features), clip.heading);

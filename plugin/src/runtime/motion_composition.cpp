@@ -10,6 +10,7 @@
 #include "runtime/constraint_guidance.hpp"
 #include "runtime/latent_codec.hpp"
 #include "runtime/latent_generation.hpp"
+#include "tensor/feature_tensors.hpp"
 
 namespace come {
 
@@ -237,16 +238,10 @@ FeatureClip pasteKept(const CompositionRequest& r, const torch::Tensor& composed
 // The root path fit of the whole clip onto the trajectory's exact frames (x and z).
 FeatureClip fitToTrajectory(const FeatureClip& clip, const PelvisTrajectory& trajectory) {
     const int64_t frames = clip.frames;
-    auto features =
-        torch::from_blob(const_cast<float*>(clip.values.data()), {1, frames, kFeatureDim}).clone();
     const TrajectoryTensors t = trajectoryTensors(trajectory, frames);
-    const torch::Tensor fitted =
-        model::fitRootPath(features, torch::ones({1, frames}, torch::kBool), t.positions, t.exact)
-            .contiguous();
-    FeatureClip out(clip.frames);
-    std::copy(fitted.data_ptr<float>(), fitted.data_ptr<float>() + fitted.numel(),
-              out.values.begin());
-    return out;
+    const torch::Tensor fitted = model::fitRootPath(
+        featureTensorOf(clip), torch::ones({1, frames}, torch::kBool), t.positions, t.exact);
+    return featureClipOf(fitted, 0, clip.frames);
 }
 
 // A timeline's trajectory (every constrained frame, x and z) and joint targets over the

@@ -6,6 +6,7 @@
 
 #include "come/skeleton/features.hpp"
 #include "runtime/latent_generation.hpp"
+#include "tensor/feature_tensors.hpp"
 
 namespace come {
 
@@ -20,14 +21,11 @@ std::vector<glm::vec2> naturalPelvis(const LoadedModel& model, LatentBatchReques
     }
     batch.controlPositions = batch.controlMask = batch.fitMask = torch::Tensor();
     batch.targets = {};
-    const torch::Tensor features = generateBatch(model, batch).features.to(torch::kFloat32);
+    const torch::Tensor features = generateBatch(model, batch).features;
     std::vector<glm::vec2> out;
     for (size_t i = 0; i < at.size(); ++i) {
         const int frames = batch.frames[i];
-        FeatureClip clip(frames);
-        const torch::Tensor rows = features[int64_t(i)].narrow(0, 0, frames).contiguous();
-        std::copy(rows.data_ptr<float>(), rows.data_ptr<float>() + rows.numel(),
-                  clip.values.begin());
+        const FeatureClip clip = featureClipOf(features, int64_t(i), frames);
         const glm::vec3 p = jointsFromFeatures(clip).at(std::clamp(at[i], 0, frames - 1), kPelvis);
         out.emplace_back(p.x, p.z);
     }
