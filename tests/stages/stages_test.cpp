@@ -157,7 +157,9 @@ TEST(StageConfig, ShippedCcditFilesParse) {
             nlohmann::json::parse(readFileLimited(entry.path(), 1 << 20)), entry.path().string());
         const bool hybrid = name.rfind("hybrid", 0) == 0;
         EXPECT_EQ(c.augmentation.enabled(), hybrid) << name;
-        if (hybrid) EXPECT_GE(c.augmentation.synonyms.size(), 60u) << name;
+        if (hybrid) {
+            EXPECT_GE(c.augmentation.synonyms.size(), 60u) << name;
+        }
         const auto back = stages::CcditStageConfig::fromJson(c.toJson(), "round trip");
         EXPECT_EQ(back.toJson(), c.toJson()) << name;
         ++checked;
