@@ -30,7 +30,7 @@ if [ ! -f "$takes/captions.csv" ]; then
     python3 - "$data" "$work/bandai-namco" "$takes" "${CONTENTS:-}" > "$takes/plan.tsv" <<'EOF'
 import csv, os, sys
 data, raw, takes, contents = sys.argv[1:5]
-rare = set(contents.split()) or {"bow", "guide", "walk-back", "walk-left", "walk-right",
+whole = set(contents.split()) or {"bow", "guide", "walk-back", "walk-left", "walk-right",
         "call", "punch", "kick", "slash", "dance-short", "dance-long", "respond"}
 rigs = [("bvh", "builtin:smpl", "30"), ("glb", "assets/characters/mannequin.glb", "30"),
         ("bvh", "builtin:bandai", "60")]
@@ -48,11 +48,11 @@ for source in sorted(takes_of):
     dataset, content, style, split, captions = takes_of[source]
     if split == "val":
         continue
-    if split == "train" and content not in rare:
+    if split == "train" and content not in whole:
         train_count[content] = train_count.get(content, 0) + 1
         if train_count[content] > 4:
             continue
-    if split == "test" and content not in rare:
+    if split == "test" and content not in whole:
         if sum(1 for s in chosen if s[2] == content and s[4] == "test") >= 2:
             continue
     chosen.append((source, dataset, content, style, split, captions))

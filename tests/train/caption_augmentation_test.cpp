@@ -11,6 +11,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <vector>
 
 #include "support/shared_dir.hpp"
 #include "train/caption_augmentation.hpp"
@@ -98,15 +99,21 @@ TEST(CaptionAugmentation, DrawsKeepTheCaptionAsOftenAsAsked) {
     EXPECT_EQ(a.pick("", 3, 4), "");  // a dropped condition stays dropped
 }
 
-std::set<std::string> wordsOf(const std::string& text) {
-    std::set<std::string> out;
+// The words of `text`, lowercase, in order (repeats kept).
+std::vector<std::string> wordListOf(const std::string& text) {
+    std::vector<std::string> out;
     const std::regex word("[a-z'-]+");
     std::string lower = text;
     for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
     for (auto it = std::sregex_iterator(lower.begin(), lower.end(), word);
          it != std::sregex_iterator(); ++it)
-        out.insert(it->str());
+        out.push_back(it->str());
     return out;
+}
+
+std::set<std::string> wordsOf(const std::string& text) {
+    const std::vector<std::string> list = wordListOf(text);
+    return {list.begin(), list.end()};
 }
 
 nlohmann::json readJson(const fs::path& p) {
@@ -137,10 +144,8 @@ TEST(CaptionAugmentation, ShippedTablesKeepTheEvaluationsUnseen) {
                                          "legs", "foot",  "head", "both",  "one", "two"};
     const auto exactWords = [&](const std::string& text) {  // as a multiset
         std::multiset<std::string> out;
-        const std::regex word("[a-z'-]+");
-        for (auto it = std::sregex_iterator(text.begin(), text.end(), word);
-             it != std::sregex_iterator(); ++it)
-            if (exact.count(it->str())) out.insert(it->str());
+        for (const std::string& w : wordListOf(text))
+            if (exact.count(w)) out.insert(w);
         return out;
     };
     for (const char* file : {"caption_synonyms.json", "caption_phrases.json"}) {
